@@ -1,0 +1,431 @@
+//! The contact model: parameters, derived constants and the state, with the bookkeeping
+//! that both integrators share (touch-down, stick/slip choice, separation records).
+
+use super::damping::{self, PerImpactChoice, UnreachableTarget};
+use super::formulas::{self, Oscillator};
+use super::motion::Dynamics;
+use super::params::{Integrator, ParameterError, Parameters, TangentialDamping};
+use super::signal::Signal;
+use super::state::{ImpactRecord, Phase, State, Touchdown};
+use std::fmt;
+
+/// Something the model reports while stepping (the FMI layer logs these).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Event {
+    Touchdown {
+        time: f64,
+        velocity: [f64; 2],
+    },
+    StickToSlip {
+        time: f64,
+        direction: f64,
+    },
+    SlipToStick {
+        time: f64,
+    },
+    Separation {
+        time: f64,
+        record: ImpactRecord,
+    },
+    /// Rule `RigidBodyPerImpact` chose `zeta_t` for the impact starting at `time`.
+    DampingChoice {
+        time: f64,
+        choice: PerImpactChoice,
+    },
+}
+
+/// Why a model cannot be built.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ModelError {
+    Parameter(ParameterError),
+    /// Rule `TargetRet` has no solution at this `k_t/k_n`.
+    Unreachable(UnreachableTarget),
+    /// A start value is NaN or infinite.
+    NonFiniteStart {
+        name: &'static str,
+        value: f64,
+    },
+}
+
+impl fmt::Display for ModelError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ModelError::Parameter(e) => e.fmt(f),
+            ModelError::Unreachable(e) => write!(f, "R_et_target: {e}"),
+            ModelError::NonFiniteStart { name, value } => {
+                write!(f, "start value {name} = {value} is not finite")
+            }
+        }
+    }
+}
+
+impl std::error::Error for ModelError {}
+
+/// Why a step failed. The state is left where the failure was found.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StepError {
+    /// The step size is not finite and > 0.
+    BadStep(f64),
+    /// The external force is not finite.
+    BadForce([f64; 2]),
+    /// More events inside one step than `MAX_EVENTS_PER_STEP`, or a run of
+    /// zero-length events (a degenerate contact the model cannot resolve).
+    EventStorm { time: f64, events: usize },
+}
+
+impl fmt::Display for StepError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            StepError::BadStep(h) => write!(f, "step size {h} must be finite and > 0"),
+            StepError::BadForce(v) => {
+                write!(f, "external force ({}, {}) must be finite", v[0], v[1])
+            }
+            StepError::EventStorm { time, events } => {
+                write!(
+                    f,
+                    "{events} events at t = {time} without progress; step abandoned"
+                )
+            }
+        }
+    }
+}
+
+impl std::error::Error for StepError {}
+
+/// Contact forces on the mass at the current state (N): `e` spring, `d` dashpot.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ContactForces {
+    pub normal_spring: f64,
+    pub normal_dashpot: f64,
+    pub tangential_spring: f64,
+    pub tangential_dashpot: f64,
+}
+
+impl ContactForces {
+    pub fn normal(&self) -> f64 {
+        self.normal_spring + self.normal_dashpot
+    }
+    pub fn tangential(&self) -> f64 {
+        self.tangential_spring + self.tangential_dashpot
+    }
+}
+
+/// The point mass and the plane.
+#[derive(Clone, Debug)]
+pub struct ContactModel {
+    params: Parameters,
+    normal_zeta: f64,
+    pub(crate) dynamics: Dynamics,
+    explicit_step: f64,
+    pub(crate) state: State,
+}
+
+impl ContactModel {
+    /// A model at time 0 with the given position `(x1, x3)` and velocity `(v1, v3)`.
+    /// Rule `TargetRet` is solved here; an unreachable target is an error.
+    pub fn new(
+        params: Parameters,
+        position: [f64; 2],
+        velocity: [f64; 2],
+    ) -> Result<Self, ModelError> {
+        params.validate().map_err(ModelError::Parameter)?;
+        for (name, value) in [
+            ("x1", position[0]),
+            ("x3", position[1]),
+            ("v1", velocity[0]),
+            ("v3", velocity[1]),
+        ] {
+            if !value.is_finite() {
+                return Err(ModelError::NonFiniteStart { name, value });
+            }
+        }
+        let normal_zeta = formulas::damping_ratio_from_restitution(params.normal_restitution);
+        let ratio = params.stiffness_ratio();
+        let zeta_t = match params.tangential_damping {
+            TangentialDamping::Given | TangentialDamping::RigidBodyPerImpact => {
+                params.tangential_damping_ratio
+            }
+            TangentialDamping::EqualToNormal => normal_zeta,
+            TangentialDamping::TargetRet => damping::solve_for_target(
+                normal_zeta,
+                ratio,
+                params.target_tangential_ratio,
+                params.tangential_damping_ratio,
+            )
+            .map_err(ModelError::Unreachable)?,
+        };
+        let normal = Oscillator::new(params.mass, params.normal_stiffness, normal_zeta);
+        let (g1, g3) = params.gravity_components();
+        let dynamics = Dynamics {
+            mass: params.mass,
+            normal_stiffness: params.normal_stiffness,
+            tangential_stiffness: params.tangential_stiffness,
+            normal,
+            tangential: Oscillator::new(params.mass, params.tangential_stiffness, zeta_t),
+            friction: params.friction_coefficient(),
+            separation: params.separation,
+            gravity: [g1, g3],
+        };
+        let t_c = formulas::contact_time(&normal);
+        let explicit_step = if params.explicit_step > 0.0 {
+            params.explicit_step
+        } else {
+            t_c / 50.0
+        };
+        let mut model = ContactModel {
+            params,
+            normal_zeta,
+            dynamics,
+            explicit_step,
+            state: State {
+                time: 0.0,
+                position,
+                velocity,
+                spring_elongation: 0.0,
+                phase: Phase::Flight,
+                slip_direction: 1.0,
+                tangential_damping_ratio: zeta_t,
+                touchdown: Touchdown::default(),
+                impact_count: 0,
+                last_impact: ImpactRecord::default(),
+                external_work: 0.0,
+                initial_energy: 0.0,
+            },
+        };
+        model.state.initial_energy = model.energy();
+        // Settle the phase at t = 0 (a start on or inside the plane begins a contact).
+        if model.params.integrator == Integrator::Exact {
+            model.settle(&mut |_| {});
+        } else if model.explicit_in_contact(model.state.position[1], model.state.velocity[1]) {
+            model.begin_contact(&mut |_| {});
+            model.state.phase = Phase::Stick;
+        }
+        Ok(model)
+    }
+
+    pub fn parameters(&self) -> &Parameters {
+        &self.params
+    }
+
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    /// Replaces the state (an FMU state restore); the `zeta_t` in it is re-applied.
+    pub fn set_state(&mut self, state: State) {
+        self.state = state;
+        self.set_tangential_damping_ratio(state.tangential_damping_ratio);
+    }
+
+    pub fn normal_damping_ratio(&self) -> f64 {
+        self.normal_zeta
+    }
+
+    pub fn normal_oscillator(&self) -> &Oscillator {
+        &self.dynamics.normal
+    }
+
+    pub fn tangential_oscillator(&self) -> &Oscillator {
+        &self.dynamics.tangential
+    }
+
+    /// Eq. (12).
+    pub fn contact_time(&self) -> f64 {
+        formulas::contact_time(&self.dynamics.normal)
+    }
+
+    /// The explicit integrator's step in use (s).
+    pub fn explicit_step(&self) -> f64 {
+        self.explicit_step
+    }
+
+    fn set_tangential_damping_ratio(&mut self, zeta: f64) {
+        self.state.tangential_damping_ratio = zeta;
+        if self.dynamics.tangential.damping_ratio != zeta {
+            self.dynamics.tangential =
+                Oscillator::new(self.params.mass, self.params.tangential_stiffness, zeta);
+        }
+    }
+
+    /// Advances by `h` seconds under the external force `(F1, F3)`, held constant.
+    pub fn advance(
+        &mut self,
+        h: f64,
+        force: [f64; 2],
+        sink: &mut dyn FnMut(&Event),
+    ) -> Result<(), StepError> {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(StepError::BadStep(h));
+        }
+        if !(force[0].is_finite() && force[1].is_finite()) {
+            return Err(StepError::BadForce(force));
+        }
+        match self.params.integrator {
+            Integrator::Exact => super::exact::advance(self, h, force, sink),
+            Integrator::CentralDifference => {
+                super::explicit::advance(self, h, force, sink);
+                Ok(())
+            }
+        }
+    }
+
+    /// Resolves zero-time events at the current instant.
+    fn settle(&mut self, sink: &mut dyn FnMut(&Event)) {
+        // Cannot fail: a zero-length advance only handles events at this instant.
+        let _ = super::exact::resolve_instant(self, [0.0, 0.0], sink);
+    }
+
+    /// Mechanical energy (J): kinetic, gravity, and the springs' stored energy.
+    pub fn energy(&self) -> f64 {
+        let s = &self.state;
+        let p = &self.params;
+        let [x1, x3] = s.position;
+        let [v1, v3] = s.velocity;
+        let [g1, g3] = self.dynamics.gravity;
+        let depth = x3.min(0.0);
+        0.5 * p.mass * (v1 * v1 + v3 * v3) - p.mass * (g1 * x1 + g3 * x3)
+            + 0.5 * p.normal_stiffness * depth * depth
+            + 0.5 * p.tangential_stiffness * s.spring_elongation * s.spring_elongation
+    }
+
+    /// Energy dissipated since the start (J): initial energy plus external work minus now.
+    pub fn energy_dissipated(&self) -> f64 {
+        self.state.initial_energy + self.state.external_work - self.energy()
+    }
+
+    /// The contact forces on the mass now.
+    pub fn contact_forces(&self) -> ContactForces {
+        let s = &self.state;
+        if !s.phase.in_contact() {
+            return ContactForces::default();
+        }
+        let d = &self.dynamics;
+        let normal_spring = -d.normal_stiffness * s.position[1];
+        let normal_dashpot = -d.normal.damping * s.velocity[1];
+        let tangential_dashpot = if s.phase == Phase::Stick {
+            -d.tangential.damping * s.velocity[0]
+        } else {
+            0.0
+        };
+        ContactForces {
+            normal_spring,
+            normal_dashpot,
+            tangential_spring: -d.tangential_stiffness * s.spring_elongation,
+            tangential_dashpot,
+        }
+    }
+
+    /// Starts a contact at the current instant: spring relaxed, touch-down recorded, and
+    /// rule `RigidBodyPerImpact` applied.
+    pub(crate) fn begin_contact(&mut self, sink: &mut dyn FnMut(&Event)) {
+        let velocity = self.state.velocity;
+        self.state.spring_elongation = 0.0;
+        self.state.touchdown = Touchdown {
+            time: self.state.time,
+            velocity,
+            energy: self.energy(),
+            external_work: self.state.external_work,
+        };
+        if self.params.tangential_damping == TangentialDamping::RigidBodyPerImpact {
+            let incidence = velocity[0]
+                .abs()
+                .atan2(-velocity[1])
+                .min(std::f64::consts::FRAC_PI_2);
+            let choice = damping::per_impact_choice(
+                self.normal_zeta,
+                self.params.stiffness_ratio(),
+                self.dynamics.friction,
+                self.params.normal_restitution,
+                incidence,
+                self.params.tangential_damping_ratio,
+            );
+            self.set_tangential_damping_ratio(choice.zeta);
+            sink(&Event::DampingChoice {
+                time: self.state.time,
+                choice,
+            });
+        }
+    }
+
+    /// Ends the contact: the impact record, the spring released.
+    pub(crate) fn end_contact(&mut self, sink: &mut dyn FnMut(&Event)) {
+        let td = self.state.touchdown;
+        let [u1, u3] = td.velocity;
+        self.state.spring_elongation = 0.0;
+        self.state.phase = Phase::Flight;
+        let [v1, v3] = self.state.velocity;
+        let direction = if u1 < 0.0 { -1.0 } else { 1.0 };
+        let record = ImpactRecord {
+            takeoff_velocity: [v1, v3],
+            normal_ratio: if u3 != 0.0 { -v3 / u3 } else { 0.0 },
+            tangential_ratio: if u1 != 0.0 { v1 / u1 } else { 0.0 },
+            incidence_angle: u1.abs().atan2(-u3).clamp(0.0, std::f64::consts::FRAC_PI_2),
+            reflection_angle: (direction * v1).atan2(v3),
+            duration: self.state.time - td.time,
+            energy_dissipated: td.energy + (self.state.external_work - td.external_work)
+                - self.energy(),
+        };
+        self.state.impact_count += 1;
+        self.state.last_impact = record;
+        sink(&Event::Separation {
+            time: self.state.time,
+            record,
+        });
+    }
+
+    /// The explicit integrator's contact test at a step end (DEM style).
+    pub(crate) fn explicit_in_contact(&self, x3: f64, v3: f64) -> bool {
+        match self.params.separation {
+            super::params::Separation::Overlap => x3 < 0.0,
+            super::params::Separation::Force => {
+                x3 < 0.0
+                    && -self.dynamics.normal_stiffness * x3 - self.dynamics.normal.damping * v3
+                        > 0.0
+            }
+        }
+    }
+
+    /// Sets the spring to `direction * cap` (slip) or leaves it (stick), choosing the
+    /// phase the motion heads into from this instant. Returns the new phase.
+    pub(crate) fn choose_contact_phase(&mut self, force: [f64; 2]) -> Phase {
+        self.state.phase = Phase::Stick;
+        if !self.dynamics.friction.is_finite() {
+            return Phase::Stick;
+        }
+        let pm = self.dynamics.phase_motion(&self.state, force);
+        let (mut worst, mut direction) = (0.0, 0.0);
+        for (kind, f) in pm.events() {
+            let sign = match kind {
+                super::motion::EventKind::SlipPositive => 1.0,
+                super::motion::EventKind::SlipNegative => -1.0,
+                _ => continue,
+            };
+            let h = heading_strength(f);
+            if h < worst {
+                (worst, direction) = (h, sign);
+            }
+        }
+        if direction == 0.0 {
+            return Phase::Stick;
+        }
+        let cap = self.dynamics.friction
+            * self.dynamics.normal_stiffness
+            * (-self.state.position[1]).max(0.0);
+        self.state.spring_elongation = direction * cap / self.dynamics.tangential_stiffness;
+        self.state.slip_direction = direction;
+        self.state.phase = Phase::Slip;
+        Phase::Slip
+    }
+}
+
+/// The heading of `f` (see `Signal::heading`) weighted so that the more strongly
+/// violated of two constraints wins: `-1`, `0` or `+1` times the derivative order rank.
+fn heading_strength(f: &Signal) -> f64 {
+    let h = f.heading();
+    if h >= 0.0 {
+        return h;
+    }
+    let jet = f.jet(0.0);
+    // Lower-order violations are stronger; ties broken by magnitude of the first derivative.
+    -1.0 - jet.value[1].abs() / (1.0 + jet.scale[1])
+}

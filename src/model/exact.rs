@@ -1,0 +1,204 @@
+//! The exact integrator: each phase in closed form, every event located inside the step
+//! by root isolation on the closed form, then handled at its instant.
+//!
+//! Termination: each loop pass either reaches the end of the step or handles an event
+//! that changes the phase. An event that would not change the phase (a grazing touch) is
+//! refused and not looked for again at that instant, and a phase is only entered when
+//! all of its event functions head inwards, so the same instant cannot ping-pong between
+//! phases except in degenerate cases, which `MAX_ZERO_LENGTH_EVENTS` catches. Bounces
+//! that shrink toward rest stop after finitely many: every contact lasts a finite time
+//! (at least the time for the linear oscillator to return to `x3 = 0`), and below a
+//! finite incoming speed the damped normal oscillation about the gravity equilibrium
+//! `-m g cos(theta)/k_n` no longer reaches `x3 = 0`, so the mass stays in contact.
+
+use super::contact::{ContactModel, Event, StepError};
+use super::motion::{EventKind, PhaseMotion};
+use super::state::Phase;
+
+/// Events handled inside one call before the step is abandoned.
+pub const MAX_EVENTS_PER_STEP: usize = 10_000_000;
+/// Phase changes at one instant before the step is abandoned.
+pub const MAX_ZERO_LENGTH_EVENTS: usize = 64;
+
+const KINDS: usize = 6;
+
+fn kind_index(kind: EventKind) -> usize {
+    match kind {
+        EventKind::Touchdown => 0,
+        EventKind::Emerge => 1,
+        EventKind::Separation => 2,
+        EventKind::SlipPositive => 3,
+        EventKind::SlipNegative => 4,
+        EventKind::Stick => 5,
+    }
+}
+
+/// Advances `model` by `h >= 0` (0: only the events due at this instant).
+pub fn advance(
+    model: &mut ContactModel,
+    h: f64,
+    force: [f64; 2],
+    sink: &mut dyn FnMut(&Event),
+) -> Result<(), StepError> {
+    let start = model.state.time;
+    let mut elapsed = 0.0;
+    let mut events = 0usize;
+    let mut zero_length = 0usize;
+    let mut refused = [false; KINDS];
+    loop {
+        let remaining = h - elapsed;
+        let pm = model.dynamics.phase_motion(&model.state, force);
+        let mut first: Option<(f64, EventKind)> = None;
+        for (kind, f) in pm.events() {
+            if !refused[kind_index(*kind)] && f.heading() < 0.0 {
+                first = Some((0.0, *kind));
+                break;
+            }
+            let horizon = first.map_or(remaining, |(t, _)| t);
+            if let Some(t) = f.first_crossing(horizon) {
+                if first.is_none_or(|(best, _)| t < best) {
+                    first = Some((t, *kind));
+                }
+            }
+        }
+        let Some((t, kind)) = first else {
+            apply(model, &pm, remaining, force);
+            model.state.time = start + h;
+            return Ok(());
+        };
+        apply(model, &pm, t, force);
+        elapsed += t;
+        model.state.time = start + elapsed;
+        if t > 0.0 {
+            zero_length = 0;
+            refused = [false; KINDS];
+        }
+        if handle(model, kind, force, sink) {
+            events += 1;
+            if t == 0.0 {
+                zero_length += 1;
+            }
+            refused = [false; KINDS];
+        } else {
+            refused[kind_index(kind)] = true;
+        }
+        if events > MAX_EVENTS_PER_STEP || zero_length > MAX_ZERO_LENGTH_EVENTS {
+            return Err(StepError::EventStorm {
+                time: model.state.time,
+                events,
+            });
+        }
+    }
+}
+
+/// Handles only the events due at the current instant.
+pub fn resolve_instant(
+    model: &mut ContactModel,
+    force: [f64; 2],
+    sink: &mut dyn FnMut(&Event),
+) -> Result<(), StepError> {
+    advance(model, 0.0, force, sink)
+}
+
+/// Moves the state along the phase's closed form by `t` (0 leaves it untouched).
+fn apply(model: &mut ContactModel, pm: &PhaseMotion, t: f64, force: [f64; 2]) {
+    if t == 0.0 {
+        return;
+    }
+    let m = &pm.motion;
+    let s = &mut model.state;
+    let x3 = m.x3.jet(t);
+    let (x1, v1, spring) = match s.phase {
+        Phase::Stick => {
+            let sj = m.spring.jet(t);
+            (m.x1.eval(t), sj.value[1], sj.value[0])
+        }
+        _ => (m.x1.eval(t), m.v1.eval(t), m.spring.eval(t)),
+    };
+    s.external_work += force[0] * (x1 - s.position[0]) + force[1] * (x3.value[0] - s.position[1]);
+    s.position = [x1, x3.value[0]];
+    s.velocity = [v1, x3.value[1]];
+    s.spring_elongation = spring;
+}
+
+/// Handles one event at the current instant; `false` when it is refused (the other
+/// phase would not hold: a grazing touch), leaving the model unchanged.
+fn handle(
+    model: &mut ContactModel,
+    kind: EventKind,
+    force: [f64; 2],
+    sink: &mut dyn FnMut(&Event),
+) -> bool {
+    match kind {
+        EventKind::Touchdown => {
+            let mut trial = model.clone();
+            let mut pending = None;
+            trial.begin_contact(&mut |e| pending = Some(*e));
+            trial.choose_contact_phase(force);
+            // Only the contact's end matters here; a degenerate stick/slip choice is no
+            // reason to let the mass pass through the plane.
+            let pm = trial.dynamics.phase_motion(&trial.state, force);
+            let stays = pm
+                .events()
+                .iter()
+                .all(|(k, f)| *k != EventKind::Separation || f.heading() >= 0.0);
+            if !stays {
+                return false;
+            }
+            *model = trial;
+            if let Some(e) = pending {
+                sink(&e);
+            }
+            sink(&Event::Touchdown {
+                time: model.state.time,
+                velocity: model.state.touchdown.velocity,
+            });
+            if model.state.phase == Phase::Slip {
+                report_phase(model, sink);
+            }
+            true
+        }
+        // Below the surface and rising through it: only the event functions change.
+        EventKind::Emerge => true,
+        EventKind::Separation => {
+            let mut trial = model.state;
+            trial.phase = Phase::Flight;
+            let pm = model.dynamics.phase_motion(&trial, force);
+            if !heads_inward(&pm) {
+                return false;
+            }
+            model.end_contact(sink);
+            true
+        }
+        EventKind::SlipPositive | EventKind::SlipNegative | EventKind::Stick => {
+            let before = (model.state.phase, model.state.slip_direction);
+            let saved = model.state;
+            let after = model.choose_contact_phase(force);
+            if after == before.0
+                && (after == Phase::Stick || model.state.slip_direction == before.1)
+            {
+                model.state = saved;
+                return false;
+            }
+            report_phase(model, sink);
+            true
+        }
+    }
+}
+
+fn report_phase(model: &ContactModel, sink: &mut dyn FnMut(&Event)) {
+    let time = model.state.time;
+    match model.state.phase {
+        Phase::Slip => sink(&Event::StickToSlip {
+            time,
+            direction: model.state.slip_direction,
+        }),
+        Phase::Stick => sink(&Event::SlipToStick { time }),
+        Phase::Flight => {}
+    }
+}
+
+/// Whether every event function of a phase stays on its inner side from `t = 0`.
+fn heads_inward(pm: &PhaseMotion) -> bool {
+    pm.events().iter().all(|(_, f)| f.heading() >= 0.0)
+}

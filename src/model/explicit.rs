@@ -1,0 +1,118 @@
+//! The explicit integrator of DEM codes: central difference in kick-drift-kick form
+//! (velocity Verlet), the linear dashpots taken at the mean of the half-step velocities
+//! (solved in closed form, so the scheme stays explicit and second order), contact and
+//! slip decided at step ends with an incremental tangential spring, as DEM codes do.
+
+use super::contact::{ContactModel, Event};
+use super::state::Phase;
+
+/// Advances by `h` in steps of the model's explicit step; the last step is shortened so
+/// that the step ends exactly at `t + h`.
+pub fn advance(model: &mut ContactModel, h: f64, force: [f64; 2], sink: &mut dyn FnMut(&Event)) {
+    let dt = model.explicit_step();
+    let start = model.state.time;
+    let n = (h / dt).floor();
+    let full = if h - n * dt <= 1e-12 * dt { n - 1.0 } else { n };
+    let mut k = 0.0;
+    while k < full {
+        step(model, dt, force, sink);
+        k += 1.0;
+        model.state.time = start + k * dt;
+    }
+    step(model, h - full * dt, force, sink);
+    model.state.time = start + h;
+}
+
+/// Acceleration `(a1, a3)` of the state's phase with velocity-independent forces only,
+/// plus the dashpot rates `(c1, c3) = eta/m` to apply to the velocity.
+fn spring_acceleration(model: &ContactModel, force: [f64; 2]) -> ([f64; 2], [f64; 2]) {
+    let d = &model.dynamics;
+    let s = &model.state;
+    let mut a = [
+        d.gravity[0] + force[0] / d.mass,
+        d.gravity[1] + force[1] / d.mass,
+    ];
+    let mut c = [0.0, 0.0];
+    if s.phase.in_contact() {
+        a[0] -= d.tangential_stiffness * s.spring_elongation / d.mass;
+        a[1] -= d.normal_stiffness * s.position[1] / d.mass;
+        c[1] = d.normal.damping / d.mass;
+        if s.phase == Phase::Stick {
+            c[0] = d.tangential.damping / d.mass;
+        }
+    }
+    (a, c)
+}
+
+fn step(model: &mut ContactModel, dt: f64, force: [f64; 2], sink: &mut dyn FnMut(&Event)) {
+    let (a, c) = spring_acceleration(model, force);
+    let s = model.state;
+    // Kick: half a step with the forces at the step start.
+    let half = [
+        s.velocity[0] + 0.5 * dt * (a[0] - c[0] * s.velocity[0]),
+        s.velocity[1] + 0.5 * dt * (a[1] - c[1] * s.velocity[1]),
+    ];
+    // Drift.
+    let x = [s.position[0] + dt * half[0], s.position[1] + dt * half[1]];
+    model.state.external_work +=
+        force[0] * (x[0] - s.position[0]) + force[1] * (x[1] - s.position[1]);
+    model.state.position = x;
+    let was_contact = s.phase.in_contact();
+    let now_contact = model.explicit_in_contact(x[1], half[1]);
+    if now_contact && !was_contact {
+        model.state.time += dt;
+        model.begin_contact(sink);
+        sink(&Event::Touchdown {
+            time: model.state.time,
+            velocity: s.velocity,
+        });
+        model.state.time -= dt;
+    }
+    if now_contact {
+        // Incremental tangential spring, capped by friction (condition A).
+        let d = &model.dynamics;
+        let mut elongation = model.state.spring_elongation + dt * half[0];
+        let cap = d.friction * d.normal_stiffness * (-x[1]);
+        let slipping = d.tangential_stiffness * elongation.abs() > cap;
+        if slipping {
+            elongation = elongation.signum() * cap / d.tangential_stiffness;
+        }
+        let phase = if slipping { Phase::Slip } else { Phase::Stick };
+        if phase != model.state.phase && model.state.phase.in_contact() {
+            let time = model.state.time + dt;
+            sink(&if slipping {
+                Event::StickToSlip {
+                    time,
+                    direction: elongation.signum(),
+                }
+            } else {
+                Event::SlipToStick { time }
+            });
+        }
+        model.state.spring_elongation = elongation;
+        model.state.slip_direction = if elongation < 0.0 { -1.0 } else { 1.0 };
+        model.state.phase = phase;
+    } else {
+        model.state.spring_elongation = 0.0;
+        model.state.phase = Phase::Flight;
+    }
+    // Kick: the second half step, dashpots at the end velocity (linear, solved exactly).
+    let (a, c) = spring_acceleration(model, force);
+    let mut v = [
+        (half[0] + 0.5 * dt * a[0]) / (1.0 + 0.5 * dt * c[0]),
+        (half[1] + 0.5 * dt * a[1]) / (1.0 + 0.5 * dt * c[1]),
+    ];
+    if now_contact && model.parameters().separation == super::params::Separation::Force {
+        // The clamped model: the normal force never pulls.
+        let d = &model.dynamics;
+        if -d.normal_stiffness * x[1] - d.normal.damping * v[1] < 0.0 {
+            v[1] = half[1] + 0.5 * dt * (d.gravity[1] + force[1] / d.mass);
+        }
+    }
+    model.state.velocity = v;
+    if was_contact && !now_contact {
+        model.state.time += dt;
+        model.end_contact(sink);
+        model.state.time -= dt;
+    }
+}

@@ -1,0 +1,20 @@
+//! The physics core: pure, safe Rust that knows nothing of FMI.
+//!
+//! One algorithm per file: `formulas` (the paper's closed forms), `damping` (choosing
+//! `zeta_t`), `signal` (closed-form time functions and their root isolation), `motion`
+//! (each phase's closed form), `exact` and `explicit` (the two integrators), `contact`
+//! (the model and its bookkeeping), `params` and `state`.
+
+pub mod contact;
+pub mod damping;
+pub mod exact;
+pub mod explicit;
+pub mod formulas;
+pub mod motion;
+pub mod params;
+pub mod signal;
+pub mod state;
+
+pub use contact::{ContactForces, ContactModel, Event, ModelError, StepError};
+pub use params::{Integrator, ParameterError, Parameters, Separation, TangentialDamping};
+pub use state::{ImpactRecord, Phase, State};

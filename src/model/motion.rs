@@ -1,0 +1,175 @@
+//! The closed-form motion of each phase from a given state, with its event functions.
+//! Each phase is linear with constant forcing, so every coordinate is a `Signal`.
+
+use super::formulas::Oscillator;
+use super::params::Separation;
+use super::signal::{Signal, Wave};
+use super::state::{Phase, State};
+
+/// Constants the phases need (derived from the parameters and the `zeta_t` in use).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Dynamics {
+    pub mass: f64,
+    pub normal_stiffness: f64,
+    pub tangential_stiffness: f64,
+    pub normal: Oscillator,
+    pub tangential: Oscillator,
+    /// `mu = tan(phi)`, infinite for no sliding.
+    pub friction: f64,
+    pub separation: Separation,
+    /// Gravity's components `(a1, a3)`.
+    pub gravity: [f64; 2],
+}
+
+/// Why a phase ends.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EventKind {
+    /// Flight to contact: `x3` reaches 0 from above, or (force criterion, below the
+    /// surface) the clamped normal force turns compressive again.
+    Touchdown,
+    /// Force criterion: a mass below the surface in flight rises through `x3 = 0`.
+    Emerge,
+    /// Contact to flight.
+    Separation,
+    /// Stick to slip with the spring at `+cap` (`+1`) or `-cap` (`-1`).
+    SlipPositive,
+    SlipNegative,
+    /// Slip to stick: the spring would unload.
+    Stick,
+}
+
+/// Positions, velocities and spring elongation of one phase as functions of local time.
+#[derive(Clone, Copy, Debug)]
+pub struct Motion {
+    pub x1: Signal,
+    pub x3: Signal,
+    pub v1: Signal,
+    pub v3: Signal,
+    pub spring: Signal,
+}
+
+/// A phase's motion and the functions whose first crossing to `<= 0` ends it.
+#[derive(Clone, Copy, Debug)]
+pub struct PhaseMotion {
+    pub motion: Motion,
+    pub events: [(EventKind, Signal); 3],
+    pub event_count: usize,
+}
+
+impl PhaseMotion {
+    pub fn events(&self) -> &[(EventKind, Signal)] {
+        &self.events[..self.event_count]
+    }
+
+    fn push(&mut self, kind: EventKind, f: Signal) {
+        self.events[self.event_count] = (kind, f);
+        self.event_count += 1;
+    }
+}
+
+/// `y'' + 2 beta y' + omega_0^2 y = q` from `(y0, v0)`.
+fn oscillation(osc: &Oscillator, y0: f64, v0: f64, q: f64) -> Signal {
+    let equilibrium = q / (osc.natural_frequency * osc.natural_frequency);
+    let y = y0 - equilibrium;
+    Signal::oscillation(
+        equilibrium,
+        Wave {
+            decay: osc.decay_rate,
+            freq: osc.damped_frequency,
+            cos_coeff: y,
+            sin_coeff: (v0 + osc.decay_rate * y) / osc.damped_frequency,
+        },
+    )
+}
+
+impl Dynamics {
+    /// The motion of `state.phase` from `state` under the external force `(F1, F3)`.
+    pub fn phase_motion(&self, state: &State, force: [f64; 2]) -> PhaseMotion {
+        let [x1, x3] = state.position;
+        let [v1, v3] = state.velocity;
+        let a1 = self.gravity[0] + force[0] / self.mass;
+        let a3 = self.gravity[1] + force[1] / self.mass;
+        let empty = (EventKind::Touchdown, Signal::default());
+        let mut pm = PhaseMotion {
+            motion: self.flight(state, [a1, a3]),
+            events: [empty; 3],
+            event_count: 0,
+        };
+        match state.phase {
+            Phase::Flight => {
+                let m = &pm.motion;
+                if self.separation == Separation::Force && x3 < 0.0 {
+                    let rise = m.x3.scaled(-1.0);
+                    let force_off =
+                        m.x3.combine(self.normal_stiffness, &m.v3, self.normal.damping);
+                    pm.push(EventKind::Emerge, rise);
+                    pm.push(EventKind::Touchdown, force_off);
+                } else {
+                    let height = m.x3;
+                    pm.push(EventKind::Touchdown, height);
+                }
+            }
+            Phase::Stick => {
+                let x3s = oscillation(&self.normal, x3, v3, a3);
+                let s0 = state.spring_elongation;
+                let spring = oscillation(&self.tangential, s0, v1, a1);
+                pm.motion = Motion {
+                    x1: spring.combine(1.0, &Signal::constant(x1 - s0), 1.0),
+                    x3: x3s,
+                    v1: spring.derivative(),
+                    v3: x3s.derivative(),
+                    spring,
+                };
+                pm.push(EventKind::Separation, self.separation_function(&pm.motion));
+                if self.friction.is_finite() {
+                    let cap = x3s.scaled(-self.friction * self.normal_stiffness);
+                    let k = self.tangential_stiffness;
+                    pm.push(EventKind::SlipPositive, cap.combine(1.0, &spring, -k));
+                    pm.push(EventKind::SlipNegative, cap.combine(1.0, &spring, k));
+                }
+            }
+            Phase::Slip => {
+                let sign = state.slip_direction;
+                let x3s = oscillation(&self.normal, x3, v3, a3);
+                // Spring at the cap: -k_t s = sign mu k_n x3, no tangential dashpot.
+                let q = sign * self.friction * self.normal_stiffness / self.mass;
+                let v1s = Signal::quadratic(v1, a1, 0.0).combine(1.0, &x3s.integral(), q);
+                let ratio = self.friction * self.normal_stiffness / self.tangential_stiffness;
+                pm.motion = Motion {
+                    x1: v1s.integral().combine(1.0, &Signal::constant(x1), 1.0),
+                    x3: x3s,
+                    v1: v1s,
+                    v3: x3s.derivative(),
+                    spring: x3s.scaled(-sign * ratio),
+                };
+                pm.push(EventKind::Separation, self.separation_function(&pm.motion));
+                let m = &pm.motion;
+                pm.push(EventKind::Stick, m.v1.combine(sign, &m.v3, ratio));
+            }
+        }
+        pm
+    }
+
+    /// Ballistic motion under constant acceleration.
+    fn flight(&self, state: &State, a: [f64; 2]) -> Motion {
+        let [x1, x3] = state.position;
+        let [v1, v3] = state.velocity;
+        Motion {
+            x1: Signal::quadratic(x1, v1, 0.5 * a[0]),
+            x3: Signal::quadratic(x3, v3, 0.5 * a[1]),
+            v1: Signal::quadratic(v1, a[0], 0.0),
+            v3: Signal::quadratic(v3, a[1], 0.0),
+            spring: Signal::constant(0.0),
+        }
+    }
+
+    /// Positive while the contact lasts: the depth `-x3`, or the normal force.
+    fn separation_function(&self, m: &Motion) -> Signal {
+        match self.separation {
+            Separation::Overlap => m.x3.scaled(-1.0),
+            Separation::Force => {
+                m.x3.combine(-self.normal_stiffness, &m.v3, -self.normal.damping)
+            }
+        }
+    }
+}

@@ -1,0 +1,332 @@
+//! Closed-form time functions of one phase and the search for their first zero crossing.
+//!
+//! Every coordinate of every phase is `c0 + c1 t + c2 t^2 + sum of at most two damped
+//! waves e^(-beta t) (a cos(omega t) + b sin(omega t))` in the phase's local time. The
+//! derivative of a wave is a wave with the same `beta, omega` and its amplitude times
+//! `sqrt(beta^2 + omega^2)`, which gives rigorous bounds for the root isolation.
+
+/// `e^(-decay t) (cos_coeff cos(freq t) + sin_coeff sin(freq t))`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Wave {
+    pub decay: f64,
+    pub freq: f64,
+    pub cos_coeff: f64,
+    pub sin_coeff: f64,
+}
+
+impl Wave {
+    fn amplitude(&self) -> f64 {
+        self.cos_coeff.hypot(self.sin_coeff)
+    }
+
+    fn scaled(self, k: f64) -> Wave {
+        Wave {
+            cos_coeff: self.cos_coeff * k,
+            sin_coeff: self.sin_coeff * k,
+            ..self
+        }
+    }
+
+    fn derivative(self) -> Wave {
+        let (b, w) = (self.decay, self.freq);
+        Wave {
+            cos_coeff: -b * self.cos_coeff + w * self.sin_coeff,
+            sin_coeff: -b * self.sin_coeff - w * self.cos_coeff,
+            ..self
+        }
+    }
+
+    /// The antiderivative wave (its value at 0 is `cos_coeff` of the result).
+    fn antiderivative(self) -> Wave {
+        let (b, w) = (self.decay, self.freq);
+        let d = b * b + w * w;
+        Wave {
+            cos_coeff: (-b * self.cos_coeff - w * self.sin_coeff) / d,
+            sin_coeff: (w * self.cos_coeff - b * self.sin_coeff) / d,
+            ..self
+        }
+    }
+}
+
+/// Up to two waves plus a quadratic polynomial.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Signal {
+    pub poly: [f64; 3],
+    pub waves: [Wave; 2],
+    pub wave_count: usize,
+}
+
+/// Values of a signal and its first two derivatives at one time, plus the magnitude of
+/// the summed terms (the scale of the rounding error).
+#[derive(Clone, Copy, Debug)]
+pub struct Jet {
+    pub value: [f64; 3],
+    pub scale: [f64; 3],
+}
+
+impl Signal {
+    /// A constant.
+    pub fn constant(c: f64) -> Signal {
+        Signal {
+            poly: [c, 0.0, 0.0],
+            ..Signal::default()
+        }
+    }
+
+    /// `c0 + c1 t + c2 t^2`.
+    pub fn quadratic(c0: f64, c1: f64, c2: f64) -> Signal {
+        Signal {
+            poly: [c0, c1, c2],
+            ..Signal::default()
+        }
+    }
+
+    /// `c + wave`, dropping a wave whose coefficients are both zero.
+    pub fn oscillation(c: f64, wave: Wave) -> Signal {
+        let mut s = Signal::constant(c);
+        s.push_wave(wave);
+        s
+    }
+
+    fn push_wave(&mut self, wave: Wave) {
+        if wave.cos_coeff == 0.0 && wave.sin_coeff == 0.0 {
+            return;
+        }
+        assert!(self.wave_count < 2, "a phase signal has at most two waves");
+        self.waves[self.wave_count] = wave;
+        self.wave_count += 1;
+    }
+
+    fn waves(&self) -> &[Wave] {
+        &self.waves[..self.wave_count]
+    }
+
+    /// `k self`.
+    pub fn scaled(&self, k: f64) -> Signal {
+        let mut s = Signal::quadratic(self.poly[0] * k, self.poly[1] * k, self.poly[2] * k);
+        for w in self.waves() {
+            s.push_wave(w.scaled(k));
+        }
+        s
+    }
+
+    /// `a self + b other`.
+    pub fn combine(&self, a: f64, other: &Signal, b: f64) -> Signal {
+        let mut s = self.scaled(a);
+        for i in 0..3 {
+            s.poly[i] += other.poly[i] * b;
+        }
+        for w in other.waves() {
+            s.push_wave(w.scaled(b));
+        }
+        s
+    }
+
+    /// The time derivative.
+    pub fn derivative(&self) -> Signal {
+        let mut s = Signal::quadratic(self.poly[1], 2.0 * self.poly[2], 0.0);
+        for w in self.waves() {
+            s.push_wave(w.derivative());
+        }
+        s
+    }
+
+    /// The antiderivative that is 0 at `t = 0`. The polynomial must be at most linear.
+    pub fn integral(&self) -> Signal {
+        debug_assert!(
+            self.poly[2] == 0.0,
+            "integral of a quadratic is not representable"
+        );
+        let mut s = Signal::quadratic(0.0, self.poly[0], 0.5 * self.poly[1]);
+        for w in self.waves() {
+            let a = w.antiderivative();
+            s.poly[0] -= a.cos_coeff;
+            s.push_wave(a);
+        }
+        s
+    }
+
+    /// The value at local time `t`.
+    pub fn eval(&self, t: f64) -> f64 {
+        self.jet(t).value[0]
+    }
+
+    /// Value and first two derivatives at `t`, sharing one exp/sin/cos per wave.
+    pub fn jet(&self, t: f64) -> Jet {
+        let [c0, c1, c2] = self.poly;
+        let mut value = [c0 + t * (c1 + t * c2), c1 + 2.0 * c2 * t, 2.0 * c2];
+        let mut scale = [
+            c0.abs() + (c1 * t).abs() + (c2 * t * t).abs(),
+            c1.abs() + (2.0 * c2 * t).abs(),
+            (2.0 * c2).abs(),
+        ];
+        for w in self.waves() {
+            let e = (-w.decay * t).exp();
+            let (sn, cs) = (w.freq * t).sin_cos();
+            let mut wv = *w;
+            for k in 0..3 {
+                let term = e * (wv.cos_coeff * cs + wv.sin_coeff * sn);
+                value[k] += term;
+                scale[k] += e * wv.amplitude();
+                wv = wv.derivative();
+            }
+        }
+        Jet { value, scale }
+    }
+
+    /// A bound of `|f''|` on `[t0, inf)`, `t0 >= 0` (decays are never negative).
+    fn second_derivative_bound(&self, t0: f64) -> f64 {
+        let mut m = (2.0 * self.poly[2]).abs();
+        for w in self.waves() {
+            m += w.amplitude() * (w.decay * w.decay + w.freq * w.freq) * (-w.decay * t0).exp();
+        }
+        m
+    }
+
+    /// Where `f` may be heading from `t = 0`: the sign of the lowest derivative that is
+    /// clearly not zero (within rounding), `0` when value and both derivatives vanish.
+    pub fn heading(&self) -> f64 {
+        const REL: f64 = 64.0 * f64::EPSILON;
+        let jet = self.jet(0.0);
+        for k in 0..3 {
+            if jet.value[k].abs() > REL * jet.scale[k] {
+                return jet.value[k].signum();
+            }
+        }
+        0.0
+    }
+
+    /// The first time in `(0, horizon]` at which `f` passes from positive to `<= 0`
+    /// (a root where `f` only touches zero without going below is no crossing). The
+    /// returned time has `f <= 0` there, within one or two ulps of the true crossing.
+    pub fn first_crossing(&self, horizon: f64) -> Option<f64> {
+        if !(horizon > 0.0) {
+            return None;
+        }
+        // Quick exclusion: the constant term dominates every other term for all t >= 0.
+        if self.poly[1] == 0.0 && self.poly[2] == 0.0 {
+            let amp: f64 = self.waves().iter().map(Wave::amplitude).sum();
+            if self.poly[0] > amp {
+                return None;
+            }
+            if self.wave_count == 1 {
+                return self.first_crossing_one_wave(horizon);
+            }
+        }
+        self.first_crossing_bisect(horizon)
+    }
+
+    /// Constant plus one wave: the derivative's zeros are `pi/freq` apart and known in
+    /// closed form, so `f` is monotone between them and each piece has at most one root.
+    fn first_crossing_one_wave(&self, horizon: f64) -> Option<f64> {
+        let c = self.poly[0];
+        let w = self.waves[0];
+        let d = w.derivative();
+        if w.freq == 0.0 {
+            return self.first_crossing_bisect(horizon);
+        }
+        // d(t) = e^(-bt) R cos(freq t - phase): zeros at (phase + pi/2 + k pi)/freq.
+        let phase = d.sin_coeff.atan2(d.cos_coeff);
+        let half = std::f64::consts::PI / w.freq;
+        let mut first = (phase + std::f64::consts::FRAC_PI_2) / w.freq;
+        while first > 0.0 {
+            first -= half;
+        }
+        while first <= 0.0 {
+            first += half;
+        }
+        let amp = w.amplitude();
+        let mut a = 0.0;
+        let mut fa = self.eval(0.0);
+        let mut b = first.min(horizon);
+        loop {
+            let fb = self.eval(b);
+            if fa > 0.0 && fb <= 0.0 {
+                return Some(self.refine(a, b));
+            }
+            if b >= horizon {
+                return None;
+            }
+            // No further root once the wave's envelope cannot reach the constant.
+            if c > amp * (-w.decay * b).exp() && c > 0.0 {
+                return None;
+            }
+            a = b;
+            fa = fb;
+            b = (b + half).min(horizon);
+        }
+    }
+
+    /// General case: split `[0, horizon]` left to right, discarding intervals on which a
+    /// second-order Taylor bound keeps `f` away from zero, and refining on intervals on
+    /// which `f` is provably monotone.
+    fn first_crossing_bisect(&self, horizon: f64) -> Option<f64> {
+        let deriv = self.derivative();
+        let min_half_width = horizon * 1e-15;
+        let mut stack = [(0.0f64, 0.0f64); 128];
+        let mut top = 1;
+        stack[0] = (0.0, horizon);
+        while top > 0 {
+            top -= 1;
+            let (a, b) = stack[top];
+            let c = 0.5 * (a + b);
+            let r = 0.5 * (b - a);
+            let fc = self.eval(c);
+            let dc = deriv.eval(c);
+            let m = self.second_derivative_bound(a);
+            if fc.abs() > dc.abs() * r + 0.5 * m * r * r {
+                continue;
+            }
+            if dc.abs() > m * r || r < min_half_width || top + 2 > stack.len() {
+                // Monotone (or too small to split): a crossing shows as a sign change.
+                let (fa, fb) = (self.eval(a), self.eval(b));
+                if fa > 0.0 && fc <= 0.0 {
+                    return Some(self.refine(a, c));
+                }
+                if fc > 0.0 && fb <= 0.0 {
+                    return Some(self.refine(c, b));
+                }
+                continue;
+            }
+            stack[top] = (c, b);
+            stack[top + 1] = (a, c);
+            top += 2;
+        }
+        None
+    }
+
+    /// Safeguarded Newton on a bracket with `f(a) > 0 >= f(b)`; returns the right end of
+    /// the final bracket, where `f <= 0`, once the bracket is a few ulps wide.
+    fn refine(&self, mut a: f64, mut b: f64) -> f64 {
+        let deriv = self.derivative();
+        let mut t = 0.5 * (a + b);
+        for _ in 0..200 {
+            let ft = self.eval(t);
+            if ft > 0.0 {
+                a = t;
+            } else {
+                b = t;
+            }
+            if b - a <= 4.0 * (b.next_up() - b) {
+                break;
+            }
+            let mid = 0.5 * (a + b);
+            let step = ft / deriv.eval(t);
+            let mut next = t - step;
+            if !(next > a && next < b) {
+                next = mid;
+            } else if (next - t).abs() < 2.0 * (t.next_up() - t) {
+                // Newton has converged from one side: probe just across the root to close
+                // the bracket from the other side.
+                let ulp = t.next_up() - t;
+                next = if ft > 0.0 {
+                    (t + 2.0 * ulp).min(mid)
+                } else {
+                    (t - 2.0 * ulp).max(mid)
+                };
+            }
+            t = next;
+        }
+        b
+    }
+}
