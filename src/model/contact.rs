@@ -23,6 +23,11 @@ pub enum Event {
     SlipToStick {
         time: f64,
     },
+    /// Entered the stick/slip boundary phase `AtCap` with the spring at `direction * cap`.
+    AtCap {
+        time: f64,
+        direction: f64,
+    },
     Separation {
         time: f64,
         record: ImpactRecord,
@@ -188,6 +193,7 @@ impl ContactModel {
                 touchdown: Touchdown::default(),
                 impact_count: 0,
                 last_impact: ImpactRecord::default(),
+                external_force: [0.0, 0.0],
                 external_work: 0.0,
                 initial_energy: 0.0,
             },
@@ -201,6 +207,11 @@ impl ContactModel {
             model.state.phase = Phase::Stick;
         }
         Ok(model)
+    }
+
+    #[doc(hidden)]
+    pub fn dynamics_for_test(&self) -> &Dynamics {
+        &self.dynamics
     }
 
     pub fn parameters(&self) -> &Parameters {
@@ -260,6 +271,7 @@ impl ContactModel {
         if !(force[0].is_finite() && force[1].is_finite()) {
             return Err(StepError::BadForce(force));
         }
+        self.state.external_force = force;
         match self.params.integrator {
             Integrator::Exact => super::exact::advance(self, h, force, sink),
             Integrator::CentralDifference => {
@@ -302,10 +314,20 @@ impl ContactModel {
         let d = &self.dynamics;
         let normal_spring = -d.normal_stiffness * s.position[1];
         let normal_dashpot = -d.normal.damping * s.velocity[1];
-        let tangential_dashpot = if s.phase == Phase::Stick {
-            -d.tangential.damping * s.velocity[0]
-        } else {
-            0.0
+        let tangential_dashpot = match s.phase {
+            Phase::Stick => -d.tangential.damping * s.velocity[0],
+            Phase::AtCap => {
+                // The dashpot force that keeps the spring on the cap: m (a1_cap - a1_ext) + k_t s.
+                let a3_ext = d.gravity[1] + s.external_force[1] / d.mass;
+                let a3 = a3_ext
+                    - (d.normal_stiffness * s.position[1] + d.normal.damping * s.velocity[1])
+                        / d.mass;
+                let ratio = d.friction * d.normal_stiffness / d.tangential_stiffness;
+                let a1_cap = -s.slip_direction * ratio * a3;
+                let a1_ext = d.gravity[0] + s.external_force[0] / d.mass;
+                d.mass * (a1_cap - a1_ext) + d.tangential_stiffness * s.spring_elongation
+            }
+            _ => 0.0,
         };
         ContactForces {
             normal_spring,
@@ -385,9 +407,11 @@ impl ContactModel {
         }
     }
 
-    /// Sets the spring to `direction * cap` (slip) or leaves it (stick), choosing the
-    /// phase the motion heads into from this instant. Returns the new phase.
+    /// Chooses the contact phase the motion heads into from this instant: stick if the
+    /// spring stays under the cap; else slip (spring set to `direction * cap`) if slipping
+    /// keeps it there; else the boundary phase `AtCap`. Returns the new phase.
     pub(crate) fn choose_contact_phase(&mut self, force: [f64; 2]) -> Phase {
+        use super::motion::EventKind;
         self.state.phase = Phase::Stick;
         if !self.dynamics.friction.is_finite() {
             return Phase::Stick;
@@ -396,8 +420,8 @@ impl ContactModel {
         let (mut worst, mut direction) = (0.0, 0.0);
         for (kind, f) in pm.events() {
             let sign = match kind {
-                super::motion::EventKind::SlipPositive => 1.0,
-                super::motion::EventKind::SlipNegative => -1.0,
+                EventKind::SlipPositive => 1.0,
+                EventKind::SlipNegative => -1.0,
                 _ => continue,
             };
             let h = heading_strength(f);
@@ -408,13 +432,23 @@ impl ContactModel {
         if direction == 0.0 {
             return Phase::Stick;
         }
-        let cap = self.dynamics.friction
-            * self.dynamics.normal_stiffness
-            * (-self.state.position[1]).max(0.0);
-        self.state.spring_elongation = direction * cap / self.dynamics.tangential_stiffness;
+        let d = &self.dynamics;
+        let ratio = d.friction * d.normal_stiffness / d.tangential_stiffness;
+        self.state.spring_elongation = -direction * ratio * self.state.position[1].min(0.0);
         self.state.slip_direction = direction;
         self.state.phase = Phase::Slip;
-        Phase::Slip
+        let pm = self.dynamics.phase_motion(&self.state, force);
+        let unloads = pm
+            .events()
+            .iter()
+            .any(|(kind, f)| *kind == EventKind::Stick && f.heading() < 0.0);
+        if !unloads {
+            return Phase::Slip;
+        }
+        // Neither holds: stay on the boundary, the spring moving with the cap.
+        self.state.phase = Phase::AtCap;
+        self.state.velocity[0] = -direction * ratio * self.state.velocity[1];
+        Phase::AtCap
     }
 }
 

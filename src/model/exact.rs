@@ -48,14 +48,23 @@ pub fn advance(
     loop {
         let remaining = h - elapsed;
         let pm = model.dynamics.phase_motion(&model.state, force);
+        // A refused event is looked for again only from the next representable time on.
+        let now = model.state.time;
+        let next_tick = (now.abs().next_up() - now.abs()) * 2.0;
         let mut first: Option<(f64, EventKind)> = None;
         for (kind, f) in pm.events() {
-            if !refused[kind_index(*kind)] && f.heading() < 0.0 {
+            let is_refused = refused[kind_index(*kind)];
+            if !is_refused && f.heading() < 0.0 {
                 first = Some((0.0, *kind));
                 break;
             }
+            let from = if is_refused {
+                next_tick.min(remaining)
+            } else {
+                0.0
+            };
             let horizon = first.map_or(remaining, |(t, _)| t);
-            if let Some(t) = f.first_crossing(horizon) {
+            if let Some(t) = f.first_crossing(from, horizon) {
                 if first.is_none_or(|(best, _)| t < best) {
                     first = Some((t, *kind));
                 }
@@ -69,18 +78,18 @@ pub fn advance(
         apply(model, &pm, t, force);
         elapsed += t;
         model.state.time = start + elapsed;
-        if t > 0.0 {
+        if model.state.time != now {
             zero_length = 0;
             refused = [false; KINDS];
         }
         if handle(model, kind, force, sink) {
             events += 1;
-            if t == 0.0 {
-                zero_length += 1;
-            }
             refused = [false; KINDS];
         } else {
             refused[kind_index(kind)] = true;
+        }
+        if model.state.time == now {
+            zero_length += 1;
         }
         if events > MAX_EVENTS_PER_STEP || zero_length > MAX_ZERO_LENGTH_EVENTS {
             return Err(StepError::EventStorm {
@@ -153,7 +162,7 @@ fn handle(
                 time: model.state.time,
                 velocity: model.state.touchdown.velocity,
             });
-            if model.state.phase == Phase::Slip {
+            if model.state.phase != Phase::Stick {
                 report_phase(model, sink);
             }
             true
@@ -194,6 +203,10 @@ fn report_phase(model: &ContactModel, sink: &mut dyn FnMut(&Event)) {
             direction: model.state.slip_direction,
         }),
         Phase::Stick => sink(&Event::SlipToStick { time }),
+        Phase::AtCap => sink(&Event::AtCap {
+            time,
+            direction: model.state.slip_direction,
+        }),
         Phase::Flight => {}
     }
 }

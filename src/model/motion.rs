@@ -73,12 +73,12 @@ fn oscillation(osc: &Oscillator, y0: f64, v0: f64, q: f64) -> Signal {
     let y = y0 - equilibrium;
     Signal::oscillation(
         equilibrium,
-        Wave {
-            decay: osc.decay_rate,
-            freq: osc.damped_frequency,
-            cos_coeff: y,
-            sin_coeff: (v0 + osc.decay_rate * y) / osc.damped_frequency,
-        },
+        Wave::new(
+            osc.decay_rate,
+            osc.damped_frequency,
+            y,
+            (v0 + osc.decay_rate * y) / osc.damped_frequency,
+        ),
     )
 }
 
@@ -127,6 +127,36 @@ impl Dynamics {
                     pm.push(EventKind::SlipPositive, cap.combine(1.0, &spring, -k));
                     pm.push(EventKind::SlipNegative, cap.combine(1.0, &spring, k));
                 }
+            }
+            Phase::AtCap => {
+                let sign = state.slip_direction;
+                let x3s = oscillation(&self.normal, x3, v3, a3);
+                let ratio = self.friction * self.normal_stiffness / self.tangential_stiffness;
+                let spring = x3s.scaled(-sign * ratio);
+                let v3s = x3s.derivative();
+                pm.motion = Motion {
+                    x1: spring.combine(1.0, &Signal::constant(x1 - state.spring_elongation), 1.0),
+                    x3: x3s,
+                    v1: v3s.scaled(-sign * ratio),
+                    v3: v3s,
+                    spring,
+                };
+                pm.push(EventKind::Separation, self.separation_function(&pm.motion));
+                // sign (a1_cap - a1_slip) and sign (a1_stick - a1_cap): both >= 0 while the
+                // boundary holds (a1_cap keeps the spring on the cap).
+                let to_slip = v3s
+                    .derivative()
+                    .combine(-ratio, &x3s, -self.tangential_stiffness * ratio / self.mass)
+                    .combine(1.0, &Signal::constant(-sign * a1), 1.0);
+                let to_stick =
+                    to_slip.combine(-1.0, &v3s, self.tangential.damping * ratio / self.mass);
+                let kind = if sign > 0.0 {
+                    EventKind::SlipPositive
+                } else {
+                    EventKind::SlipNegative
+                };
+                pm.push(kind, to_slip);
+                pm.push(EventKind::Stick, to_stick);
             }
             Phase::Slip => {
                 let sign = state.slip_direction;

@@ -12,9 +12,22 @@ pub struct Wave {
     pub freq: f64,
     pub cos_coeff: f64,
     pub sin_coeff: f64,
+    /// Sum of the amplitudes merged into this wave: the scale of its rounding error.
+    pub magnitude: f64,
 }
 
 impl Wave {
+    /// `e^(-decay t) (c cos(freq t) + s sin(freq t))`.
+    pub fn new(decay: f64, freq: f64, c: f64, s: f64) -> Wave {
+        Wave {
+            decay,
+            freq,
+            cos_coeff: c,
+            sin_coeff: s,
+            magnitude: c.hypot(s),
+        }
+    }
+
     fn amplitude(&self) -> f64 {
         self.cos_coeff.hypot(self.sin_coeff)
     }
@@ -23,6 +36,7 @@ impl Wave {
         Wave {
             cos_coeff: self.cos_coeff * k,
             sin_coeff: self.sin_coeff * k,
+            magnitude: self.magnitude * k.abs(),
             ..self
         }
     }
@@ -32,6 +46,7 @@ impl Wave {
         Wave {
             cos_coeff: -b * self.cos_coeff + w * self.sin_coeff,
             sin_coeff: -b * self.sin_coeff - w * self.cos_coeff,
+            magnitude: self.magnitude * b.hypot(w),
             ..self
         }
     }
@@ -43,6 +58,7 @@ impl Wave {
         Wave {
             cos_coeff: (-b * self.cos_coeff - w * self.sin_coeff) / d,
             sin_coeff: (w * self.cos_coeff - b * self.sin_coeff) / d,
+            magnitude: self.magnitude / d.sqrt(),
             ..self
         }
     }
@@ -52,6 +68,9 @@ impl Wave {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Signal {
     pub poly: [f64; 3],
+    /// Sum of the magnitudes that were added up into each polynomial coefficient: the
+    /// scale of its rounding error, which a cancelled coefficient no longer shows.
+    pub poly_scale: [f64; 3],
     pub waves: [Wave; 2],
     pub wave_count: usize,
 }
@@ -67,16 +86,14 @@ pub struct Jet {
 impl Signal {
     /// A constant.
     pub fn constant(c: f64) -> Signal {
-        Signal {
-            poly: [c, 0.0, 0.0],
-            ..Signal::default()
-        }
+        Signal::quadratic(c, 0.0, 0.0)
     }
 
     /// `c0 + c1 t + c2 t^2`.
     pub fn quadratic(c0: f64, c1: f64, c2: f64) -> Signal {
         Signal {
             poly: [c0, c1, c2],
+            poly_scale: [c0.abs(), c1.abs(), c2.abs()],
             ..Signal::default()
         }
     }
@@ -92,6 +109,26 @@ impl Signal {
         if wave.cos_coeff == 0.0 && wave.sin_coeff == 0.0 {
             return;
         }
+        // Waves of one oscillator merge, so that most signals keep a single wave.
+        for w in &mut self.waves[..self.wave_count] {
+            if w.decay == wave.decay && w.freq == wave.freq {
+                w.cos_coeff += wave.cos_coeff;
+                w.sin_coeff += wave.sin_coeff;
+                w.magnitude += wave.magnitude;
+                if w.cos_coeff == 0.0 && w.sin_coeff == 0.0 {
+                    // Cancelled exactly: keep the rounding scale in the polynomial's.
+                    self.poly_scale[0] += wave.magnitude;
+                    self.wave_count -= 1;
+                    if self.wave_count == 1
+                        && self.waves[0].cos_coeff == 0.0
+                        && self.waves[0].sin_coeff == 0.0
+                    {
+                        self.waves[0] = self.waves[1];
+                    }
+                }
+                return;
+            }
+        }
         assert!(self.wave_count < 2, "a phase signal has at most two waves");
         self.waves[self.wave_count] = wave;
         self.wave_count += 1;
@@ -104,6 +141,9 @@ impl Signal {
     /// `k self`.
     pub fn scaled(&self, k: f64) -> Signal {
         let mut s = Signal::quadratic(self.poly[0] * k, self.poly[1] * k, self.poly[2] * k);
+        for i in 0..3 {
+            s.poly_scale[i] = self.poly_scale[i] * k.abs();
+        }
         for w in self.waves() {
             s.push_wave(w.scaled(k));
         }
@@ -115,6 +155,7 @@ impl Signal {
         let mut s = self.scaled(a);
         for i in 0..3 {
             s.poly[i] += other.poly[i] * b;
+            s.poly_scale[i] += other.poly_scale[i] * b.abs();
         }
         for w in other.waves() {
             s.push_wave(w.scaled(b));
@@ -125,6 +166,7 @@ impl Signal {
     /// The time derivative.
     pub fn derivative(&self) -> Signal {
         let mut s = Signal::quadratic(self.poly[1], 2.0 * self.poly[2], 0.0);
+        s.poly_scale = [self.poly_scale[1], 2.0 * self.poly_scale[2], 0.0];
         for w in self.waves() {
             s.push_wave(w.derivative());
         }
@@ -138,9 +180,11 @@ impl Signal {
             "integral of a quadratic is not representable"
         );
         let mut s = Signal::quadratic(0.0, self.poly[0], 0.5 * self.poly[1]);
+        s.poly_scale = [0.0, self.poly_scale[0], 0.5 * self.poly_scale[1]];
         for w in self.waves() {
             let a = w.antiderivative();
             s.poly[0] -= a.cos_coeff;
+            s.poly_scale[0] += a.cos_coeff.abs();
             s.push_wave(a);
         }
         s
@@ -154,11 +198,12 @@ impl Signal {
     /// Value and first two derivatives at `t`, sharing one exp/sin/cos per wave.
     pub fn jet(&self, t: f64) -> Jet {
         let [c0, c1, c2] = self.poly;
+        let [s0, s1, s2] = self.poly_scale;
         let mut value = [c0 + t * (c1 + t * c2), c1 + 2.0 * c2 * t, 2.0 * c2];
         let mut scale = [
-            c0.abs() + (c1 * t).abs() + (c2 * t * t).abs(),
-            c1.abs() + (2.0 * c2 * t).abs(),
-            (2.0 * c2).abs(),
+            s0 + s1 * t.abs() + s2 * t * t,
+            s1 + 2.0 * s2 * t.abs(),
+            2.0 * s2,
         ];
         for w in self.waves() {
             let e = (-w.decay * t).exp();
@@ -167,7 +212,7 @@ impl Signal {
             for k in 0..3 {
                 let term = e * (wv.cos_coeff * cs + wv.sin_coeff * sn);
                 value[k] += term;
-                scale[k] += e * wv.amplitude();
+                scale[k] += e * wv.magnitude;
                 wv = wv.derivative();
             }
         }
@@ -196,12 +241,15 @@ impl Signal {
         0.0
     }
 
-    /// The first time in `(0, horizon]` at which `f` passes from positive to `<= 0`
+    /// The first time in `(from, horizon]` at which `f` passes from positive to `<= 0`
     /// (a root where `f` only touches zero without going below is no crossing). The
     /// returned time has `f <= 0` there, within one or two ulps of the true crossing.
-    pub fn first_crossing(&self, horizon: f64) -> Option<f64> {
-        if !(horizon > 0.0) {
+    pub fn first_crossing(&self, from: f64, horizon: f64) -> Option<f64> {
+        if !(horizon > from) {
             return None;
+        }
+        if self.wave_count == 0 {
+            return self.first_crossing_poly(from, horizon);
         }
         // Quick exclusion: the constant term dominates every other term for all t >= 0.
         if self.poly[1] == 0.0 && self.poly[2] == 0.0 {
@@ -210,34 +258,87 @@ impl Signal {
                 return None;
             }
             if self.wave_count == 1 {
-                return self.first_crossing_one_wave(horizon);
+                return self.first_crossing_one_wave(from, horizon);
             }
         }
-        self.first_crossing_bisect(horizon)
+        self.first_crossing_bisect(from, horizon)
+    }
+
+    /// A quadratic: its roots in closed form, each polished on a bracket.
+    fn first_crossing_poly(&self, from: f64, horizon: f64) -> Option<f64> {
+        let [c0, c1, c2] = self.poly;
+        let mut roots = [f64::NAN; 2];
+        if c2 == 0.0 {
+            if c1 < 0.0 {
+                roots[0] = -c0 / c1;
+            }
+        } else {
+            let disc = c1 * c1 - 4.0 * c0 * c2;
+            if disc <= 0.0 {
+                // No real root, or a double root where f only touches zero.
+                return None;
+            }
+            let q = -0.5 * (c1 + c1.signum() * disc.sqrt());
+            let (r1, r2) = if q == 0.0 {
+                (0.0, 0.0)
+            } else {
+                (q / c2, c0 / q)
+            };
+            roots = if r1 <= r2 { [r1, r2] } else { [r2, r1] };
+        }
+        for r in roots {
+            // Only roots where f goes down; rounding may put one a little outside.
+            if !r.is_finite() || c1 + 2.0 * c2 * r >= 0.0 {
+                continue;
+            }
+            let slack = 4.0 * (r.abs().max(horizon).next_up() - r.abs().max(horizon));
+            if r < from - slack || r > horizon + slack {
+                continue;
+            }
+            let center = r.clamp(from, horizon);
+            let mut delta = slack.max(f64::MIN_POSITIVE);
+            for _ in 0..64 {
+                let a = (center - delta).max(from);
+                let b = (center + delta).min(horizon);
+                if self.eval(a) > 0.0 && self.eval(b) <= 0.0 {
+                    return Some(self.refine(a, b));
+                }
+                if a <= from && b >= horizon {
+                    break;
+                }
+                delta *= 4.0;
+            }
+        }
+        None
     }
 
     /// Constant plus one wave: the derivative's zeros are `pi/freq` apart and known in
     /// closed form, so `f` is monotone between them and each piece has at most one root.
-    fn first_crossing_one_wave(&self, horizon: f64) -> Option<f64> {
+    fn first_crossing_one_wave(&self, from: f64, horizon: f64) -> Option<f64> {
         let c = self.poly[0];
         let w = self.waves[0];
         let d = w.derivative();
         if w.freq == 0.0 {
-            return self.first_crossing_bisect(horizon);
+            return self.first_crossing_bisect(from, horizon);
         }
         // d(t) = e^(-bt) R cos(freq t - phase): zeros at (phase + pi/2 + k pi)/freq.
         let phase = d.sin_coeff.atan2(d.cos_coeff);
         let half = std::f64::consts::PI / w.freq;
         let mut first = (phase + std::f64::consts::FRAC_PI_2) / w.freq;
-        while first > 0.0 {
+        if first > from {
+            first -= half * ((first - from) / half).floor();
+        } else {
+            first += half * ((from - first) / half).floor();
+        }
+        while first > from {
             first -= half;
         }
-        while first <= 0.0 {
+        while first <= from {
             first += half;
         }
         let amp = w.amplitude();
-        let mut a = 0.0;
-        let mut fa = self.eval(0.0);
+        let mut a = from;
+        let mut fa = self.eval(from);
         let mut b = first.min(horizon);
         loop {
             let fb = self.eval(b);
@@ -260,13 +361,18 @@ impl Signal {
     /// General case: split `[0, horizon]` left to right, discarding intervals on which a
     /// second-order Taylor bound keeps `f` away from zero, and refining on intervals on
     /// which `f` is provably monotone.
-    fn first_crossing_bisect(&self, horizon: f64) -> Option<f64> {
+    fn first_crossing_bisect(&self, from: f64, horizon: f64) -> Option<f64> {
         let deriv = self.derivative();
         let min_half_width = horizon * 1e-15;
         let mut stack = [(0.0f64, 0.0f64); 128];
         let mut top = 1;
-        stack[0] = (0.0, horizon);
+        stack[0] = (from, horizon);
+        let mut budget = 100_000usize;
         while top > 0 {
+            budget -= 1;
+            if budget == 0 {
+                return self.first_crossing_scan(from, horizon);
+            }
             top -= 1;
             let (a, b) = stack[top];
             let c = 0.5 * (a + b);
@@ -291,6 +397,23 @@ impl Signal {
             stack[top] = (c, b);
             stack[top + 1] = (a, c);
             top += 2;
+        }
+        None
+    }
+
+    /// Last resort for a signal that stays within rounding of zero over a long stretch:
+    /// the first sign change on a uniform grid of 4096 intervals.
+    fn first_crossing_scan(&self, from: f64, horizon: f64) -> Option<f64> {
+        let n = 4096;
+        let mut a = from;
+        let mut fa = self.eval(a);
+        for i in 1..=n {
+            let b = from + (horizon - from) * i as f64 / n as f64;
+            let fb = self.eval(b);
+            if fa > 0.0 && fb <= 0.0 {
+                return Some(self.refine(a, b));
+            }
+            (a, fa) = (b, fb);
         }
         None
     }

@@ -9,6 +9,11 @@ pub enum Phase {
     Stick = 1,
     /// In contact, the tangential spring force at the cap, its dashpot off: condition (A).
     Slip = 2,
+    /// In contact, sticking with the spring force held at the cap while the cap changes:
+    /// slip would unload the spring at once and stick (dashpot on) would exceed the cap at
+    /// once, so the motion stays on the stick/slip boundary with the dashpot partly on
+    /// (the Filippov solution; the limit of a DEM code's stick/slip chatter as dt -> 0).
+    AtCap = 3,
 }
 
 impl Phase {
@@ -19,7 +24,7 @@ impl Phase {
 
     /// The phase of a serialized code.
     pub fn from_code(code: u8) -> Option<Phase> {
-        [Phase::Flight, Phase::Stick, Phase::Slip]
+        [Phase::Flight, Phase::Stick, Phase::Slip, Phase::AtCap]
             .into_iter()
             .find(|p| *p as u8 == code)
     }
@@ -66,7 +71,7 @@ pub struct State {
     /// Stored elongation `s` of the tangential spring (m); its force on the mass is `-k_t s`.
     pub spring_elongation: f64,
     pub phase: Phase,
-    /// `+1` or `-1`: the sign of `s` while slipping.
+    /// `+1` or `-1`: the sign of `s` while slipping or at the cap.
     pub slip_direction: f64,
     /// The `zeta_t` in use (changes per impact under rule `RigidBodyPerImpact`).
     pub tangential_damping_ratio: f64,
@@ -74,6 +79,8 @@ pub struct State {
     /// Completed contacts.
     pub impact_count: u32,
     pub last_impact: ImpactRecord,
+    /// The external force `(F1, F3)` of the last step (N).
+    pub external_force: [f64; 2],
     /// Work done by the external force since the start (J).
     pub external_work: f64,
     /// Mechanical energy at the start (J), for the total dissipated energy.

@@ -1,0 +1,478 @@
+//! The exact integrator's dynamics: step-split invariance, energy, rest and sliding on a
+//! slope, grazing and zero-speed touch-downs, bounces to rest, any step size, the force
+//! separation criterion, and an independent check of the closed form.
+
+mod common;
+use approx::assert_relative_eq;
+use common::*;
+use point_mass_impact::model::*;
+
+fn random_params(rng: &mut Rng) -> Parameters {
+    let kn = 10f64.powf(rng.uniform(4.0, 7.0));
+    Parameters {
+        mass: 10f64.powf(rng.uniform(-1.0, 2.0)),
+        normal_stiffness: kn,
+        tangential_stiffness: kn * 10f64.powf(rng.uniform(-1.5, 1.0)),
+        normal_restitution: rng.uniform(0.05, 0.95),
+        tangential_damping_ratio: rng.uniform(0.0, 0.9),
+        friction_angle: {
+            let u = rng.uniform(0.05, 1.4);
+            rng.pick(&[u, std::f64::consts::FRAC_PI_2])
+        },
+        gravity: rng.pick(&[0.0, 9.81]),
+        slope: {
+            let u = rng.uniform(-0.6, 0.6);
+            rng.pick(&[0.0, u])
+        },
+        separation: rng.pick(&[Separation::Overlap, Separation::Force]),
+        ..Parameters::default()
+    }
+}
+
+fn random_start(rng: &mut Rng) -> ([f64; 2], [f64; 2]) {
+    let speed = rng.uniform(0.1, 15.0);
+    let alpha = rng.uniform(0.0, 85.0);
+    let v = incoming(speed, alpha);
+    let sign = rng.pick(&[1.0, -1.0]);
+    let height = rng.uniform(0.0, 0.05);
+    ([0.0, rng.pick(&[0.0, height])], [sign * v[0], v[1]])
+}
+
+fn state_distance(a: &State, b: &State, model: &ContactModel) -> f64 {
+    // Relative to the impact's length and speed scales.
+    let v = a.velocity[0]
+        .hypot(a.velocity[1])
+        .max(b.velocity[0].hypot(b.velocity[1]))
+        .max(1e-3);
+    let l = v / model.normal_oscillator().natural_frequency;
+    let dx = (a.position[0] - b.position[0])
+        .abs()
+        .max((a.position[1] - b.position[1]).abs())
+        / l.max(a.position[0].abs()).max(a.position[1].abs());
+    let dv = (a.velocity[0] - b.velocity[0])
+        .abs()
+        .max((a.velocity[1] - b.velocity[1]).abs())
+        / v;
+    dx.max(dv)
+}
+
+/// Advancing by H gives the same state however H is cut (1e-12 relative): 300 random
+/// cases, each cut into 1 to 200 random pieces.
+#[test]
+fn step_split_invariance() {
+    let mut rng = Rng(7);
+    let mut worst: f64 = 0.0;
+    for _ in 0..300 {
+        let p = random_params(&mut rng);
+        let (x, v) = random_start(&mut rng);
+        let f1 = rng.uniform(-5.0, 5.0);
+        let f3 = rng.uniform(-20.0, 5.0);
+        let force = [f1, rng.pick(&[0.0, f3])];
+        let mut one = ContactModel::new(p, x, v).unwrap();
+        let mut many = one.clone();
+        let h = one.contact_time() * rng.uniform(0.5, 6.0);
+        one.advance(h, force, &mut |_| {}).unwrap();
+        let pieces = 1 + (rng.next_u64() % 200) as usize;
+        let mut cuts: Vec<f64> = (0..pieces - 1).map(|_| rng.uniform(0.0, h)).collect();
+        cuts.push(0.0);
+        cuts.push(h);
+        cuts.sort_by(f64::total_cmp);
+        for w in cuts.windows(2) {
+            if w[1] > w[0] {
+                many.advance(w[1] - w[0], force, &mut |_| {}).unwrap();
+            }
+        }
+        let (a, b) = (one.state(), many.state());
+        assert_eq!(a.phase, b.phase, "{p:?}");
+        assert_eq!(a.impact_count, b.impact_count, "{p:?}");
+        let d = state_distance(a, b, &one);
+        worst = worst.max(d);
+        assert!(
+            d <= 1e-12,
+            "relative difference {d:e} for {p:?} from {x:?} {v:?} in {pieces} pieces"
+        );
+    }
+    println!("worst relative difference {worst:e}");
+}
+
+/// Energy never increases without external work: 10,000 seeded random cases (stick,
+/// slip, slopes, bounces, both separation criteria), checked after every one of 20 steps.
+#[test]
+fn energy_never_increases() {
+    let mut rng = Rng(2026);
+    let mut contacts = 0;
+    let mut slips = 0;
+    for case in 0..10_000 {
+        let p = random_params(&mut rng);
+        let (x, v) = random_start(&mut rng);
+        let mut model = ContactModel::new(p, x, v).unwrap();
+        let h = model.contact_time() * rng.uniform(0.05, 1.0);
+        let mut e_prev = model.energy();
+        let scale = e_prev
+            .abs()
+            .max(0.5 * p.mass * (v[0] * v[0] + v[1] * v[1]))
+            .max(1e-9);
+        for _ in 0..20 {
+            model
+                .advance(h, [0.0, 0.0], &mut |e| {
+                    if matches!(e, Event::StickToSlip { .. }) {
+                        slips += 1;
+                    }
+                })
+                .unwrap();
+            let e = model.energy();
+            assert!(
+                e <= e_prev + 1e-12 * scale,
+                "case {case}: energy rose by {:e} ({p:?})",
+                e - e_prev
+            );
+            e_prev = e;
+        }
+        contacts +=
+            model.state().impact_count as usize + usize::from(model.state().phase.in_contact());
+        assert!(model.energy_dissipated() >= -1e-12 * scale);
+    }
+    assert!(
+        contacts > 5000 && slips > 1000,
+        "{contacts} contacts, {slips} slips"
+    );
+}
+
+/// A mass dropped on a slope flatter than phi comes to rest in sustained contact at the
+/// static equilibrium x3 = -m g cos(theta)/k_n, s = m g sin(theta)/k_t.
+#[test]
+fn comes_to_rest_on_a_slope() {
+    for separation in [Separation::Overlap, Separation::Force] {
+        let theta = 0.3f64;
+        let p = Parameters {
+            gravity: 9.81,
+            slope: theta,
+            friction_angle: 0.5,
+            normal_stiffness: 1e5,
+            tangential_stiffness: 1e5,
+            normal_restitution: 0.5,
+            tangential_damping_ratio: 0.3,
+            separation,
+            ..Parameters::default()
+        };
+        let mut model = ContactModel::new(p, [0.0, 0.01], [0.5, -1.0]).unwrap();
+        let mut steps = 0;
+        while model.state().time < 20.0 {
+            model.advance(1e-3, [0.0, 0.0], &mut |_| {}).unwrap();
+            steps += 1;
+        }
+        let s = model.state();
+        assert!(steps == 20_000);
+        assert_eq!(s.phase, Phase::Stick, "{separation:?}");
+        assert!(s.impact_count >= 1);
+        let g = 9.81;
+        assert_relative_eq!(
+            s.position[1],
+            -p.mass * g * theta.cos() / p.normal_stiffness,
+            max_relative = 1e-9
+        );
+        assert_relative_eq!(
+            s.spring_elongation,
+            p.mass * g * theta.sin() / p.tangential_stiffness,
+            max_relative = 1e-9
+        );
+        assert!(s.velocity[0].abs() < 1e-9 && s.velocity[1].abs() < 1e-9);
+        // A 100 s step at rest changes nothing.
+        let before = *model.state();
+        model.advance(100.0, [0.0, 0.0], &mut |_| {}).unwrap();
+        assert_relative_eq!(
+            model.state().position[1],
+            before.position[1],
+            max_relative = 1e-12
+        );
+    }
+}
+
+/// On a slope steeper than phi the mass slides with a = g (sin(theta) - mu cos(theta)).
+#[test]
+fn slides_down_a_slope_steeper_than_phi() {
+    let (theta, phi) = (0.5f64, 0.3f64);
+    let p = Parameters {
+        gravity: 9.81,
+        slope: theta,
+        friction_angle: phi,
+        normal_stiffness: 1e5,
+        tangential_stiffness: 1e5,
+        normal_restitution: 0.3,
+        ..Parameters::default()
+    };
+    let mut model = ContactModel::new(p, [0.0, 0.0], [0.0, 0.0]).unwrap();
+    model.advance(2.0, [0.0, 0.0], &mut |_| {}).unwrap();
+    let v0 = model.state().velocity[0];
+    model.advance(1.0, [0.0, 0.0], &mut |_| {}).unwrap();
+    let s = model.state();
+    assert_eq!(s.phase, Phase::Slip);
+    let a = 9.81 * (theta.sin() - phi.tan() * theta.cos());
+    assert_relative_eq!(s.velocity[0] - v0, a, max_relative = 1e-8);
+}
+
+/// A grazing touch-down (v3 = 0 at x3 = 0, no gravity) and a zero-speed touch-down under
+/// gravity; a touch that only grazes the plane ends without an event storm.
+#[test]
+fn grazing_and_zero_speed_touchdowns() {
+    // Sliding along the surface with no normal motion and no force: stays in flight.
+    let mut m = ContactModel::new(Parameters::default(), [0.0, 0.0], [3.0, 0.0]).unwrap();
+    m.advance(1.0, [0.0, 0.0], &mut |_| {}).unwrap();
+    assert_eq!(m.state().phase, Phase::Flight);
+    assert_eq!(m.state().position, [3.0, 0.0]);
+    // Released at rest on the surface under gravity: settles into contact.
+    let p = Parameters {
+        gravity: 9.81,
+        ..Parameters::default()
+    };
+    let mut m = ContactModel::new(p, [0.0, 0.0], [0.0, 0.0]).unwrap();
+    assert_eq!(m.state().phase, Phase::Stick);
+    m.advance(1.0, [0.0, 0.0], &mut |_| {}).unwrap();
+    assert_eq!(m.state().impact_count, 0);
+    assert_relative_eq!(m.state().position[1], -9.81 / 1e6, max_relative = 1e-9);
+    // A parabola that peaks exactly at x3 = 0 from above: touches, no contact.
+    let g: f64 = 9.81;
+    let v3: f64 = 2.0;
+    let mut m = ContactModel::new(p, [0.0, -v3 * v3 / (2.0 * g) + 1e-15], [1.0, v3]).unwrap();
+    let mut n = 0;
+    m.advance(1.0, [0.0, 0.0], &mut |_| n += 1).unwrap();
+    assert!(n < 10);
+    // A zero-speed touch-down reached from a drop.
+    let mut m = ContactModel::new(p, [0.0, 0.2], [0.0, 0.0]).unwrap();
+    let mut touch = Vec::new();
+    m.advance(0.25, [0.0, 0.0], &mut |e| {
+        if let Event::Touchdown { time, velocity } = e {
+            touch.push((*time, *velocity));
+        }
+    })
+    .unwrap();
+    assert_relative_eq!(touch[0].0, (2.0 * 0.2 / g).sqrt(), max_relative = 1e-12);
+    assert_relative_eq!(
+        touch[0].1[1],
+        -(2.0 * g * 0.2f64).sqrt(),
+        max_relative = 1e-12
+    );
+}
+
+/// Bounces that shrink toward rest end after finitely many impacts, in one long step.
+#[test]
+fn bounces_shrink_to_rest() {
+    for (r, separation) in [
+        (0.9, Separation::Overlap),
+        (0.7, Separation::Force),
+        (0.95, Separation::Overlap),
+    ] {
+        let p = Parameters {
+            gravity: 9.81,
+            normal_restitution: r,
+            normal_stiffness: 1e5,
+            tangential_stiffness: 1e5,
+            friction_angle: 0.6,
+            separation,
+            ..Parameters::default()
+        };
+        let mut m = ContactModel::new(p, [0.0, 1.0], [1.0, 0.0]).unwrap();
+        let mut events = 0;
+        m.advance(100.0, [0.0, 0.0], &mut |_| events += 1).unwrap();
+        let s = m.state();
+        assert!(s.phase.in_contact());
+        assert!(
+            s.impact_count > 3 && s.impact_count < 1000,
+            "{} impacts",
+            s.impact_count
+        );
+        assert!(events < 10_000, "{events}");
+        assert!(s.velocity[0].abs() < 1e-9 && s.velocity[1].abs() < 1e-9);
+        println!("R_en {r}: {} impacts, {events} events", s.impact_count);
+    }
+}
+
+/// Steps from 1e-9 s to 100 s all give the same trajectory.
+#[test]
+fn steps_of_any_size() {
+    let p = Parameters {
+        gravity: 9.81,
+        friction_angle: 0.4,
+        normal_restitution: 0.6,
+        ..Parameters::default()
+    };
+    let start = ([0.0, 0.0], incoming(5.0, 50.0));
+    let mut reference = ContactModel::new(p, start.0, start.1).unwrap();
+    reference.advance(1e-3, [0.0, 0.0], &mut |_| {}).unwrap();
+    for h in [1e-9f64, 1e-7, 1e-6, 1e-5, 1e-4] {
+        let mut m = ContactModel::new(p, start.0, start.1).unwrap();
+        let n = (1e-3 / h).round() as usize;
+        for _ in 0..n {
+            m.advance(h, [0.0, 0.0], &mut |_| {}).unwrap();
+        }
+        assert!(
+            state_distance(m.state(), reference.state(), &m) < 1e-10,
+            "h {h}"
+        );
+    }
+    let mut m = ContactModel::new(p, start.0, start.1).unwrap();
+    m.advance(100.0, [0.0, 0.0], &mut |_| {}).unwrap();
+    let mut n = ContactModel::new(p, start.0, start.1).unwrap();
+    for _ in 0..100 {
+        n.advance(1.0, [0.0, 0.0], &mut |_| {}).unwrap();
+    }
+    assert_eq!(m.state().impact_count, n.state().impact_count);
+    assert!(state_distance(m.state(), n.state(), &m) < 1e-9);
+}
+
+/// The force criterion: the contact ends when the normal force reaches zero, which
+/// happens before x3 returns to 0, and the force is never tensile.
+#[test]
+fn force_separation_criterion() {
+    let p = Parameters {
+        separation: Separation::Force,
+        ..case(0.5, 0.2, 1.0)
+    };
+    let mut m = ContactModel::new(p, [0.0, 0.0], incoming(10.0, 30.0)).unwrap();
+    let t_c = m.contact_time();
+    let mut sep = None;
+    for _ in 0..300 {
+        m.advance(t_c / 200.0, [0.0, 0.0], &mut |e| {
+            if let Event::Separation { time, .. } = e {
+                sep = Some(*time);
+            }
+        })
+        .unwrap();
+        let f = m.contact_forces();
+        assert!(f.normal() >= -1e-6, "tensile force {}", f.normal());
+    }
+    let t = sep.expect("separated");
+    assert!(t < t_c, "earlier than the overlap criterion");
+    // Schwager & Poeschel: the force vanishes when tan(omega_d t) = ... ; check F_n = 0.
+    let o = *m.normal_oscillator();
+    let vn = 10.0 * (30f64).to_radians().cos();
+    let x = point_mass_impact::model::formulas::normal_penetration(&o, vn, t);
+    let v = point_mass_impact::model::formulas::normal_velocity(&o, vn, t);
+    assert!(
+        (-p.normal_stiffness * x - o.damping * v).abs()
+            < 1e-8 * p.normal_stiffness * vn / o.natural_frequency
+    );
+}
+
+/// The stick phase's closed form against the matrix exponential of the 5x5 augmented
+/// linear system (state x1, x3, v1, v3 and a constant 1 for the forcing), with nalgebra.
+#[test]
+fn stick_phase_matches_the_matrix_exponential() {
+    use nalgebra::{SMatrix, SVector};
+    let p = Parameters {
+        gravity: 9.81,
+        slope: 0.2,
+        ..case(0.4, 0.3, 0.6)
+    };
+    let force = [3.0, -7.0];
+    let mut m = ContactModel::new(p, [0.0, 0.0], incoming(2.0, 20.0)).unwrap();
+    assert_eq!(m.state().phase, Phase::Stick);
+    let s0 = *m.state();
+    let dt = m.contact_time() * 0.3;
+    m.advance(dt, force, &mut |_| {}).unwrap();
+    assert_eq!(m.state().phase, Phase::Stick);
+    let (kn, kt, mass) = (p.normal_stiffness, p.tangential_stiffness, p.mass);
+    let (en, et) = (
+        m.normal_oscillator().damping,
+        m.tangential_oscillator().damping,
+    );
+    let (g1, g3) = p.gravity_components();
+    let mut a = SMatrix::<f64, 5, 5>::zeros();
+    a[(0, 2)] = 1.0;
+    a[(1, 3)] = 1.0;
+    a[(2, 0)] = -kt / mass;
+    a[(2, 2)] = -et / mass;
+    a[(2, 4)] = g1 + force[0] / mass;
+    a[(3, 1)] = -kn / mass;
+    a[(3, 3)] = -en / mass;
+    a[(3, 4)] = g3 + force[1] / mass;
+    let x0 = SVector::<f64, 5>::from([
+        s0.position[0],
+        s0.position[1],
+        s0.velocity[0],
+        s0.velocity[1],
+        1.0,
+    ]);
+    let x = (a * dt).exp() * x0;
+    let s = m.state();
+    let scale = 2.0 / m.normal_oscillator().natural_frequency;
+    assert!((x[0] - s.position[0]).abs() < 1e-9 * scale);
+    assert!((x[1] - s.position[1]).abs() < 1e-9 * scale);
+    assert!((x[2] - s.velocity[0]).abs() < 1e-9 * 2.0);
+    assert!((x[3] - s.velocity[1]).abs() < 1e-9 * 2.0);
+}
+
+/// Events carry the right times: stick to slip where k_t|s| reaches the cap.
+#[test]
+fn stick_slip_events_sit_on_the_cap() {
+    let p = Parameters {
+        friction_angle: 30f64.to_radians(),
+        ..case(0.4, 0.3, 1.0)
+    };
+    let mut m = ContactModel::new(p, [0.0, 0.0], incoming(10.0, 25.0)).unwrap();
+    let mut snapshots = Vec::new();
+    let mut last = *m.state();
+    for _ in 0..2000 {
+        let before = *m.state();
+        let mut hit = None;
+        m.advance(m.contact_time() / 1000.0, [0.0, 0.0], &mut |e| {
+            if let Event::StickToSlip { time, .. } = e {
+                hit = Some(*time);
+            }
+        })
+        .unwrap();
+        if hit.is_some() {
+            snapshots.push((before, hit.unwrap()));
+        }
+        last = *m.state();
+    }
+    assert!(!snapshots.is_empty());
+    let _ = last;
+    for (before, t) in snapshots {
+        let mut probe = m.clone();
+        probe.set_state(before);
+        probe
+            .advance(t - before.time, [0.0, 0.0], &mut |_| {})
+            .unwrap();
+        let s = probe.state();
+        let cap = p.friction_coefficient() * p.normal_stiffness * (-s.position[1]);
+        assert_relative_eq!(
+            p.tangential_stiffness * s.spring_elongation.abs(),
+            cap,
+            max_relative = 1e-9
+        );
+    }
+}
+
+/// Impact record: angles, duration and the dissipated energy of a gravity-free impact.
+#[test]
+fn impact_record_is_consistent() {
+    let (rec, _) = impact(case(0.5, 0.2, 0.3), incoming(8.0, 40.0));
+    let v_in = incoming(8.0, 40.0);
+    assert_relative_eq!(
+        rec.incidence_angle,
+        40f64.to_radians(),
+        max_relative = 1e-12
+    );
+    assert_relative_eq!(
+        rec.reflection_angle,
+        rec.takeoff_velocity[0].atan2(rec.takeoff_velocity[1]),
+        max_relative = 1e-12
+    );
+    let ke = |v: [f64; 2]| 0.5 * (v[0] * v[0] + v[1] * v[1]);
+    assert_relative_eq!(
+        rec.energy_dissipated,
+        ke(v_in) - ke(rec.takeoff_velocity),
+        max_relative = 1e-10
+    );
+    assert_relative_eq!(
+        rec.normal_ratio,
+        -rec.takeoff_velocity[1] / v_in[1],
+        max_relative = 1e-15
+    );
+    assert_relative_eq!(
+        rec.tangential_ratio,
+        rec.takeoff_velocity[0] / v_in[0],
+        max_relative = 1e-15
+    );
+}
