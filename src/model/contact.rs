@@ -395,14 +395,15 @@ impl ContactModel {
         });
     }
 
-    /// The explicit integrator's contact test at a step end (DEM style).
+    /// The explicit integrator's contact test at a step end (DEM style). A mass exactly on
+    /// the surface and moving in counts as touching, as in the exact integrator.
     pub(crate) fn explicit_in_contact(&self, x3: f64, v3: f64) -> bool {
+        let touching = x3 < 0.0 || (x3 == 0.0 && v3 < 0.0);
+        let d = &self.dynamics;
         match self.params.separation {
-            super::params::Separation::Overlap => x3 < 0.0,
+            super::params::Separation::Overlap => touching,
             super::params::Separation::Force => {
-                x3 < 0.0
-                    && -self.dynamics.normal_stiffness * x3 - self.dynamics.normal.damping * v3
-                        > 0.0
+                touching && -d.normal_stiffness * x3 - d.normal.damping * v3 > 0.0
             }
         }
     }

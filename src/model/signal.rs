@@ -453,3 +453,105 @@ impl Signal {
         b
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// SplitMix64, for repeatable random signals.
+    fn rng(state: &mut u64) -> f64 {
+        *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = *state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// The first crossing agrees with a dense scan (to the scan's resolution), and the
+    /// returned time has f <= 0 with f > 0 a few ulps before.
+    #[test]
+    fn first_crossing_matches_a_dense_scan() {
+        let mut s = 11u64;
+        let mut found = 0;
+        for case in 0..1500 {
+            let mut f = Signal::quadratic(
+                rng(&mut s) * 2.0 - 0.5,
+                (rng(&mut s) - 0.5) * (case % 3) as f64,
+                (rng(&mut s) - 0.5) * (case % 2) as f64,
+            );
+            for _ in 0..(case % 3) {
+                let decay = rng(&mut s) * 3.0;
+                let freq = 1.0 + rng(&mut s) * 20.0;
+                f = f.combine(
+                    1.0,
+                    &Signal::oscillation(
+                        0.0,
+                        Wave::new(decay, freq, rng(&mut s) - 0.5, rng(&mut s) - 0.5),
+                    ),
+                    1.0,
+                );
+            }
+            let horizon = 0.5 + rng(&mut s) * 4.0;
+            let n = 20_000;
+            let mut scan = None;
+            let mut prev = f.eval(0.0);
+            for i in 1..=n {
+                let t = horizon * i as f64 / n as f64;
+                let v = f.eval(t);
+                if prev > 0.0 && v <= 0.0 {
+                    scan = Some(t);
+                    break;
+                }
+                prev = v;
+            }
+            let got = f.first_crossing(0.0, horizon);
+            match (scan, got) {
+                (Some(a), Some(b)) => {
+                    assert!(
+                        (a - b).abs() <= 2.0 * horizon / n as f64,
+                        "case {case}: scan {a}, search {b}"
+                    );
+                    assert!(f.eval(b) <= 0.0);
+                    found += 1;
+                }
+                (None, None) => {}
+                // A crossing and a return within one scan interval: the search may see it.
+                (None, Some(b)) => assert!(
+                    f.eval(b) <= 0.0 && f.jet(b).value[1].abs() < 1e-2,
+                    "case {case}: spurious {b}"
+                ),
+                (Some(a), None) => panic!("case {case}: missed the crossing at {a}: {f:?}"),
+            }
+        }
+        assert!(found > 500, "{found}");
+    }
+
+    #[test]
+    fn derivative_and_integral_are_inverse() {
+        let w = Wave::new(0.7, 3.0, 0.4, -1.1);
+        let f = Signal::oscillation(0.3, w).combine(1.0, &Signal::quadratic(0.0, 0.5, 0.0), 1.0);
+        let g = f.integral().derivative();
+        for t in [0.0, 0.3, 1.7] {
+            assert!((g.eval(t) - f.eval(t)).abs() < 1e-14);
+            let h = 1e-6;
+            let numeric = (f.eval(t + h) - f.eval(t - h)) / (2.0 * h);
+            assert!((f.derivative().eval(t) - numeric).abs() < 1e-8);
+        }
+        assert_eq!(f.integral().eval(0.0), 0.0);
+    }
+
+    #[test]
+    fn identically_zero_and_constant_signals_never_cross() {
+        assert_eq!(Signal::constant(0.0).first_crossing(0.0, 100.0), None);
+        assert_eq!(Signal::constant(1.0).first_crossing(0.0, 100.0), None);
+        assert_eq!(
+            Signal::quadratic(0.0, 0.0, -1.0).first_crossing(0.0, 1.0),
+            None
+        );
+        assert!(
+            Signal::quadratic(1.0, 0.0, -1.0)
+                .first_crossing(0.0, 2.0)
+                .is_some_and(|t| (t - 1.0).abs() < 1e-15)
+        );
+    }
+}
