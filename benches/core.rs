@@ -1,1 +1,146 @@
-fn main() {}
+//! Benchmarks of the physics core (`cargo bench --bench core`). Not a test: it prints
+//! timings, each also as a ratio to a baseline measured in the same run, for BENCHMARKS.md.
+//!
+//! Baseline: one evaluation of eq. (10), the closed-form normal penetration (one exp and
+//! one sin), the unit of work the closed-form phases are built from.
+
+use point_mass_impact::model::formulas::{self, restitution_from_damping_ratio};
+use point_mass_impact::model::*;
+use std::hint::black_box;
+use std::time::Instant;
+
+/// Median over 15 batches of the time per call, in nanoseconds.
+fn time_per_call(mut f: impl FnMut()) -> f64 {
+    // Size a batch to about 20 ms.
+    let mut n = 1usize;
+    loop {
+        let t = Instant::now();
+        for _ in 0..n {
+            f();
+        }
+        if t.elapsed().as_secs_f64() > 0.02 {
+            break;
+        }
+        n *= 2;
+    }
+    let mut samples: Vec<f64> = (0..15)
+        .map(|_| {
+            let t = Instant::now();
+            for _ in 0..n {
+                f();
+            }
+            t.elapsed().as_secs_f64() * 1e9 / n as f64
+        })
+        .collect();
+    samples.sort_by(f64::total_cmp);
+    samples[samples.len() / 2]
+}
+
+fn paper_impact(params: Parameters) -> ContactModel {
+    let a = 30f64.to_radians();
+    ContactModel::new(params, [0.0, 0.0], [10.0 * a.sin(), -10.0 * a.cos()]).unwrap()
+}
+
+fn main() {
+    let fig6 = Parameters::default();
+    let normal = formulas::Oscillator::new(1.0, 1e6, 0.75);
+    let baseline = time_per_call(|| {
+        black_box(formulas::normal_penetration(
+            black_box(&normal),
+            black_box(8.66),
+            black_box(1.3e-3),
+        ));
+    });
+
+    let prepared = paper_impact(fig6);
+    let t_c = prepared.contact_time();
+    let impact = time_per_call(|| {
+        let mut m = black_box(&prepared).clone();
+        m.advance(1.5 * t_c, [0.0, 0.0], &mut |_| {}).unwrap();
+        black_box(m.state().last_impact.tangential_ratio);
+    });
+    let mut exact = prepared.clone();
+    exact.advance(1.5 * t_c, [0.0, 0.0], &mut |_| {}).unwrap();
+    let exact_ret = exact.state().last_impact.tangential_ratio;
+
+    let sliding = paper_impact(Parameters {
+        friction_angle: 20f64.to_radians(),
+        ..fig6
+    });
+    let impact_slip = time_per_call(|| {
+        let mut m = black_box(&sliding).clone();
+        m.advance(1.5 * t_c, [0.0, 0.0], &mut |_| {}).unwrap();
+        black_box(m.state().last_impact.tangential_ratio);
+    });
+
+    let explicit_params = Parameters {
+        integrator: Integrator::CentralDifference,
+        ..fig6
+    };
+    let prepared_explicit = paper_impact(explicit_params);
+    let explicit = time_per_call(|| {
+        let mut m = black_box(&prepared_explicit).clone();
+        m.advance(1.5 * t_c, [0.0, 0.0], &mut |_| {}).unwrap();
+        black_box(m.state().last_impact.tangential_ratio);
+    });
+    let mut e = prepared_explicit.clone();
+    e.advance(1.5 * t_c, [0.0, 0.0], &mut |_| {}).unwrap();
+    let explicit_ret = e.state().last_impact.tangential_ratio;
+
+    // A mass at rest on a slope (settled for 10 s), then steps of 1 ms.
+    let resting_params = Parameters {
+        gravity: 9.81,
+        slope: 0.2,
+        friction_angle: 0.6,
+        normal_restitution: restitution_from_damping_ratio(0.3),
+        ..fig6
+    };
+    let mut resting = ContactModel::new(resting_params, [0.0, 0.0], [0.0, 0.0]).unwrap();
+    resting.advance(10.0, [0.0, 0.0], &mut |_| {}).unwrap();
+    assert_eq!(resting.state().phase, Phase::Stick);
+    let rest_step = time_per_call(|| {
+        black_box(&mut resting)
+            .advance(1e-3, [0.0, 0.0], &mut |_| {})
+            .unwrap();
+    });
+
+    let mut flying = ContactModel::new(
+        Parameters {
+            gravity: 9.81,
+            ..fig6
+        },
+        [0.0, 1e9],
+        [1.0, 0.0],
+    )
+    .unwrap();
+    let flight_step = time_per_call(|| {
+        black_box(&mut flying)
+            .advance(1e-3, [0.0, 0.0], &mut |_| {})
+            .unwrap();
+    });
+
+    println!("| what | ns per call | ratio to baseline |");
+    println!("|---|---:|---:|");
+    let row = |name: &str, ns: f64| println!("| {name} | {ns:.1} | {:.2} |", ns / baseline);
+    row("baseline: one evaluation of eq. (10) (exp + sin)", baseline);
+    row(
+        "one complete impact, exact (Fig. 6 case, no sliding)",
+        impact,
+    );
+    row(
+        "one complete impact, exact, sliding (phi = 20 deg)",
+        impact_slip,
+    );
+    row(
+        "one complete impact, central difference at t_c/50",
+        explicit,
+    );
+    row("one 1 ms step of a resting contact, exact", rest_step);
+    row("one 1 ms step of free flight, exact", flight_step);
+    println!();
+    println!(
+        "R_et of the Fig. 6 impact: exact {exact_ret:.6}, central difference at t_c/50 {explicit_ret:.6} (error {:.2e}, {:.1} %)",
+        (explicit_ret - exact_ret).abs(),
+        100.0 * (explicit_ret - exact_ret).abs() / exact_ret.abs()
+    );
+}

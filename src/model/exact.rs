@@ -45,6 +45,9 @@ pub fn advance(
     let mut events = 0usize;
     let mut zero_length = 0usize;
     let mut refused = [false; KINDS];
+    if free_flight(model, h, force) || at_rest(model, h, force) {
+        return Ok(());
+    }
     loop {
         let remaining = h - elapsed;
         let pm = model.dynamics.phase_motion(&model.state, force);
@@ -98,6 +101,66 @@ pub fn advance(
             });
         }
     }
+}
+
+/// The common case of a step in flight with no touch-down in it, without building the
+/// general phase machinery: `true` when the whole step was taken.
+fn free_flight(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
+    let d = &model.dynamics;
+    let s = &mut model.state;
+    let [x3, v3] = [s.position[1], s.velocity[1]];
+    if s.phase != Phase::Flight || (x3 < 0.0 && d.separation == super::params::Separation::Force) {
+        return false;
+    }
+    let a = [
+        d.gravity[0] + force[0] / d.mass,
+        d.gravity[1] + force[1] / d.mass,
+    ];
+    let height = super::signal::Signal::quadratic(x3, v3, 0.5 * a[1]);
+    // Heading away from the plane and no root of the height inside the step.
+    let clear =
+        x3 > 0.0 && (v3 >= 0.0 && a[1] >= 0.0 || x3 + h * (v3 + 0.5 * a[1] * h).min(v3) > 0.0);
+    if !clear && (height.heading() < 0.0 || height.first_crossing(0.0, h).is_some()) {
+        return false;
+    }
+    let dx = [
+        h * (s.velocity[0] + 0.5 * a[0] * h),
+        h * (v3 + 0.5 * a[1] * h),
+    ];
+    s.external_work += force[0] * dx[0] + force[1] * dx[1];
+    s.position = [s.position[0] + dx[0], x3 + dx[1]];
+    s.velocity = [s.velocity[0] + a[0] * h, v3 + a[1] * h];
+    s.time += h;
+    true
+}
+
+/// A sticking contact exactly at its static equilibrium under this force stays there:
+/// the closed form would give the same state bit for bit, so only time moves.
+fn at_rest(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
+    let d = &model.dynamics;
+    let s = &mut model.state;
+    if s.phase != Phase::Stick || s.velocity != [0.0, 0.0] {
+        return false;
+    }
+    let a = [
+        d.gravity[0] + force[0] / d.mass,
+        d.gravity[1] + force[1] / d.mass,
+    ];
+    let w_n = d.normal.natural_frequency;
+    let w_t = d.tangential.natural_frequency;
+    let resting = s.position[1] == a[1] / (w_n * w_n) && s.spring_elongation == a[0] / (w_t * w_t);
+    // Pressed into the plane and strictly under the friction cap (as the event functions
+    // would find at t = 0), so no event can occur.
+    let depth = -s.position[1];
+    let held = depth > 0.0
+        && d.tangential_stiffness * s.spring_elongation.abs()
+            < d.friction * d.normal_stiffness * depth
+        && d.normal_stiffness * depth > 0.0;
+    if !(resting && held) {
+        return false;
+    }
+    s.time += h;
+    true
 }
 
 /// Handles only the events due at the current instant.

@@ -192,7 +192,28 @@ impl Signal {
 
     /// The value at local time `t`.
     pub fn eval(&self, t: f64) -> f64 {
-        self.jet(t).value[0]
+        let [c0, c1, c2] = self.poly;
+        let mut v = c0 + t * (c1 + t * c2);
+        for w in self.waves() {
+            let (sn, cs) = (w.freq * t).sin_cos();
+            v += (-w.decay * t).exp() * (w.cos_coeff * cs + w.sin_coeff * sn);
+        }
+        v
+    }
+
+    /// Value and first derivative at `t`, sharing one exp/sin/cos per wave.
+    pub fn value_and_slope(&self, t: f64) -> (f64, f64) {
+        let [c0, c1, c2] = self.poly;
+        let mut v = c0 + t * (c1 + t * c2);
+        let mut d = c1 + 2.0 * c2 * t;
+        for w in self.waves() {
+            let (sn, cs) = (w.freq * t).sin_cos();
+            let e = (-w.decay * t).exp();
+            v += e * (w.cos_coeff * cs + w.sin_coeff * sn);
+            let dw = w.derivative();
+            d += e * (dw.cos_coeff * cs + dw.sin_coeff * sn);
+        }
+        (v, d)
     }
 
     /// Value and first two derivatives at `t`, sharing one exp/sin/cos per wave.
@@ -206,8 +227,12 @@ impl Signal {
             2.0 * s2,
         ];
         for w in self.waves() {
-            let e = (-w.decay * t).exp();
-            let (sn, cs) = (w.freq * t).sin_cos();
+            let (e, sn, cs) = if t == 0.0 {
+                (1.0, 0.0, 1.0)
+            } else {
+                let (sn, cs) = (w.freq * t).sin_cos();
+                ((-w.decay * t).exp(), sn, cs)
+            };
             let mut wv = *w;
             for k in 0..3 {
                 let term = e * (wv.cos_coeff * cs + wv.sin_coeff * sn);
@@ -362,7 +387,6 @@ impl Signal {
     /// second-order Taylor bound keeps `f` away from zero, and refining on intervals on
     /// which `f` is provably monotone.
     fn first_crossing_bisect(&self, from: f64, horizon: f64) -> Option<f64> {
-        let deriv = self.derivative();
         let min_half_width = horizon * 1e-15;
         let mut stack = [(0.0f64, 0.0f64); 128];
         let mut top = 1;
@@ -377,8 +401,7 @@ impl Signal {
             let (a, b) = stack[top];
             let c = 0.5 * (a + b);
             let r = 0.5 * (b - a);
-            let fc = self.eval(c);
-            let dc = deriv.eval(c);
+            let (fc, dc) = self.value_and_slope(c);
             let m = self.second_derivative_bound(a);
             if fc.abs() > dc.abs() * r + 0.5 * m * r * r {
                 continue;
@@ -421,10 +444,9 @@ impl Signal {
     /// Safeguarded Newton on a bracket with `f(a) > 0 >= f(b)`; returns the right end of
     /// the final bracket, where `f <= 0`, once the bracket is a few ulps wide.
     fn refine(&self, mut a: f64, mut b: f64) -> f64 {
-        let deriv = self.derivative();
         let mut t = 0.5 * (a + b);
         for _ in 0..200 {
-            let ft = self.eval(t);
+            let (ft, slope) = self.value_and_slope(t);
             if ft > 0.0 {
                 a = t;
             } else {
@@ -434,7 +456,7 @@ impl Signal {
                 break;
             }
             let mid = 0.5 * (a + b);
-            let step = ft / deriv.eval(t);
+            let step = ft / slope;
             let mut next = t - step;
             if !(next > a && next < b) {
                 next = mid;
