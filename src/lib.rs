@@ -2,4 +2,5 @@
 //! normal and tangential spring-dashpots and a friction cap (Nishimura's rockfall paper),
 //! as an FMI 2.0 co-simulation component.
 
+pub mod fmi;
 pub mod model;

@@ -116,7 +116,7 @@ impl ContactForces {
 }
 
 /// The point mass and the plane.
-#[derive(Clone, Debug)]
+#[derive(Clone, Copy, Debug)]
 pub struct ContactModel {
     params: Parameters,
     normal_zeta: f64,
@@ -220,6 +220,14 @@ impl ContactModel {
 
     pub fn state(&self) -> &State {
         &self.state
+    }
+
+    /// A model with these parameters in a given state (an FMU state restore): the
+    /// parameters are validated and rule `TargetRet` solved again.
+    pub fn restore(params: Parameters, state: State) -> Result<Self, ModelError> {
+        let mut model = ContactModel::new(params, state.position, state.velocity)?;
+        model.set_state(state);
+        Ok(model)
     }
 
     /// Replaces the state (an FMU state restore); the `zeta_t` in it is re-applied.

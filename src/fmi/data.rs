@@ -1,0 +1,164 @@
+//! All mutable state of one FMU instance in one plain `Copy` struct, so that an FMU state
+//! snapshot is a copy of it and `fmi2Reset` is an assignment.
+
+use crate::model::formulas::{self, Region};
+use crate::model::{ContactModel, ModelError, Parameters, TangentialDamping};
+use std::f64::consts::FRAC_PI_6;
+
+/// The FMI 2.0 co-simulation states (the standard's state machine).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FsmState {
+    Instantiated = 1,
+    InitializationMode = 2,
+    StepComplete = 4,
+    StepInProgress = 8,
+    StepFailed = 16,
+    StepCanceled = 32,
+    Terminated = 64,
+    Error = 128,
+    Fatal = 256,
+}
+
+impl FsmState {
+    pub fn name(self) -> &'static str {
+        match self {
+            FsmState::Instantiated => "instantiated",
+            FsmState::InitializationMode => "initialization mode",
+            FsmState::StepComplete => "step complete",
+            FsmState::StepInProgress => "step in progress",
+            FsmState::StepFailed => "step failed",
+            FsmState::StepCanceled => "step canceled",
+            FsmState::Terminated => "terminated",
+            FsmState::Error => "error",
+            FsmState::Fatal => "fatal",
+        }
+    }
+
+    pub fn from_bits(bits: u32) -> Option<FsmState> {
+        use FsmState::*;
+        [
+            Instantiated,
+            InitializationMode,
+            StepComplete,
+            StepInProgress,
+            StepFailed,
+            StepCanceled,
+            Terminated,
+            Error,
+            Fatal,
+        ]
+        .into_iter()
+        .find(|s| *s as u32 == bits)
+    }
+}
+
+/// Calculated parameters, fixed at the end of initialization.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Derived {
+    pub normal_zeta: f64,
+    pub tangential_zeta: f64,
+    pub normal_damping: f64,
+    pub tangential_damping: f64,
+    pub contact_time: f64,
+    pub frequency_ratio: f64,
+    pub sticking_ratio: f64,
+    pub table_function: f64,
+    pub region: i32,
+}
+
+/// The instance's data.
+#[derive(Clone, Copy, Debug)]
+pub struct InstanceData {
+    pub fsm: FsmState,
+    pub params: Parameters,
+    /// Start values of `(x1, x3)` and `(v1, v3)`.
+    pub start_position: [f64; 2],
+    pub start_velocity: [f64; 2],
+    /// The inputs `F1_ext`, `F3_ext` (N).
+    pub input_force: [f64; 2],
+    /// The model, rebuilt from `params` and the start values while `stale`.
+    pub model: ContactModel,
+    pub stale: bool,
+    pub derived: Derived,
+    /// `fmi2SetupExperiment`'s start time: FMU time is `start_time + model time`.
+    pub start_time: f64,
+    pub stop_time: Option<f64>,
+    pub last_successful_time: f64,
+    /// The status of the last `fmi2DoStep`.
+    pub last_step_status: i32,
+}
+
+/// The paper's impact: 10 m/s at 30 degrees from the normal, starting at (0, 0).
+pub const DEFAULT_SPEED: f64 = 10.0;
+
+impl Default for InstanceData {
+    fn default() -> Self {
+        let params = Parameters::default();
+        let start_velocity = [
+            DEFAULT_SPEED * FRAC_PI_6.sin(),
+            -DEFAULT_SPEED * FRAC_PI_6.cos(),
+        ];
+        let model =
+            ContactModel::new(params, [0.0, 0.0], start_velocity).expect("the defaults are valid");
+        let mut data = InstanceData {
+            fsm: FsmState::Instantiated,
+            params,
+            start_position: [0.0, 0.0],
+            start_velocity,
+            input_force: [0.0, 0.0],
+            model,
+            stale: false,
+            derived: Derived::default(),
+            start_time: 0.0,
+            stop_time: None,
+            last_successful_time: 0.0,
+            last_step_status: 0,
+        };
+        data.derived = derive(&data.model);
+        data
+    }
+}
+
+fn derive(model: &ContactModel) -> Derived {
+    let p = model.parameters();
+    let ratio = p.stiffness_ratio();
+    let zn = model.normal_damping_ratio();
+    let zt = model.tangential_oscillator().damping_ratio;
+    let w = formulas::frequency_ratio(ratio, zn, zt);
+    Derived {
+        normal_zeta: zn,
+        tangential_zeta: zt,
+        normal_damping: model.normal_oscillator().damping,
+        tangential_damping: model.tangential_oscillator().damping,
+        contact_time: model.contact_time(),
+        frequency_ratio: w,
+        sticking_ratio: formulas::sticking_tangential_ratio(ratio, zn, zt),
+        table_function: formulas::table_function(ratio, zn, zt),
+        region: Region::of(w) as i32,
+    }
+}
+
+impl InstanceData {
+    /// Rebuilds the model from the parameters and start values if they changed.
+    pub fn refresh(&mut self) -> Result<(), ModelError> {
+        if !self.stale {
+            return Ok(());
+        }
+        let mut model = ContactModel::new(self.params, self.start_position, self.start_velocity)?;
+        model.state.external_force = self.input_force;
+        self.model = model;
+        self.derived = derive(&self.model);
+        self.stale = false;
+        Ok(())
+    }
+
+    /// FMU time.
+    pub fn time(&self) -> f64 {
+        self.start_time + self.model.state().time
+    }
+
+    /// Whether the per-impact rule is active (its `zeta_t` changes at each touch-down).
+    pub fn per_impact(&self) -> bool {
+        self.params.tangential_damping == TangentialDamping::RigidBodyPerImpact
+    }
+}

@@ -1,0 +1,161 @@
+//! The one error type of the FMI layer; each variant knows its status and its message.
+
+use super::data::FsmState;
+use super::variables::BaseType;
+use std::fmt;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+#[repr(i32)]
+pub enum Status {
+    Ok = 0,
+    Warning = 1,
+    Discard = 2,
+    Error = 3,
+    Fatal = 4,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum FmiError {
+    NullArgument {
+        function: &'static str,
+        argument: &'static str,
+    },
+    NotAllowed {
+        function: &'static str,
+        state: FsmState,
+    },
+    UnknownReference {
+        function: &'static str,
+        base: BaseType,
+        vr: u32,
+    },
+    NotFinite {
+        function: &'static str,
+        variable: &'static str,
+        value: f64,
+    },
+    OutOfRange {
+        function: &'static str,
+        variable: &'static str,
+        value: String,
+        range: String,
+    },
+    NotSettable {
+        function: &'static str,
+        variable: &'static str,
+        causality: &'static str,
+        state: FsmState,
+    },
+    InvalidArgument {
+        function: &'static str,
+        message: String,
+    },
+    Model {
+        function: &'static str,
+        message: String,
+    },
+    /// A step the model could not complete: fmi2Discard, the state as before the step.
+    StepDiscarded {
+        message: String,
+    },
+    NotProvided {
+        function: &'static str,
+        capability: &'static str,
+    },
+    StatusUnavailable {
+        function: &'static str,
+        kind: i32,
+    },
+    BadFmuState {
+        function: &'static str,
+        reason: String,
+    },
+    Panic {
+        function: &'static str,
+        message: String,
+    },
+}
+
+impl FmiError {
+    pub fn status(&self) -> Status {
+        match self {
+            FmiError::StepDiscarded { .. } | FmiError::StatusUnavailable { .. } => Status::Discard,
+            FmiError::Panic { .. } => Status::Fatal,
+            _ => Status::Error,
+        }
+    }
+}
+
+impl fmt::Display for FmiError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            FmiError::NullArgument { function, argument } => {
+                write!(f, "{function}: argument {argument} is NULL")
+            }
+            FmiError::NotAllowed { function, state } => {
+                write!(f, "{function}: not allowed in state {}", state.name())
+            }
+            FmiError::UnknownReference { function, base, vr } => {
+                write!(
+                    f,
+                    "{function}: unknown value reference {vr} for type {}",
+                    base.name()
+                )
+            }
+            FmiError::NotFinite {
+                function,
+                variable,
+                value,
+            } => {
+                write!(f, "{function}: variable {variable} = {value} is not finite")
+            }
+            FmiError::OutOfRange {
+                function,
+                variable,
+                value,
+                range,
+            } => {
+                write!(
+                    f,
+                    "{function}: variable {variable} = {value} is out of range: allowed {range}"
+                )
+            }
+            FmiError::NotSettable {
+                function,
+                variable,
+                causality,
+                state,
+            } => write!(
+                f,
+                "{function}: variable {variable} ({causality}) cannot be set in state {}",
+                state.name()
+            ),
+            FmiError::InvalidArgument { function, message }
+            | FmiError::Model { function, message } => {
+                write!(f, "{function}: {message}")
+            }
+            FmiError::StepDiscarded { message } => write!(f, "fmi2DoStep: {message}"),
+            FmiError::NotProvided {
+                function,
+                capability,
+            } => {
+                write!(
+                    f,
+                    "{function}: not provided (the model description declares {capability} = false)"
+                )
+            }
+            FmiError::StatusUnavailable { function, kind } => {
+                write!(
+                    f,
+                    "{function}: status kind {kind} is not available from this FMU (it never returns fmi2Pending)"
+                )
+            }
+            FmiError::BadFmuState { function, reason } => {
+                write!(f, "{function}: FMU state refused: {reason}")
+            }
+            FmiError::Panic { function, message } => {
+                write!(f, "{function}: internal error (panic): {message}")
+            }
+        }
+    }
+}

@@ -1,0 +1,705 @@
+//! The FMI 2.0 co-simulation C ABI: short `extern "C"` shims over `Instance`.
+//!
+//! Every export runs inside `call` (one panic-catching wrapper that turns a panic into
+//! fmi2Fatal and a log message) and checks every pointer through `slice`, `slice_mut` and
+//! `out` (one helper family that returns early with an error). Signatures use only C
+//! types: `fmi2Boolean` is `c_int`, structs come by pointer, no Rust enums or references.
+
+#![allow(non_snake_case)]
+
+use super::description::{MODEL_NAME, guid};
+use super::error::{FmiError, Status};
+use super::instance::{Instance, Logger, Snapshot, mask};
+use super::serialize;
+use super::variables::BaseType;
+use std::ffi::{CStr, CString, c_char, c_int, c_void};
+use std::panic::{AssertUnwindSafe, catch_unwind};
+
+type Component = *mut c_void;
+type FmuState = *mut c_void;
+type Status_ = c_int;
+
+/// `fmi2CallbackFunctions`.
+#[repr(C)]
+pub struct CallbackFunctions {
+    pub logger: Option<Logger>,
+    pub allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
+    pub free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
+    pub step_finished: Option<unsafe extern "C" fn(*mut c_void, c_int)>,
+    pub component_environment: *mut c_void,
+}
+
+const FMI2_CO_SIMULATION: c_int = 1;
+
+fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        (*s).to_string()
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "unknown panic".into()
+    }
+}
+
+/// Runs `body` on the instance behind `c`: NULL gives fmi2Error, an error is logged and
+/// moves the state machine, a panic is caught and gives fmi2Fatal.
+fn call(
+    c: Component,
+    function: &'static str,
+    body: impl FnOnce(&mut Instance) -> Result<Status, FmiError>,
+) -> Status_ {
+    if c.is_null() {
+        return Status::Error as Status_;
+    }
+    // SAFETY: a non-NULL component is one this library returned from fmi2Instantiate
+    // and that has not been freed (the master's obligation under the standard).
+    let instance = unsafe { &mut *(c as *mut Instance) };
+    if instance.log.all {
+        instance.log(Status::Ok, c"logAll", function);
+    }
+    match catch_unwind(AssertUnwindSafe(|| body(&mut *instance))) {
+        Ok(Ok(status)) => status as Status_,
+        Ok(Err(e)) => instance.fail(&e) as Status_,
+        Err(payload) => instance.fail(&FmiError::Panic {
+            function,
+            message: panic_text(payload.as_ref()),
+        }) as Status_,
+    }
+}
+
+/// An input array: `n = 0` gives an empty slice whatever the pointer, NULL with `n > 0`
+/// an error.
+unsafe fn slice<'a, T>(
+    p: *const T,
+    n: usize,
+    function: &'static str,
+    argument: &'static str,
+) -> Result<&'a [T], FmiError> {
+    if n == 0 {
+        return Ok(&[]);
+    }
+    if p.is_null() {
+        return Err(FmiError::NullArgument { function, argument });
+    }
+    // SAFETY: the master passes an array of n elements (the standard's contract).
+    Ok(unsafe { std::slice::from_raw_parts(p, n) })
+}
+
+/// An output array, as `slice`.
+unsafe fn slice_mut<'a, T>(
+    p: *mut T,
+    n: usize,
+    function: &'static str,
+    argument: &'static str,
+) -> Result<&'a mut [T], FmiError> {
+    if n == 0 {
+        return Ok(&mut []);
+    }
+    if p.is_null() {
+        return Err(FmiError::NullArgument { function, argument });
+    }
+    // SAFETY: as for `slice`, writable.
+    Ok(unsafe { std::slice::from_raw_parts_mut(p, n) })
+}
+
+/// A single output value.
+unsafe fn out<'a, T>(
+    p: *mut T,
+    function: &'static str,
+    argument: &'static str,
+) -> Result<&'a mut T, FmiError> {
+    // SAFETY: non-NULL pointers from the master point to a writable T.
+    unsafe { p.as_mut() }.ok_or(FmiError::NullArgument { function, argument })
+}
+
+/// A C string argument.
+unsafe fn string<'a>(
+    p: *const c_char,
+    function: &'static str,
+    argument: &'static str,
+) -> Result<&'a CStr, FmiError> {
+    if p.is_null() {
+        return Err(FmiError::NullArgument { function, argument });
+    }
+    // SAFETY: the master passes NUL-terminated strings.
+    Ok(unsafe { CStr::from_ptr(p) })
+}
+
+fn ok(_: ()) -> Status {
+    Status::Ok
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+    c"default".as_ptr()
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetVersion() -> *const c_char {
+    c"2.0".as_ptr()
+}
+
+/// # Safety
+/// `categories` points to `n` C strings (or `n = 0`); `c` comes from `fmi2Instantiate`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetDebugLogging(
+    c: Component,
+    logging_on: c_int,
+    n: usize,
+    categories: *const *const c_char,
+) -> Status_ {
+    const F: &str = "fmi2SetDebugLogging";
+    call(c, F, |i| {
+        let raw = unsafe { slice(categories, n, F, "categories") }?;
+        let mut names = Vec::with_capacity(raw.len());
+        for &p in raw {
+            names.push(unsafe { string(p, F, "categories[i]") }?);
+        }
+        i.set_debug_logging(logging_on != 0, &names).map(ok)
+    })
+}
+
+/// # Safety
+/// Arguments as in the FMI 2.0 standard; `functions` points to a callbacks struct.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2Instantiate(
+    instance_name: *const c_char,
+    fmu_type: c_int,
+    fmu_guid: *const c_char,
+    resource_location: *const c_char,
+    functions: *const CallbackFunctions,
+    _visible: c_int,
+    logging_on: c_int,
+) -> Component {
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: a non-NULL callbacks pointer points to the master's struct.
+        let functions = unsafe { functions.as_ref() }?;
+        let logger = functions.logger?;
+        let env = functions.component_environment;
+        let refuse = |name: &CStr, message: String| {
+            let text = CString::new(format!("fmi2Instantiate: {message}")).unwrap_or_default();
+            // SAFETY: the logger is the master's; the message goes as a "%s" argument.
+            unsafe {
+                logger(
+                    env,
+                    name.as_ptr(),
+                    Status::Error as c_int,
+                    c"logStatusError".as_ptr(),
+                    c"%s".as_ptr(),
+                    text.as_ptr(),
+                )
+            };
+            None
+        };
+        let name = match unsafe { string(instance_name, "fmi2Instantiate", "instanceName") } {
+            Ok(n) if !n.is_empty() => n,
+            _ => return refuse(c"?", "instanceName is NULL or empty".into()),
+        };
+        if fmu_type != FMI2_CO_SIMULATION {
+            return refuse(
+                name,
+                format!(
+                    "fmuType = {fmu_type}: this FMU supports only Co-Simulation (fmi2CoSimulation = 1)"
+                ),
+            );
+        }
+        let expected = guid();
+        match unsafe { string(fmu_guid, "fmi2Instantiate", "fmuGUID") } {
+            Ok(g) if g.to_bytes() == expected.as_bytes() => {}
+            Ok(g) => {
+                return refuse(
+                    name,
+                    format!(
+                        "GUID {} does not match {expected} of {MODEL_NAME}",
+                        g.to_string_lossy()
+                    ),
+                );
+            }
+            Err(_) => return refuse(name, "fmuGUID is NULL".into()),
+        }
+        let resources =
+            match unsafe { string(resource_location, "fmi2Instantiate", "fmuResourceLocation") } {
+                Ok(r) => r.to_string_lossy().into_owned(),
+                Err(_) => String::new(),
+            };
+        let instance = Instance::new(name.to_owned(), resources, logger, env, logging_on != 0);
+        Some(Box::into_raw(Box::new(instance)) as Component)
+    }));
+    result.ok().flatten().unwrap_or(std::ptr::null_mut())
+}
+
+/// # Safety
+/// `c` comes from `fmi2Instantiate` and is not used afterwards.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2FreeInstance(c: Component) {
+    if c.is_null() {
+        return;
+    }
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: `c` was made by Box::into_raw in fmi2Instantiate.
+        drop(unsafe { Box::from_raw(c as *mut Instance) });
+    }));
+}
+
+/// # Safety
+/// `c` comes from `fmi2Instantiate`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetupExperiment(
+    c: Component,
+    tolerance_defined: c_int,
+    tolerance: f64,
+    start_time: f64,
+    stop_time_defined: c_int,
+    stop_time: f64,
+) -> Status_ {
+    call(c, "fmi2SetupExperiment", |i| {
+        i.setup_experiment(
+            (tolerance_defined != 0).then_some(tolerance),
+            start_time,
+            (stop_time_defined != 0).then_some(stop_time),
+        )
+        .map(ok)
+    })
+}
+
+/// # Safety
+/// `c` comes from `fmi2Instantiate`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Component) -> Status_ {
+    call(c, "fmi2EnterInitializationMode", |i| {
+        i.enter_initialization_mode().map(ok)
+    })
+}
+
+/// # Safety
+/// `c` comes from `fmi2Instantiate`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Component) -> Status_ {
+    call(c, "fmi2ExitInitializationMode", |i| {
+        i.exit_initialization_mode().map(ok)
+    })
+}
+
+/// # Safety
+/// `c` comes from `fmi2Instantiate`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2Terminate(c: Component) -> Status_ {
+    call(c, "fmi2Terminate", |i| i.terminate().map(ok))
+}
+
+/// # Safety
+/// `c` comes from `fmi2Instantiate`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2Reset(c: Component) -> Status_ {
+    call(c, "fmi2Reset", |i| i.reset().map(ok))
+}
+
+macro_rules! getter {
+    ($fname:ident, $name:literal, $t:ty, $method:ident) => {
+        /// # Safety
+        /// `vr` and `value` point to `nvr` elements; `c` comes from `fmi2Instantiate`.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $fname(
+            c: Component,
+            vr: *const u32,
+            nvr: usize,
+            value: *mut $t,
+        ) -> Status_ {
+            call(c, $name, |i| {
+                let vrs = unsafe { slice(vr, nvr, $name, "vr") }?;
+                let out = unsafe { slice_mut(value, nvr, $name, "value") }?;
+                i.$method(vrs, out).map(ok)
+            })
+        }
+    };
+}
+
+getter!(fmi2GetReal, "fmi2GetReal", f64, get_real);
+getter!(fmi2GetInteger, "fmi2GetInteger", c_int, get_integer);
+getter!(fmi2GetBoolean, "fmi2GetBoolean", c_int, get_boolean);
+getter!(fmi2GetString, "fmi2GetString", *const c_char, get_string);
+
+/// # Safety
+/// `vr` and `value` point to `nvr` elements; `c` comes from `fmi2Instantiate`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetReal(
+    c: Component,
+    vr: *const u32,
+    nvr: usize,
+    value: *const f64,
+) -> Status_ {
+    const F: &str = "fmi2SetReal";
+    call(c, F, |i| {
+        let vrs = unsafe { slice(vr, nvr, F, "vr") }?;
+        let values = unsafe { slice(value, nvr, F, "value") }?;
+        i.set_real(vrs, values).map(ok)
+    })
+}
+
+/// # Safety
+/// `vr` and `value` point to `nvr` elements; `c` comes from `fmi2Instantiate`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetInteger(
+    c: Component,
+    vr: *const u32,
+    nvr: usize,
+    value: *const c_int,
+) -> Status_ {
+    const F: &str = "fmi2SetInteger";
+    call(c, F, |i| {
+        let vrs = unsafe { slice(vr, nvr, F, "vr") }?;
+        let values = unsafe { slice(value, nvr, F, "value") }?;
+        i.set_integer(vrs, values).map(ok)
+    })
+}
+
+/// # Safety
+/// `vr` and `value` point to `nvr` elements; `c` comes from `fmi2Instantiate`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetBoolean(
+    c: Component,
+    vr: *const u32,
+    nvr: usize,
+    value: *const c_int,
+) -> Status_ {
+    const F: &str = "fmi2SetBoolean";
+    call(c, F, |i| {
+        let vrs = unsafe { slice(vr, nvr, F, "vr") }?;
+        unsafe { slice(value, nvr, F, "value") }?;
+        i.set_read_only(F, BaseType::Boolean, vrs).map(ok)
+    })
+}
+
+/// # Safety
+/// `vr` and `value` point to `nvr` elements; `c` comes from `fmi2Instantiate`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetString(
+    c: Component,
+    vr: *const u32,
+    nvr: usize,
+    value: *const *const c_char,
+) -> Status_ {
+    const F: &str = "fmi2SetString";
+    call(c, F, |i| {
+        let vrs = unsafe { slice(vr, nvr, F, "vr") }?;
+        for &p in unsafe { slice(value, nvr, F, "value") }? {
+            unsafe { string(p, F, "value[i]") }?;
+        }
+        i.set_read_only(F, BaseType::String, vrs).map(ok)
+    })
+}
+
+/// The snapshot behind an FMU state pointer, refusing NULL and foreign pointers.
+unsafe fn snapshot<'a>(
+    state: FmuState,
+    function: &'static str,
+) -> Result<&'a mut Snapshot, FmiError> {
+    // SAFETY: a non-NULL state comes from fmi2GetFMUstate or fmi2DeSerializeFMUstate.
+    let s = unsafe { (state as *mut Snapshot).as_mut() }.ok_or(FmiError::NullArgument {
+        function,
+        argument: "FMUstate",
+    })?;
+    if !s.is_valid() {
+        return Err(FmiError::BadFmuState {
+            function,
+            reason: "not an FMU state of this FMU".into(),
+        });
+    }
+    Ok(s)
+}
+
+/// Stores `data` in `*slot`, reusing the snapshot there if there is one.
+unsafe fn store(
+    slot: &mut FmuState,
+    data: super::data::InstanceData,
+    function: &'static str,
+) -> Result<(), FmiError> {
+    if slot.is_null() {
+        *slot = Box::into_raw(Box::new(Snapshot::new(data))) as FmuState;
+    } else {
+        unsafe { snapshot(*slot, function) }?.data = data;
+    }
+    Ok(())
+}
+
+/// # Safety
+/// `state` points to an `fmi2FMUstate` (NULL or one from this FMU).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetFMUstate(c: Component, state: *mut FmuState) -> Status_ {
+    const F: &str = "fmi2GetFMUstate";
+    call(c, F, |i| {
+        i.check_state(F, mask::FMU_STATE)?;
+        let slot = unsafe { out(state, F, "FMUstate") }?;
+        unsafe { store(slot, i.data, F) }.map(ok)
+    })
+}
+
+/// # Safety
+/// `state` comes from this FMU.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetFMUstate(c: Component, state: FmuState) -> Status_ {
+    const F: &str = "fmi2SetFMUstate";
+    call(c, F, |i| {
+        i.check_state(F, mask::FMU_STATE)?;
+        i.data = unsafe { snapshot(state, F) }?.data;
+        Ok(Status::Ok)
+    })
+}
+
+/// # Safety
+/// `state` points to an `fmi2FMUstate` (NULL or one from this FMU).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2FreeFMUstate(c: Component, state: *mut FmuState) -> Status_ {
+    const F: &str = "fmi2FreeFMUstate";
+    call(c, F, |i| {
+        i.check_state(F, mask::FMU_STATE)?;
+        let slot = unsafe { out(state, F, "FMUstate") }?;
+        if !slot.is_null() {
+            unsafe { snapshot(*slot, F) }?;
+            // SAFETY: checked to be a snapshot made by Box::into_raw here.
+            drop(unsafe { Box::from_raw(*slot as *mut Snapshot) });
+            *slot = std::ptr::null_mut();
+        }
+        Ok(Status::Ok)
+    })
+}
+
+/// # Safety
+/// `state` comes from this FMU; `size` is writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    c: Component,
+    state: FmuState,
+    size: *mut usize,
+) -> Status_ {
+    const F: &str = "fmi2SerializedFMUstateSize";
+    call(c, F, |i| {
+        i.check_state(F, mask::FMU_STATE)?;
+        unsafe { snapshot(state, F) }?;
+        *unsafe { out(size, F, "size") }? = serialize::SIZE;
+        Ok(Status::Ok)
+    })
+}
+
+/// # Safety
+/// `state` comes from this FMU; `bytes` has room for `size` bytes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: Component,
+    state: FmuState,
+    bytes: *mut u8,
+    size: usize,
+) -> Status_ {
+    const F: &str = "fmi2SerializeFMUstate";
+    call(c, F, |i| {
+        i.check_state(F, mask::FMU_STATE)?;
+        let data = unsafe { snapshot(state, F) }?.data;
+        if size < serialize::SIZE {
+            return Err(FmiError::InvalidArgument {
+                function: F,
+                message: format!(
+                    "size = {size} bytes is too small: the state needs {} (fmi2SerializedFMUstateSize)",
+                    serialize::SIZE
+                ),
+            });
+        }
+        let buf = unsafe { slice_mut(bytes, serialize::SIZE, F, "serializedState") }?;
+        serialize::serialize(&data, buf);
+        Ok(Status::Ok)
+    })
+}
+
+/// # Safety
+/// `bytes` points to `size` bytes; `state` points to an `fmi2FMUstate`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+    c: Component,
+    bytes: *const u8,
+    size: usize,
+    state: *mut FmuState,
+) -> Status_ {
+    const F: &str = "fmi2DeSerializeFMUstate";
+    call(c, F, |i| {
+        i.check_state(F, mask::FMU_STATE)?;
+        let blob = unsafe { slice(bytes, size, F, "serializedState") }?;
+        let slot = unsafe { out(state, F, "FMUstate") }?;
+        let data = serialize::deserialize(blob).map_err(|reason| FmiError::BadFmuState {
+            function: F,
+            reason,
+        })?;
+        unsafe { store(slot, data, F) }.map(ok)
+    })
+}
+
+/// # Safety
+/// `c` comes from `fmi2Instantiate`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+    c: Component,
+    _unknown: *const u32,
+    _n_unknown: usize,
+    _known: *const u32,
+    _n_known: usize,
+    _dv_known: *const f64,
+    _dv_unknown: *mut f64,
+) -> Status_ {
+    const F: &str = "fmi2GetDirectionalDerivative";
+    call(c, F, |_| {
+        Err(FmiError::NotProvided {
+            function: F,
+            capability: "providesDirectionalDerivative",
+        })
+    })
+}
+
+/// # Safety
+/// `c` comes from `fmi2Instantiate`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+    c: Component,
+    _vr: *const u32,
+    _nvr: usize,
+    _order: *const c_int,
+    _value: *const f64,
+) -> Status_ {
+    const F: &str = "fmi2SetRealInputDerivatives";
+    call(c, F, |_| {
+        Err(FmiError::NotProvided {
+            function: F,
+            capability: "canInterpolateInputs",
+        })
+    })
+}
+
+/// # Safety
+/// `c` comes from `fmi2Instantiate`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+    c: Component,
+    _vr: *const u32,
+    _nvr: usize,
+    _order: *const c_int,
+    _value: *mut f64,
+) -> Status_ {
+    const F: &str = "fmi2GetRealOutputDerivatives";
+    call(c, F, |_| {
+        Err(FmiError::NotProvided {
+            function: F,
+            capability: "maxOutputDerivativeOrder > 0",
+        })
+    })
+}
+
+/// # Safety
+/// `c` comes from `fmi2Instantiate`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2DoStep(
+    c: Component,
+    current_communication_point: f64,
+    communication_step_size: f64,
+    _no_set_prior: c_int,
+) -> Status_ {
+    call(c, "fmi2DoStep", |i| {
+        i.do_step(current_communication_point, communication_step_size)
+            .map(ok)
+    })
+}
+
+/// # Safety
+/// `c` comes from `fmi2Instantiate`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2CancelStep(c: Component) -> Status_ {
+    // Steps are never asynchronous, so there is never a step in progress to cancel.
+    call(c, "fmi2CancelStep", |i| {
+        i.check_state("fmi2CancelStep", mask::CANCEL_STEP).map(ok)
+    })
+}
+
+const DO_STEP_STATUS: c_int = 0;
+const LAST_SUCCESSFUL_TIME: c_int = 2;
+const TERMINATED: c_int = 3;
+
+/// # Safety
+/// `value` is writable; `c` comes from `fmi2Instantiate`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetStatus(c: Component, kind: c_int, value: *mut c_int) -> Status_ {
+    const F: &str = "fmi2GetStatus";
+    call(c, F, |i| {
+        i.status_check(F)?;
+        let v = unsafe { out(value, F, "value") }?;
+        match kind {
+            DO_STEP_STATUS => *v = i.data.last_step_status,
+            _ => return Err(FmiError::StatusUnavailable { function: F, kind }),
+        }
+        Ok(Status::Ok)
+    })
+}
+
+/// # Safety
+/// `value` is writable; `c` comes from `fmi2Instantiate`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetRealStatus(c: Component, kind: c_int, value: *mut f64) -> Status_ {
+    const F: &str = "fmi2GetRealStatus";
+    call(c, F, |i| {
+        i.status_check(F)?;
+        let v = unsafe { out(value, F, "value") }?;
+        match kind {
+            LAST_SUCCESSFUL_TIME => *v = i.data.last_successful_time,
+            _ => return Err(FmiError::StatusUnavailable { function: F, kind }),
+        }
+        Ok(Status::Ok)
+    })
+}
+
+/// # Safety
+/// `value` is writable; `c` comes from `fmi2Instantiate`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetIntegerStatus(
+    c: Component,
+    kind: c_int,
+    value: *mut c_int,
+) -> Status_ {
+    const F: &str = "fmi2GetIntegerStatus";
+    call(c, F, |i| {
+        i.status_check(F)?;
+        unsafe { out(value, F, "value") }?;
+        Err(FmiError::StatusUnavailable { function: F, kind })
+    })
+}
+
+/// # Safety
+/// `value` is writable; `c` comes from `fmi2Instantiate`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetBooleanStatus(
+    c: Component,
+    kind: c_int,
+    value: *mut c_int,
+) -> Status_ {
+    const F: &str = "fmi2GetBooleanStatus";
+    call(c, F, |i| {
+        i.status_check(F)?;
+        let v = unsafe { out(value, F, "value") }?;
+        match kind {
+            // The slave never asks to end the simulation.
+            TERMINATED => *v = 0,
+            _ => return Err(FmiError::StatusUnavailable { function: F, kind }),
+        }
+        Ok(Status::Ok)
+    })
+}
+
+/// # Safety
+/// `value` is writable; `c` comes from `fmi2Instantiate`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetStringStatus(
+    c: Component,
+    kind: c_int,
+    value: *mut *const c_char,
+) -> Status_ {
+    const F: &str = "fmi2GetStringStatus";
+    call(c, F, |i| {
+        i.status_check(F)?;
+        unsafe { out(value, F, "value") }?;
+        Err(FmiError::StatusUnavailable { function: F, kind })
+    })
+}

@@ -1,0 +1,179 @@
+//! Packaging: the `.fmu` archive, its HTML documentation and the default experiment's
+//! reference result, all generated from the variable table.
+
+use super::data::InstanceData;
+use super::description::{self, DEFAULT_STEP_SIZE, DEFAULT_STOP_TIME, MODEL_NAME};
+use super::variables::{Access, Causality, VARIABLES};
+use std::io::Write;
+use std::path::Path;
+
+fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// `documentation/index.html`: what the model is, its variables, its limits.
+pub fn documentation_html() -> String {
+    let defaults = InstanceData::default();
+    let mut rows = String::new();
+    for v in VARIABLES {
+        let start = if v.has_start() {
+            match v.access {
+                Access::Real { get, .. } => format!("{}", get(&defaults)),
+                Access::Integer { get } => get(&defaults).to_string(),
+                Access::Enumeration { get, items, .. } => {
+                    let code = get(&defaults);
+                    format!("{code} ({})", items[(code - 1) as usize].0)
+                }
+                Access::Boolean { get } => get(&defaults).to_string(),
+                Access::Str { get } => get(&defaults).to_string_lossy().into_owned(),
+            }
+        } else {
+            String::new()
+        };
+        let items = match v.access {
+            Access::Enumeration { items, .. } => {
+                let list: Vec<String> = items
+                    .iter()
+                    .enumerate()
+                    .map(|(i, (n, d))| format!("{} = {n}: {d}", i + 1))
+                    .collect();
+                format!("<br>{}", escape(&list.join("; ")))
+            }
+            _ => String::new(),
+        };
+        rows.push_str(&format!(
+            "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}{}</td></tr>\n",
+            escape(v.name),
+            v.vr,
+            v.causality_name(),
+            v.base_type().name(),
+            escape(v.unit.unwrap_or("")),
+            escape(&start),
+            v.range.map(|r| r.text()).unwrap_or_default(),
+            escape(v.description),
+            items
+        ));
+    }
+    format!(
+        r#"<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>{MODEL_NAME}</title>
+<style>body{{font-family:sans-serif;max-width:70em;margin:2em auto}}table{{border-collapse:collapse}}td,th{{border:1px solid #999;padding:3px 6px;vertical-align:top}}</style>
+</head><body>
+<h1>{MODEL_NAME} {version}</h1>
+<p>FMI 2.0 co-simulation model of a point mass (a falling rock) hitting a rough plane. During contact the
+plane is a normal and a tangential spring-dashpot (DEM contact); the tangential spring force is capped by
+friction, <code>k_t |s| &lt;= tan(phi) k_n |x3|</code> (condition A: above the cap the spring slips and the
+tangential dashpot is off). The normal damping follows from the restitution coefficient <code>R_en</code>
+(eq. 1); the tangential damping is chosen by one of four rules, among them the paper's: choose
+<code>zeta_t</code> so that the take-off does not point back toward the incident side (eqs. 19-22).
+Source: T. Nishimura, "Determination of the tangential damping constant in point-mass rockfall trajectory
+analysis".</p>
+<p>Frame: <code>x1</code> along the plane (downhill for a positive slope <code>theta</code>), <code>x3</code>
+along its outward normal; <code>x3 &lt; 0</code> is penetration. SI units; angles in rad (display unit deg).
+The default is the paper's Fig. 6 case: 10 m/s at 30 deg from the normal, <code>zeta_n = 0.75</code>,
+<code>zeta_t = 0.15</code>, <code>k_t = k_n = 1e6 N/m</code>, <code>m = 1 kg</code>, no sliding, no gravity.</p>
+<h2>Integrators</h2>
+<p><b>exact</b>: every phase (flight, stick, slip, and stick with the spring held at the cap) is linear with
+constant forcing and is advanced in closed form; touch-down, stick/slip changes and separation are located
+inside the step to machine precision, so the result does not depend on the communication step.
+<b>central_difference</b>: the DEM scheme with step <code>dt_explicit</code> (default <code>t_c/50</code>),
+contact and slip decided at step ends, to show its step-size error.</p>
+<h2>Variables</h2>
+<table><tr><th>name</th><th>vr</th><th>causality</th><th>type</th><th>unit</th><th>start</th><th>range</th><th>description</th></tr>
+{rows}</table>
+<h2>Limits</h2>
+<ul>
+<li>A point mass: no rotation, no rolling. For a rigid body the contact point's velocity differs from the centre's
+and the paper's result does not carry over.</li>
+<li>The plane is flat and fixed; the slope is constant.</li>
+<li>The external force is held constant over each communication step (no input interpolation).</li>
+<li>With separation = overlap the normal force is slightly tensile just before separation, as in the paper.</li>
+<li>Calculated parameters (<code>zeta_t_used</code>, <code>eta_t</code>, <code>w</code>, <code>R_et_stick</code>,
+<code>f_22</code>, <code>region</code>) are fixed at initialization; under rule rigid_body_per_impact the
+per-impact value is the output <code>zeta_t_impact</code>.</li>
+<li>No directional derivatives, no input or output derivatives, no asynchronous stepping.</li>
+</ul>
+</body></html>
+"#,
+        version = description::MODEL_VERSION
+    )
+}
+
+/// The default experiment's result (every Real output and the state), as CSV.
+pub fn reference_csv() -> String {
+    let mut data = InstanceData::default();
+    let columns: Vec<_> = VARIABLES
+        .iter()
+        .filter(|v| {
+            v.causality == Causality::Output
+                && matches!(
+                    v.access,
+                    Access::Real { .. } | Access::Integer { .. } | Access::Boolean { .. }
+                )
+        })
+        .collect();
+    let mut out = String::from("time");
+    for v in &columns {
+        out.push(',');
+        out.push_str(v.name);
+    }
+    out.push('\n');
+    let steps = (DEFAULT_STOP_TIME / DEFAULT_STEP_SIZE).round() as usize;
+    for k in 0..=steps {
+        if k > 0 {
+            data.model
+                .advance(DEFAULT_STEP_SIZE, data.input_force, &mut |_| {})
+                .expect("the default experiment steps");
+        }
+        out.push_str(&format!("{:?}", data.time()));
+        for v in &columns {
+            let value = match v.access {
+                Access::Real { get, .. } => format!("{:?}", get(&data)),
+                Access::Integer { get } => get(&data).to_string(),
+                Access::Boolean { get } => i32::from(get(&data)).to_string(),
+                _ => unreachable!(),
+            };
+            out.push(',');
+            out.push_str(&value);
+        }
+        out.push('\n');
+    }
+    out
+}
+
+/// Writes the `.fmu` with the given shared library as `binaries/linux64/PointMassImpact.so`.
+pub fn write_fmu(library: &Path, fmu: &Path) -> std::io::Result<()> {
+    let binary = std::fs::read(library)?;
+    if let Some(dir) = fmu.parent() {
+        std::fs::create_dir_all(dir)?;
+    }
+    let file = std::fs::File::create(fmu)?;
+    let mut zip = zip::ZipWriter::new(file);
+    let options = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated);
+    let entries: [(&str, Vec<u8>); 4] = [
+        (
+            "modelDescription.xml",
+            description::model_description_xml().into_bytes(),
+        ),
+        ("binaries/linux64/PointMassImpact.so", binary),
+        (
+            "documentation/index.html",
+            documentation_html().into_bytes(),
+        ),
+        (
+            "documentation/reference_result.csv",
+            reference_csv().into_bytes(),
+        ),
+    ];
+    for (name, bytes) in entries {
+        zip.start_file(name, options)
+            .map_err(std::io::Error::other)?;
+        zip.write_all(&bytes)?;
+    }
+    zip.finish().map_err(std::io::Error::other)?;
+    Ok(())
+}

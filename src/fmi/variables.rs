@@ -1,0 +1,857 @@
+//! The one table of the FMU's variables. It drives get/set, `modelDescription.xml` and
+//! the GUID: a variable exists exactly where it has a row here.
+
+use super::data::InstanceData;
+use crate::model::{Integrator, Phase, Separation, TangentialDamping};
+use std::f64::consts::FRAC_PI_2;
+use std::ffi::CStr;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    Input,
+    Output,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variability {
+    Fixed,
+    Discrete,
+    Continuous,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Initial {
+    Exact,
+    Calculated,
+}
+
+/// An allowed range: `min`/`max` with whether each end is open (the XML can only state
+/// closed bounds; the open ends are checked on set and named in the error).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Range {
+    pub min: f64,
+    pub min_open: bool,
+    pub max: f64,
+    pub max_open: bool,
+}
+
+impl Range {
+    pub const fn closed(min: f64, max: f64) -> Range {
+        Range {
+            min,
+            min_open: false,
+            max,
+            max_open: false,
+        }
+    }
+    pub const fn positive() -> Range {
+        Range {
+            min: 0.0,
+            min_open: true,
+            max: f64::INFINITY,
+            max_open: true,
+        }
+    }
+    pub fn contains(&self, v: f64) -> bool {
+        let above = if self.min_open {
+            v > self.min
+        } else {
+            v >= self.min
+        };
+        let below = if self.max_open {
+            v < self.max
+        } else {
+            v <= self.max
+        };
+        above && below
+    }
+    /// The range in interval notation, for messages.
+    pub fn text(&self) -> String {
+        let lo = if self.min_open { '(' } else { '[' };
+        let hi = if self.max_open { ')' } else { ']' };
+        let num = |v: f64| {
+            if v.is_infinite() {
+                if v > 0.0 { "inf".into() } else { "-inf".into() }
+            } else {
+                format!("{v}")
+            }
+        };
+        format!("{lo}{}, {}{hi}", num(self.min), num(self.max))
+    }
+}
+
+/// How a variable is read and written, by type.
+#[derive(Clone, Copy)]
+pub enum Access {
+    Real {
+        get: fn(&InstanceData) -> f64,
+        set: Option<fn(&mut InstanceData, f64)>,
+    },
+    Integer {
+        get: fn(&InstanceData) -> i32,
+    },
+    Enumeration {
+        type_name: &'static str,
+        items: &'static [(&'static str, &'static str)],
+        get: fn(&InstanceData) -> i32,
+        set: fn(&mut InstanceData, i32),
+    },
+    Boolean {
+        get: fn(&InstanceData) -> bool,
+    },
+    Str {
+        get: fn(&InstanceData) -> &'static CStr,
+    },
+}
+
+/// FMI base types (value references are unique within each).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BaseType {
+    Real,
+    Integer,
+    Boolean,
+    String,
+}
+
+impl BaseType {
+    pub fn name(self) -> &'static str {
+        match self {
+            BaseType::Real => "Real",
+            BaseType::Integer => "Integer",
+            BaseType::Boolean => "Boolean",
+            BaseType::String => "String",
+        }
+    }
+}
+
+#[derive(Clone, Copy)]
+pub struct Variable {
+    pub name: &'static str,
+    pub vr: u32,
+    pub description: &'static str,
+    pub causality: Causality,
+    pub variability: Variability,
+    /// `None` where the standard forbids the attribute (parameters and inputs are exact).
+    pub initial: Option<Initial>,
+    pub unit: Option<&'static str>,
+    pub display_unit: Option<&'static str>,
+    pub range: Option<Range>,
+    pub access: Access,
+}
+
+impl Variable {
+    pub fn base_type(&self) -> BaseType {
+        match self.access {
+            Access::Real { .. } => BaseType::Real,
+            Access::Integer { .. } | Access::Enumeration { .. } => BaseType::Integer,
+            Access::Boolean { .. } => BaseType::Boolean,
+            Access::Str { .. } => BaseType::String,
+        }
+    }
+
+    /// Whether the variable has a start value (exact parameters, inputs, exact outputs).
+    pub fn has_start(&self) -> bool {
+        self.initial != Some(Initial::Calculated)
+    }
+
+    /// Settable before the end of initialization (fixed parameters and exact start values).
+    pub fn settable_in_setup(&self) -> bool {
+        matches!(self.causality, Causality::Parameter | Causality::Input)
+            || self.initial == Some(Initial::Exact)
+    }
+
+    /// Settable at any time (inputs).
+    pub fn settable_always(&self) -> bool {
+        self.causality == Causality::Input
+    }
+
+    pub fn causality_name(&self) -> &'static str {
+        match self.causality {
+            Causality::Parameter => "parameter",
+            Causality::CalculatedParameter => "calculatedParameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+        }
+    }
+}
+
+const TANGENTIAL_DAMPING_ITEMS: &[(&str, &str)] = &[
+    ("given", "use zeta_t"),
+    ("equal_to_normal", "zeta_t = zeta_n, the usual DEM default"),
+    (
+        "target_R_et",
+        "zeta_t solved from eq. (19) for R_et = R_et_target",
+    ),
+    (
+        "rigid_body_per_impact",
+        "at each touch-down, target the rigid-body R_et of eq. (7), clamped at 0",
+    ),
+];
+const SEPARATION_ITEMS: &[(&str, &str)] = &[
+    (
+        "overlap",
+        "contact ends when x3 returns to 0 (the paper's criterion)",
+    ),
+    (
+        "force",
+        "contact ends when the normal force reaches zero; never tensile",
+    ),
+];
+const INTEGRATOR_ITEMS: &[(&str, &str)] = &[
+    (
+        "exact",
+        "closed-form phases, events located to machine precision",
+    ),
+    (
+        "central_difference",
+        "DEM central difference with step dt_explicit, events at step ends",
+    ),
+];
+
+fn phase_name(d: &InstanceData) -> &'static CStr {
+    match d.model.state().phase {
+        Phase::Flight => c"flight",
+        Phase::Stick => c"stick",
+        Phase::Slip => c"slip",
+        Phase::AtCap => c"at_cap",
+    }
+}
+
+macro_rules! real_param {
+    ($name:literal, $vr:literal, $unit:expr, $range:expr, $desc:literal, $field:ident) => {
+        Variable {
+            name: $name,
+            vr: $vr,
+            description: $desc,
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            initial: None,
+            unit: $unit,
+            display_unit: None,
+            range: Some($range),
+            access: Access::Real {
+                get: |d| d.params.$field,
+                set: Some(|d, v| d.params.$field = v),
+            },
+        }
+    };
+}
+
+macro_rules! output {
+    ($name:literal, $vr:literal, $var:ident, $unit:expr, $desc:literal, $access:expr) => {
+        Variable {
+            name: $name,
+            vr: $vr,
+            description: $desc,
+            causality: Causality::Output,
+            variability: Variability::$var,
+            initial: Some(Initial::Calculated),
+            unit: $unit,
+            display_unit: None,
+            range: None,
+            access: $access,
+        }
+    };
+}
+
+macro_rules! calculated {
+    ($name:literal, $vr:literal, $unit:expr, $desc:literal, $access:expr) => {
+        Variable {
+            name: $name,
+            vr: $vr,
+            description: $desc,
+            causality: Causality::CalculatedParameter,
+            variability: Variability::Fixed,
+            initial: Some(Initial::Calculated),
+            unit: $unit,
+            display_unit: None,
+            range: None,
+            access: $access,
+        }
+    };
+}
+
+macro_rules! start_state {
+    ($name:literal, $vr:literal, $unit:literal, $desc:literal, $pos:ident, $idx:literal, $current:expr) => {
+        Variable {
+            name: $name,
+            vr: $vr,
+            description: $desc,
+            causality: Causality::Output,
+            variability: Variability::Continuous,
+            initial: Some(Initial::Exact),
+            unit: Some($unit),
+            display_unit: None,
+            range: Some(Range::closed(f64::NEG_INFINITY, f64::INFINITY)),
+            access: Access::Real {
+                get: $current,
+                set: Some(|d, v| d.$pos[$idx] = v),
+            },
+        }
+    };
+}
+
+macro_rules! enum_param {
+    ($name:literal, $vr:literal, $ty:literal, $items:ident, $desc:literal, $field:ident, $enum:ident) => {
+        Variable {
+            name: $name,
+            vr: $vr,
+            description: $desc,
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            initial: None,
+            unit: None,
+            display_unit: None,
+            range: Some(Range::closed(1.0, $items.len() as f64)),
+            access: Access::Enumeration {
+                type_name: $ty,
+                items: $items,
+                get: |d| d.params.$field.code(),
+                set: |d, v| {
+                    d.params.$field = $enum::from_code(v).expect("checked against the range")
+                },
+            },
+        }
+    };
+}
+
+/// Every variable, in the order of `ModelVariables` (their 1-based index is their
+/// position here).
+pub static VARIABLES: &[Variable] = &[
+    real_param!(
+        "m",
+        1,
+        Some("kg"),
+        Range::positive(),
+        "mass of the point (kg), > 0",
+        mass
+    ),
+    real_param!(
+        "k_n",
+        2,
+        Some("N/m"),
+        Range::positive(),
+        "normal spring stiffness (N/m), > 0",
+        normal_stiffness
+    ),
+    real_param!(
+        "k_t",
+        3,
+        Some("N/m"),
+        Range::positive(),
+        "tangential spring stiffness (N/m), > 0",
+        tangential_stiffness
+    ),
+    real_param!(
+        "R_en",
+        4,
+        Some("1"),
+        Range {
+            min: 0.0,
+            min_open: true,
+            max: 1.0,
+            max_open: false
+        },
+        "normal restitution coefficient, in (0, 1]; fixes zeta_n by eq. (1)",
+        normal_restitution
+    ),
+    real_param!(
+        "zeta_t",
+        5,
+        Some("1"),
+        Range {
+            min: 0.0,
+            min_open: false,
+            max: 1.0,
+            max_open: true
+        },
+        "tangential damping ratio, in [0, 1) (rule given; preferred root for the target rules)",
+        tangential_damping_ratio
+    ),
+    enum_param!(
+        "tangential_damping",
+        6,
+        "TangentialDamping",
+        TANGENTIAL_DAMPING_ITEMS,
+        "rule choosing the tangential damping ratio",
+        tangential_damping,
+        TangentialDamping
+    ),
+    real_param!(
+        "R_et_target",
+        7,
+        Some("1"),
+        Range::closed(-1.0, 1.0),
+        "target sticking R_et for rule target_R_et, in [-1, 1]",
+        target_tangential_ratio
+    ),
+    Variable {
+        display_unit: Some("deg"),
+        ..real_param!(
+            "phi",
+            8,
+            Some("rad"),
+            Range::closed(0.0, FRAC_PI_2),
+            "friction angle, mu = tan(phi); pi/2 means no sliding",
+            friction_angle
+        )
+    },
+    real_param!(
+        "g",
+        9,
+        Some("m/s2"),
+        Range {
+            min: 0.0,
+            min_open: false,
+            max: f64::INFINITY,
+            max_open: true
+        },
+        "gravity (m/s2), >= 0",
+        gravity
+    ),
+    Variable {
+        display_unit: Some("deg"),
+        ..real_param!(
+            "theta",
+            10,
+            Some("rad"),
+            Range {
+                min: -FRAC_PI_2,
+                min_open: true,
+                max: FRAC_PI_2,
+                max_open: true
+            },
+            "slope of the plane; x1 points downhill, gravity is (g sin theta, -g cos theta)",
+            slope
+        )
+    },
+    enum_param!(
+        "separation",
+        11,
+        "Separation",
+        SEPARATION_ITEMS,
+        "when a contact ends",
+        separation,
+        Separation
+    ),
+    enum_param!(
+        "integrator",
+        12,
+        "Integrator",
+        INTEGRATOR_ITEMS,
+        "time integrator",
+        integrator,
+        Integrator
+    ),
+    real_param!(
+        "dt_explicit",
+        13,
+        Some("s"),
+        Range {
+            min: 0.0,
+            min_open: false,
+            max: f64::INFINITY,
+            max_open: true
+        },
+        "step of the central-difference integrator; 0 means t_c/50",
+        explicit_step
+    ),
+    start_state!(
+        "x1",
+        20,
+        "m",
+        "position along the plane (downhill)",
+        start_position,
+        0,
+        |d| d.model.state().position[0]
+    ),
+    start_state!(
+        "x3",
+        21,
+        "m",
+        "position along the plane's outward normal; < 0 is penetration",
+        start_position,
+        1,
+        |d| d.model.state().position[1]
+    ),
+    start_state!(
+        "v1",
+        22,
+        "m/s",
+        "velocity along the plane",
+        start_velocity,
+        0,
+        |d| d.model.state().velocity[0]
+    ),
+    start_state!(
+        "v3",
+        23,
+        "m/s",
+        "velocity along the normal",
+        start_velocity,
+        1,
+        |d| d.model.state().velocity[1]
+    ),
+    Variable {
+        name: "F1_ext",
+        vr: 30,
+        description: "external force on the mass along x1 (N), held constant over a step",
+        causality: Causality::Input,
+        variability: Variability::Continuous,
+        initial: None,
+        unit: Some("N"),
+        display_unit: None,
+        range: Some(Range::closed(f64::NEG_INFINITY, f64::INFINITY)),
+        access: Access::Real {
+            get: |d| d.input_force[0],
+            set: Some(|d, v| {
+                d.input_force[0] = v;
+                d.model.state.external_force[0] = v
+            }),
+        },
+    },
+    Variable {
+        name: "F3_ext",
+        vr: 31,
+        description: "external force on the mass along x3 (N), held constant over a step",
+        causality: Causality::Input,
+        variability: Variability::Continuous,
+        initial: None,
+        unit: Some("N"),
+        display_unit: None,
+        range: Some(Range::closed(f64::NEG_INFINITY, f64::INFINITY)),
+        access: Access::Real {
+            get: |d| d.input_force[1],
+            set: Some(|d, v| {
+                d.input_force[1] = v;
+                d.model.state.external_force[1] = v
+            }),
+        },
+    },
+    output!(
+        "contact",
+        40,
+        Discrete,
+        None,
+        "the mass is in contact with the plane",
+        Access::Boolean {
+            get: |d| d.model.state().phase.in_contact()
+        }
+    ),
+    output!(
+        "sliding",
+        41,
+        Discrete,
+        None,
+        "the tangential spring slips at the friction cap (condition A)",
+        Access::Boolean {
+            get: |d| d.model.state().phase == Phase::Slip
+        }
+    ),
+    output!(
+        "F_n",
+        42,
+        Continuous,
+        Some("N"),
+        "normal contact force on the mass (+x3)",
+        Access::Real {
+            get: |d| d.model.contact_forces().normal(),
+            set: None
+        }
+    ),
+    output!(
+        "F_t",
+        43,
+        Continuous,
+        Some("N"),
+        "tangential contact force on the mass (+x1)",
+        Access::Real {
+            get: |d| d.model.contact_forces().tangential(),
+            set: None
+        }
+    ),
+    output!(
+        "e_n",
+        44,
+        Continuous,
+        Some("N"),
+        "normal spring force on the mass (+x3)",
+        Access::Real {
+            get: |d| d.model.contact_forces().normal_spring,
+            set: None
+        }
+    ),
+    output!(
+        "d_n",
+        45,
+        Continuous,
+        Some("N"),
+        "normal dashpot force on the mass (+x3)",
+        Access::Real {
+            get: |d| d.model.contact_forces().normal_dashpot,
+            set: None
+        }
+    ),
+    output!(
+        "e_t",
+        46,
+        Continuous,
+        Some("N"),
+        "tangential spring force on the mass (+x1)",
+        Access::Real {
+            get: |d| d.model.contact_forces().tangential_spring,
+            set: None
+        }
+    ),
+    output!(
+        "d_t",
+        47,
+        Continuous,
+        Some("N"),
+        "tangential dashpot force on the mass (+x1)",
+        Access::Real {
+            get: |d| d.model.contact_forces().tangential_dashpot,
+            set: None
+        }
+    ),
+    output!(
+        "n_impacts",
+        48,
+        Discrete,
+        None,
+        "completed contacts",
+        Access::Integer {
+            get: |d| d.model.state().impact_count.min(i32::MAX as u32) as i32
+        }
+    ),
+    output!(
+        "R_en_last",
+        49,
+        Discrete,
+        Some("1"),
+        "last impact's normal ratio -v3_out/v3_in",
+        Access::Real {
+            get: |d| d.model.state().last_impact.normal_ratio,
+            set: None
+        }
+    ),
+    output!(
+        "R_et_last",
+        50,
+        Discrete,
+        Some("1"),
+        "last impact's tangential ratio v1_out/v1_in (< 0: rebound toward the incident side)",
+        Access::Real {
+            get: |d| d.model.state().last_impact.tangential_ratio,
+            set: None
+        }
+    ),
+    Variable {
+        display_unit: Some("deg"),
+        ..output!(
+            "alpha_1_last",
+            51,
+            Discrete,
+            Some("rad"),
+            "last impact's incidence angle from the normal",
+            Access::Real {
+                get: |d| d.model.state().last_impact.incidence_angle,
+                set: None
+            }
+        )
+    },
+    Variable {
+        display_unit: Some("deg"),
+        ..output!(
+            "alpha_2_last",
+            52,
+            Discrete,
+            Some("rad"),
+            "last impact's reflection angle from the normal (< 0: toward the incident side)",
+            Access::Real {
+                get: |d| d.model.state().last_impact.reflection_angle,
+                set: None
+            }
+        )
+    },
+    output!(
+        "t_c_last",
+        53,
+        Discrete,
+        Some("s"),
+        "last impact's contact duration",
+        Access::Real {
+            get: |d| d.model.state().last_impact.duration,
+            set: None
+        }
+    ),
+    output!(
+        "E_dissipated",
+        54,
+        Continuous,
+        Some("J"),
+        "mechanical energy dissipated since the start (external work accounted for)",
+        Access::Real {
+            get: |d| d.model.energy_dissipated(),
+            set: None
+        }
+    ),
+    output!(
+        "zeta_t_impact",
+        55,
+        Discrete,
+        Some("1"),
+        "tangential damping ratio in use (changes per impact under rule rigid_body_per_impact)",
+        Access::Real {
+            get: |d| d.model.state().tangential_damping_ratio,
+            set: None
+        }
+    ),
+    output!(
+        "phase",
+        56,
+        Discrete,
+        None,
+        "flight, stick, slip or at_cap (stick with the spring held at the friction cap)",
+        Access::Str { get: phase_name }
+    ),
+    calculated!(
+        "zeta_n",
+        60,
+        Some("1"),
+        "normal damping ratio from R_en, eq. (1)/(15)",
+        Access::Real {
+            get: |d| d.derived.normal_zeta,
+            set: None
+        }
+    ),
+    calculated!(
+        "zeta_t_used",
+        61,
+        Some("1"),
+        "tangential damping ratio chosen by the rule at initialization",
+        Access::Real {
+            get: |d| d.derived.tangential_zeta,
+            set: None
+        }
+    ),
+    calculated!(
+        "eta_n",
+        62,
+        Some("N.s/m"),
+        "normal damping coefficient, eq. (1)",
+        Access::Real {
+            get: |d| d.derived.normal_damping,
+            set: None
+        }
+    ),
+    calculated!(
+        "eta_t",
+        63,
+        Some("N.s/m"),
+        "tangential damping coefficient zeta_t_used * 2 sqrt(m k_t)",
+        Access::Real {
+            get: |d| d.derived.tangential_damping,
+            set: None
+        }
+    ),
+    calculated!(
+        "t_c",
+        64,
+        Some("s"),
+        "contact time pi/omega_dn, eq. (12)",
+        Access::Real {
+            get: |d| d.derived.contact_time,
+            set: None
+        }
+    ),
+    calculated!(
+        "w",
+        65,
+        Some("1"),
+        "frequency ratio omega_dt/omega_dn",
+        Access::Real {
+            get: |d| d.derived.frequency_ratio,
+            set: None
+        }
+    ),
+    calculated!(
+        "R_et_stick",
+        66,
+        Some("1"),
+        "sticking tangential ratio of eq. (19)",
+        Access::Real {
+            get: |d| d.derived.sticking_ratio,
+            set: None
+        }
+    ),
+    calculated!(
+        "f_22",
+        67,
+        Some("1"),
+        "f(zeta_n, zeta_t) of eq. (22)",
+        Access::Real {
+            get: |d| d.derived.table_function,
+            set: None
+        }
+    ),
+    calculated!(
+        "region",
+        68,
+        None,
+        "region of w: 1-4 for (a)-(d) of eq. (21), 5 for w >= 2",
+        Access::Integer {
+            get: |d| d.derived.region
+        }
+    ),
+];
+
+/// The variable of a value reference of a base type.
+pub fn find(base: BaseType, vr: u32) -> Option<&'static Variable> {
+    VARIABLES
+        .iter()
+        .find(|v| v.vr == vr && v.base_type() == base)
+}
+
+/// The variable of a value reference of any type (for messages).
+pub fn find_any(vr: u32) -> Option<&'static Variable> {
+    VARIABLES.iter().find(|v| v.vr == vr)
+}
+
+/// Canonical text of the table (everything the XML states), for the GUID.
+pub fn canonical_text() -> String {
+    let defaults = InstanceData::default();
+    let mut s = String::new();
+    for v in VARIABLES {
+        let start = match v.access {
+            Access::Real { get, .. } => format!("{:?}", get(&defaults)),
+            Access::Integer { get } | Access::Enumeration { get, .. } => get(&defaults).to_string(),
+            Access::Boolean { get } => get(&defaults).to_string(),
+            Access::Str { get } => get(&defaults).to_string_lossy().into_owned(),
+        };
+        let items = match v.access {
+            Access::Enumeration {
+                type_name, items, ..
+            } => format!("{type_name}{items:?}"),
+            _ => String::new(),
+        };
+        s.push_str(&format!(
+            "{}|{}|{}|{}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{}|{}\n",
+            v.name,
+            v.vr,
+            v.base_type().name(),
+            v.causality_name(),
+            v.variability,
+            v.initial,
+            v.unit,
+            v.display_unit,
+            v.range,
+            start,
+            items,
+            v.description
+        ));
+    }
+    s
+}
