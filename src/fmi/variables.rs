@@ -107,7 +107,7 @@ pub enum Access {
 }
 
 /// FMI base types (value references are unique within each).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum BaseType {
     Real,
     Integer,

@@ -1,0 +1,631 @@
+//! The C ABI called in-process: instantiation, every illegal call order, NULL pointers,
+//! unknown references, NaN and out-of-range values, FMU state round trips and corrupted
+//! blobs, status functions, logging, many instances.
+//!
+//! The logger: stable Rust cannot define a C-variadic function, so the test logger takes
+//! the one argument the FMU always passes (the message, for its "%s" format) and is cast
+//! to the variadic type. On x86-64 System V both calls pass the same registers.
+
+use point_mass_impact::fmi::description::guid;
+use point_mass_impact::fmi::ffi::*;
+use point_mass_impact::fmi::instance::Logger;
+use std::ffi::{CStr, CString, c_char, c_int, c_void};
+use std::ptr::{null, null_mut};
+use std::sync::Mutex;
+
+const OK: c_int = 0;
+const DISCARD: c_int = 2;
+const ERROR: c_int = 3;
+
+#[derive(Debug, Clone)]
+struct Logged {
+    env: usize,
+    name: String,
+    status: c_int,
+    category: String,
+    format: String,
+    message: String,
+}
+
+static LOG: Mutex<Vec<Logged>> = Mutex::new(Vec::new());
+
+extern "C" fn logger(
+    env: *mut c_void,
+    name: *const c_char,
+    status: c_int,
+    category: *const c_char,
+    format: *const c_char,
+    message: *const c_char,
+) {
+    let s = |p: *const c_char| unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned();
+    LOG.lock().unwrap().push(Logged {
+        env: env as usize,
+        name: s(name),
+        status,
+        category: s(category),
+        format: s(format),
+        message: s(message),
+    });
+}
+
+fn callbacks(env: usize) -> CallbackFunctions {
+    CallbackFunctions {
+        // SAFETY: see the module comment.
+        logger: Some(unsafe {
+            std::mem::transmute::<
+                extern "C" fn(
+                    *mut c_void,
+                    *const c_char,
+                    c_int,
+                    *const c_char,
+                    *const c_char,
+                    *const c_char,
+                ),
+                Logger,
+            >(logger)
+        }),
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: env as *mut c_void,
+    }
+}
+
+fn messages_for(name: &str) -> Vec<Logged> {
+    LOG.lock()
+        .unwrap()
+        .iter()
+        .filter(|l| l.name == name)
+        .cloned()
+        .collect()
+}
+
+fn last_message(name: &str) -> String {
+    messages_for(name)
+        .last()
+        .map(|l| l.message.clone())
+        .unwrap_or_default()
+}
+
+struct Fmu {
+    c: *mut c_void,
+    name: String,
+    _callbacks: Box<CallbackFunctions>,
+}
+
+impl Fmu {
+    fn new(name: &str) -> Fmu {
+        let cb = Box::new(callbacks(0xC0FFEE));
+        let cname = CString::new(name).unwrap();
+        let g = CString::new(guid()).unwrap();
+        let c = unsafe {
+            fmi2Instantiate(
+                cname.as_ptr(),
+                1,
+                g.as_ptr(),
+                c"file:///tmp".as_ptr(),
+                &*cb,
+                0,
+                1,
+            )
+        };
+        assert!(!c.is_null());
+        Fmu {
+            c,
+            name: name.into(),
+            _callbacks: cb,
+        }
+    }
+    fn initialized(name: &str) -> Fmu {
+        let f = Fmu::new(name);
+        assert_eq!(unsafe { fmi2SetupExperiment(f.c, 0, 0.0, 0.0, 0, 0.0) }, OK);
+        assert_eq!(unsafe { fmi2EnterInitializationMode(f.c) }, OK);
+        assert_eq!(unsafe { fmi2ExitInitializationMode(f.c) }, OK);
+        f
+    }
+    fn get(&self, vr: u32) -> (c_int, f64) {
+        let mut v = f64::NAN;
+        (unsafe { fmi2GetReal(self.c, &vr, 1, &mut v) }, v)
+    }
+    fn set(&self, vr: u32, v: f64) -> c_int {
+        unsafe { fmi2SetReal(self.c, &vr, 1, &v) }
+    }
+    fn step(&self, t: f64, h: f64) -> c_int {
+        unsafe { fmi2DoStep(self.c, t, h, 1) }
+    }
+}
+
+impl Drop for Fmu {
+    fn drop(&mut self) {
+        unsafe { fmi2FreeInstance(self.c) };
+    }
+}
+
+#[test]
+fn version_and_platform() {
+    assert_eq!(unsafe { CStr::from_ptr(fmi2GetVersion()) }, c"2.0");
+    assert_eq!(
+        unsafe { CStr::from_ptr(fmi2GetTypesPlatform()) },
+        c"default"
+    );
+}
+
+#[test]
+fn instantiate_refuses_bad_requests_and_says_why() {
+    let cb = callbacks(7);
+    let g = CString::new(guid()).unwrap();
+    unsafe {
+        assert!(
+            fmi2Instantiate(
+                c"wrongguid".as_ptr(),
+                1,
+                c"{00000000-0000-0000-0000-000000000000}".as_ptr(),
+                null(),
+                &cb,
+                0,
+                0
+            )
+            .is_null()
+        );
+        assert!(last_message("wrongguid").contains("GUID"));
+        assert!(fmi2Instantiate(c"me".as_ptr(), 0, g.as_ptr(), null(), &cb, 0, 0).is_null());
+        assert!(last_message("me").contains("Co-Simulation"));
+        assert!(fmi2Instantiate(c"nullguid".as_ptr(), 1, null(), null(), &cb, 0, 0).is_null());
+        assert!(fmi2Instantiate(c"".as_ptr(), 1, g.as_ptr(), null(), &cb, 0, 0).is_null());
+        assert!(fmi2Instantiate(null(), 1, g.as_ptr(), null(), &cb, 0, 0).is_null());
+        assert!(fmi2Instantiate(c"nocb".as_ptr(), 1, g.as_ptr(), null(), null(), 0, 0).is_null());
+        let no_logger = CallbackFunctions {
+            logger: None,
+            ..callbacks(7)
+        };
+        assert!(
+            fmi2Instantiate(c"nolog".as_ptr(), 1, g.as_ptr(), null(), &no_logger, 0, 0).is_null()
+        );
+    }
+    let empty = LOG
+        .lock()
+        .unwrap()
+        .iter()
+        .any(|l| l.message.contains("instanceName is NULL or empty"));
+    assert!(empty);
+}
+
+/// The instance name is copied, `componentEnvironment` comes back, and a '%' in a name or
+/// message never reaches the logger as a format.
+#[test]
+fn name_is_copied_environment_passed_back_and_messages_go_through_percent_s() {
+    let cb = callbacks(0xABCD);
+    let g = CString::new(guid()).unwrap();
+    let c = {
+        let temp = CString::new("pct%s%n-name").unwrap();
+        let c = unsafe { fmi2Instantiate(temp.as_ptr(), 1, g.as_ptr(), null(), &cb, 0, 1) };
+        drop(temp);
+        c
+    };
+    assert!(!c.is_null());
+    assert_eq!(unsafe { fmi2DoStep(c, 0.0, 1e-3, 1) }, ERROR);
+    let logged = messages_for("pct%s%n-name");
+    let last = logged.last().expect("logged");
+    assert_eq!(last.env, 0xABCD);
+    assert_eq!(last.format, "%s");
+    assert_eq!(last.category, "logStatusError");
+    assert_eq!(last.status, ERROR);
+    assert_eq!(
+        last.message,
+        "fmi2DoStep: not allowed in state instantiated"
+    );
+    unsafe { fmi2FreeInstance(c) };
+}
+
+#[test]
+fn every_illegal_call_order_is_an_error_with_its_message() {
+    type Call = fn(&Fmu) -> c_int;
+    let calls: [(&str, Call, &str); 8] = [
+        ("fmi2DoStep", |f| f.step(0.0, 1e-3), "instantiated"),
+        (
+            "fmi2ExitInitializationMode",
+            |f| unsafe { fmi2ExitInitializationMode(f.c) },
+            "instantiated",
+        ),
+        (
+            "fmi2Terminate",
+            |f| unsafe { fmi2Terminate(f.c) },
+            "instantiated",
+        ),
+        ("fmi2GetReal", |f| f.get(20).0, "instantiated"),
+        (
+            "fmi2CancelStep",
+            |f| unsafe { fmi2CancelStep(f.c) },
+            "instantiated",
+        ),
+        (
+            "fmi2GetRealStatus",
+            |f| unsafe { fmi2GetRealStatus(f.c, 2, &mut 0.0) },
+            "instantiated",
+        ),
+        (
+            "fmi2GetDirectionalDerivative",
+            |f| unsafe {
+                fmi2GetDirectionalDerivative(f.c, null(), 0, null(), 0, null(), null_mut())
+            },
+            "",
+        ),
+        (
+            "fmi2SetRealInputDerivatives",
+            |f| unsafe { fmi2SetRealInputDerivatives(f.c, null(), 0, null(), null()) },
+            "",
+        ),
+    ];
+    for (i, (function, call, state)) in calls.iter().enumerate() {
+        let f = Fmu::new(&format!("order{i}"));
+        assert_eq!(call(&f), ERROR, "{function}");
+        let msg = last_message(&f.name);
+        assert!(msg.starts_with(function), "{msg}");
+        if !state.is_empty() {
+            assert_eq!(msg, format!("{function}: not allowed in state {state}"));
+        } else {
+            assert!(msg.contains("not provided"), "{msg}");
+        }
+        // Now in state error: stepping is refused, reading and resetting are allowed.
+        assert_eq!(unsafe { fmi2EnterInitializationMode(f.c) }, ERROR);
+        assert_eq!(
+            last_message(&f.name),
+            "fmi2EnterInitializationMode: not allowed in state error"
+        );
+        assert_eq!(unsafe { fmi2Reset(f.c) }, OK);
+        assert_eq!(unsafe { fmi2EnterInitializationMode(f.c) }, OK);
+    }
+    // After initialization: setup and parameters are closed, steps are open.
+    let f = Fmu::initialized("order-after");
+    assert_eq!(
+        unsafe { fmi2SetupExperiment(f.c, 0, 0.0, 0.0, 0, 0.0) },
+        ERROR
+    );
+    assert_eq!(
+        last_message("order-after"),
+        "fmi2SetupExperiment: not allowed in state step complete"
+    );
+    let f = Fmu::initialized("param-after");
+    assert_eq!(f.set(1, 2.0), ERROR);
+    assert_eq!(
+        last_message("param-after"),
+        "fmi2SetReal: variable m (parameter) cannot be set in state step complete"
+    );
+    let f = Fmu::initialized("cancel");
+    assert_eq!(unsafe { fmi2CancelStep(f.c) }, ERROR);
+    assert_eq!(
+        last_message("cancel"),
+        "fmi2CancelStep: not allowed in state step complete"
+    );
+    let f = Fmu::initialized("terminated");
+    assert_eq!(unsafe { fmi2Terminate(f.c) }, OK);
+    assert_eq!(f.step(0.0, 1e-3), ERROR);
+    assert_eq!(
+        last_message("terminated"),
+        "fmi2DoStep: not allowed in state terminated"
+    );
+}
+
+#[test]
+fn null_pointers_unknown_references_nan_and_ranges() {
+    let f = Fmu::initialized("args");
+    // n = 0 with NULL arrays is fine.
+    assert_eq!(unsafe { fmi2GetReal(f.c, null(), 0, null_mut()) }, OK);
+    assert_eq!(unsafe { fmi2SetReal(f.c, null(), 0, null()) }, OK);
+    // NULL with n > 0.
+    let mut v = [0.0];
+    assert_eq!(
+        unsafe { fmi2GetReal(f.c, null(), 1, v.as_mut_ptr()) },
+        ERROR
+    );
+    assert_eq!(last_message("args"), "fmi2GetReal: argument vr is NULL");
+    unsafe { fmi2Reset(f.c) };
+    let f = Fmu::initialized("unknown");
+    let vrs = [20u32, 999];
+    let mut out = [-1.0, -1.0];
+    assert_eq!(
+        unsafe { fmi2GetReal(f.c, vrs.as_ptr(), 2, out.as_mut_ptr()) },
+        ERROR
+    );
+    assert_eq!(
+        last_message("unknown"),
+        "fmi2GetReal: unknown value reference 999 for type Real"
+    );
+    assert_eq!(out, [-1.0, -1.0], "nothing written");
+    // A Real reference asked as Integer.
+    let mut i = 0;
+    assert_eq!(unsafe { fmi2GetInteger(f.c, &20, 1, &mut i) }, ERROR);
+
+    // Before initialization: NaN, infinity, out of range; nothing changes.
+    for (value, expect) in [
+        (f64::NAN, "fmi2SetReal: variable R_en = NaN is not finite"),
+        (
+            f64::INFINITY,
+            "fmi2SetReal: variable R_en = inf is not finite",
+        ),
+        (
+            1.5,
+            "fmi2SetReal: variable R_en = 1.5 is out of range: allowed (0, 1]",
+        ),
+        (
+            0.0,
+            "fmi2SetReal: variable R_en = 0 is out of range: allowed (0, 1]",
+        ),
+    ] {
+        let f = Fmu::new("range");
+        unsafe { fmi2EnterInitializationMode(f.c) };
+        let vrs = [5u32, 4];
+        let values = [0.3, value];
+        assert_eq!(
+            unsafe { fmi2SetReal(f.c, vrs.as_ptr(), 2, values.as_ptr()) },
+            ERROR
+        );
+        assert_eq!(last_message("range"), expect);
+        // zeta_t (vr 5) came first in the call and is unchanged: validation precedes writing.
+        assert_eq!(f.get(5), (OK, 0.15));
+    }
+    let f = Fmu::new("enum");
+    assert_eq!(unsafe { fmi2SetInteger(f.c, &6, 1, &7) }, ERROR);
+    assert!(
+        last_message("enum").contains(
+            "tangential_damping = 7 is out of range: allowed TangentialDamping {1 = given"
+        ),
+        "{}",
+        last_message("enum")
+    );
+    let f = Fmu::initialized("readonly");
+    assert_eq!(f.set(42, 1.0), ERROR);
+    assert_eq!(
+        last_message("readonly"),
+        "fmi2SetReal: variable F_n (output) cannot be set in state step complete"
+    );
+    let f = Fmu::initialized("bool");
+    assert_eq!(unsafe { fmi2SetBoolean(f.c, &40, 1, &1) }, ERROR);
+    assert_eq!(
+        last_message("bool"),
+        "fmi2SetBoolean: variable contact (output) cannot be set in state step complete"
+    );
+}
+
+#[test]
+fn inputs_are_settable_during_the_simulation() {
+    let f = Fmu::initialized("inputs");
+    assert_eq!(f.set(30, 2.0), OK);
+    assert_eq!(f.set(31, -3.0), OK);
+    assert_eq!(f.get(30), (OK, 2.0));
+    assert_eq!(f.step(0.0, 0.01), OK);
+}
+
+#[test]
+fn do_step_checks_its_arguments() {
+    let f = Fmu::initialized("steps");
+    assert_eq!(f.step(0.0, 0.0), ERROR);
+    assert!(last_message("steps").contains("communicationStepSize = 0 is out of range"));
+    unsafe { fmi2Reset(f.c) };
+    let f = Fmu::initialized("steps2");
+    assert_eq!(f.step(0.5, 1e-3), ERROR);
+    assert!(last_message("steps2").contains("does not match the instance's time 0"));
+    let f = Fmu::initialized("steps3");
+    assert_eq!(f.step(0.0, f64::NAN), ERROR);
+    let f = Fmu::new("stop");
+    unsafe {
+        fmi2SetupExperiment(f.c, 0, 0.0, 0.0, 1, 0.01);
+        fmi2EnterInitializationMode(f.c);
+        fmi2ExitInitializationMode(f.c);
+    }
+    assert_eq!(f.step(0.0, 0.005), OK);
+    assert_eq!(f.step(0.005, 0.006), ERROR);
+    assert!(last_message("stop").contains("beyond stopTime"));
+}
+
+#[test]
+fn an_unreachable_target_fails_initialization_with_the_reason() {
+    let f = Fmu::new("target");
+    unsafe { fmi2EnterInitializationMode(f.c) };
+    assert_eq!(f.set(4, 0.5), OK);
+    assert_eq!(unsafe { fmi2SetInteger(f.c, &6, 1, &3) }, OK);
+    assert_eq!(unsafe { fmi2ExitInitializationMode(f.c) }, ERROR);
+    let msg = last_message("target");
+    assert!(
+        msg.starts_with("fmi2ExitInitializationMode: R_et_target:") && msg.contains("reachable"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn status_functions() {
+    let f = Fmu::initialized("status");
+    assert_eq!(f.step(0.0, 2e-3), OK);
+    let mut t = 0.0;
+    assert_eq!(unsafe { fmi2GetRealStatus(f.c, 2, &mut t) }, OK);
+    assert_eq!(t, 2e-3);
+    let mut b = 1;
+    assert_eq!(unsafe { fmi2GetBooleanStatus(f.c, 3, &mut b) }, OK);
+    assert_eq!(b, 0);
+    let mut s = 9;
+    assert_eq!(unsafe { fmi2GetStatus(f.c, 0, &mut s) }, OK);
+    assert_eq!(s, OK);
+    assert_eq!(unsafe { fmi2GetStatus(f.c, 1, &mut s) }, DISCARD);
+    assert!(last_message("status").contains("never returns fmi2Pending"));
+    // Discard of a status query leaves the instance usable.
+    assert_eq!(f.step(2e-3, 1e-3), OK);
+    assert_eq!(unsafe { fmi2GetRealStatus(f.c, 2, null_mut()) }, ERROR);
+}
+
+#[test]
+fn debug_logging_categories() {
+    let f = Fmu::new("cats");
+    let cats = [c"logEvents".as_ptr(), c"logAll".as_ptr()];
+    assert_eq!(unsafe { fmi2SetDebugLogging(f.c, 1, 2, cats.as_ptr()) }, OK);
+    let bad = [c"logEvents".as_ptr(), c"noSuch".as_ptr()];
+    assert_eq!(
+        unsafe { fmi2SetDebugLogging(f.c, 0, 2, bad.as_ptr()) },
+        ERROR
+    );
+    assert!(last_message("cats").contains("unknown log category \"noSuch\""));
+    let f = Fmu::initialized("events");
+    assert_eq!(f.step(0.0, 0.01), OK);
+    let events: Vec<String> = messages_for("events")
+        .into_iter()
+        .filter(|l| l.category == "logEvents")
+        .map(|l| l.message)
+        .collect();
+    assert!(
+        events
+            .iter()
+            .any(|m| m.contains("separation") && m.contains("R_et = 0.066314")),
+        "{events:?}"
+    );
+}
+
+/// FMU state: get, step, set back and step again gives the same result; serialize and
+/// deserialize; corrupted and truncated blobs are refused; free sets NULL.
+#[test]
+fn fmu_state_round_trip() {
+    let f = Fmu::initialized("state");
+    assert_eq!(f.step(0.0, 1e-3), OK);
+    let stored = f.get(22).1;
+    let mut s: *mut c_void = null_mut();
+    assert_eq!(unsafe { fmi2GetFMUstate(f.c, &mut s) }, OK);
+    assert!(!s.is_null());
+    assert_eq!(f.step(1e-3, 5e-3), OK);
+    let after = f.get(22).1;
+    assert_ne!(after, stored);
+    assert_eq!(unsafe { fmi2SetFMUstate(f.c, s) }, OK);
+    assert_eq!(f.get(22).1, stored);
+    assert_eq!(f.step(1e-3, 5e-3), OK);
+    assert_eq!(f.get(22).1, after);
+    // Reuse of *state.
+    let before = s;
+    assert_eq!(unsafe { fmi2GetFMUstate(f.c, &mut s) }, OK);
+    assert_eq!(s, before);
+    // Serialize.
+    let mut size = 0usize;
+    assert_eq!(unsafe { fmi2SerializedFMUstateSize(f.c, s, &mut size) }, OK);
+    let mut blob = vec![0u8; size];
+    assert_eq!(
+        unsafe { fmi2SerializeFMUstate(f.c, s, blob.as_mut_ptr(), size) },
+        OK
+    );
+    let g = Fmu::initialized("state2");
+    let mut t: *mut c_void = null_mut();
+    assert_eq!(
+        unsafe { fmi2DeSerializeFMUstate(g.c, blob.as_ptr(), size, &mut t) },
+        OK
+    );
+    assert_eq!(unsafe { fmi2SetFMUstate(g.c, t) }, OK);
+    assert_eq!(g.get(22).1, after);
+    assert_eq!(g.step(6e-3, 1e-3), OK);
+    assert_eq!(f.step(6e-3, 1e-3), OK);
+    assert_eq!(g.get(22).1, f.get(22).1);
+    // Corrupted, truncated, too small a buffer.
+    let mut bad = blob.clone();
+    bad[40] ^= 1;
+    let mut u: *mut c_void = null_mut();
+    assert_eq!(
+        unsafe { fmi2DeSerializeFMUstate(g.c, bad.as_ptr(), size, &mut u) },
+        ERROR
+    );
+    assert!(
+        last_message("state2").contains("checksum"),
+        "{}",
+        last_message("state2")
+    );
+    assert!(u.is_null());
+    assert_eq!(
+        unsafe { fmi2DeSerializeFMUstate(g.c, blob.as_ptr(), size - 1, &mut u) },
+        ERROR
+    );
+    assert!(last_message("state2").contains("size"));
+    let mut tag = blob.clone();
+    tag[0] = b'X';
+    assert_eq!(
+        unsafe { fmi2DeSerializeFMUstate(g.c, tag.as_ptr(), size, &mut u) },
+        ERROR
+    );
+    assert_eq!(
+        unsafe { fmi2SerializeFMUstate(f.c, s, blob.as_mut_ptr(), size - 1) },
+        ERROR
+    );
+    // After the errors, a stored state brings the instance back to its state.
+    assert_eq!(unsafe { fmi2SetFMUstate(g.c, t) }, OK);
+    assert_eq!(g.step(6e-3, 1e-3), OK);
+    for (c, st) in [(f.c, &mut s), (g.c, &mut t)] {
+        assert_eq!(unsafe { fmi2FreeFMUstate(c, st) }, OK);
+        assert!(st.is_null());
+    }
+    assert_eq!(
+        unsafe { fmi2FreeFMUstate(g.c, &mut t) },
+        OK,
+        "freeing NULL is a no-op"
+    );
+}
+
+/// Many instances step independently and agree with one alone.
+#[test]
+fn many_instances() {
+    let fmus: Vec<Fmu> = (0..64)
+        .map(|i| Fmu::initialized(&format!("many{i}")))
+        .collect();
+    for (i, f) in fmus.iter().enumerate() {
+        assert_eq!(f.set(30, i as f64), OK);
+    }
+    for k in 0..100 {
+        for f in &fmus {
+            assert_eq!(f.step(k as f64 * 1e-4, 1e-4), OK);
+        }
+    }
+    for (i, f) in fmus.iter().enumerate() {
+        let alone = Fmu::initialized("alone");
+        alone.set(30, i as f64);
+        for k in 0..100 {
+            alone.step(k as f64 * 1e-4, 1e-4);
+        }
+        assert_eq!(f.get(20), alone.get(20));
+        assert_eq!(f.get(22), alone.get(22));
+    }
+}
+
+/// The default experiment's result does not depend on the communication step.
+#[test]
+fn communication_step_invariance() {
+    let mut last = None;
+    for n in [1usize, 7, 100, 1000] {
+        let f = Fmu::initialized("invariance");
+        let h = 0.01 / n as f64;
+        for k in 0..n {
+            assert_eq!(f.step(k as f64 * h, h), OK);
+        }
+        let v = [
+            f.get(20).1,
+            f.get(21).1,
+            f.get(22).1,
+            f.get(23).1,
+            f.get(50).1,
+        ];
+        if let Some(prev) = last {
+            let prev: [f64; 5] = prev;
+            for (a, b) in v.iter().zip(prev) {
+                assert!(
+                    (a - b).abs() <= 1e-12 * b.abs().max(1e-3),
+                    "{v:?} vs {prev:?}"
+                );
+            }
+        }
+        last = Some(v);
+    }
+    assert!((last.unwrap()[4] - 0.066314).abs() < 1e-6);
+}
+
+#[test]
+fn strings_and_enumerations() {
+    let f = Fmu::initialized("strings");
+    let mut p: *const c_char = null();
+    assert_eq!(unsafe { fmi2GetString(f.c, &56, 1, &mut p) }, OK);
+    assert_eq!(unsafe { CStr::from_ptr(p) }, c"stick");
+    let mut e = 0;
+    assert_eq!(unsafe { fmi2GetInteger(f.c, &12, 1, &mut e) }, OK);
+    assert_eq!(e, 1);
+    let v = [c"x".as_ptr()];
+    assert_eq!(unsafe { fmi2SetString(f.c, &56, 1, v.as_ptr()) }, ERROR);
+}

@@ -1,0 +1,150 @@
+//! The committed `modelDescription/modelDescription.xml` is what the variable table
+//! generates, and the table is consistent with itself and the standard's rules.
+
+use point_mass_impact::fmi::data::InstanceData;
+use point_mass_impact::fmi::description::{guid, model_description_xml};
+use point_mass_impact::fmi::variables::*;
+use std::collections::HashSet;
+
+#[test]
+fn committed_xml_is_generated_from_the_table() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/modelDescription/modelDescription.xml"
+    );
+    let committed = std::fs::read_to_string(path).expect("modelDescription/modelDescription.xml");
+    assert!(
+        committed == model_description_xml(),
+        "modelDescription/modelDescription.xml is stale: regenerate it with `cargo run --bin package_fmu -- --model-description`"
+    );
+}
+
+#[test]
+fn xml_is_well_formed_and_names_every_variable() {
+    let xml = model_description_xml();
+    let mut reader = quick_xml::Reader::from_str(&xml);
+    let mut scalars = 0;
+    loop {
+        match reader.read_event().expect("well-formed XML") {
+            quick_xml::events::Event::Eof => break,
+            quick_xml::events::Event::Start(e) if e.name().as_ref() == b"ScalarVariable" => {
+                scalars += 1
+            }
+            _ => {}
+        }
+    }
+    assert_eq!(scalars, VARIABLES.len());
+    assert!(xml.contains(&format!("guid=\"{}\"", guid())));
+}
+
+#[test]
+fn guid_is_a_stable_hash() {
+    let g = guid();
+    assert_eq!(g, guid());
+    assert_eq!(g.len(), 38);
+    assert!(g.starts_with('{') && g.ends_with('}'));
+    let parts: Vec<&str> = g[1..37].split('-').collect();
+    assert_eq!(
+        parts.iter().map(|p| p.len()).collect::<Vec<_>>(),
+        [8, 4, 4, 4, 12]
+    );
+}
+
+#[test]
+fn table_is_consistent() {
+    let mut names = HashSet::new();
+    let mut refs = HashSet::new();
+    let defaults = InstanceData::default();
+    for v in VARIABLES {
+        assert!(names.insert(v.name), "duplicate name {}", v.name);
+        assert!(
+            refs.insert((v.vr, v.base_type())),
+            "duplicate value reference {}",
+            v.vr
+        );
+        assert_eq!(find(v.base_type(), v.vr).map(|f| f.name), Some(v.name));
+        // Starts lie in their ranges.
+        if let (Some(r), Access::Real { get, .. }) = (v.range, v.access) {
+            assert!(
+                r.contains(get(&defaults)),
+                "{} start outside {}",
+                v.name,
+                r.text()
+            );
+        }
+        // The standard's combinations: parameters and inputs have no initial attribute,
+        // calculated parameters are calculated, outputs exact or calculated.
+        match v.causality {
+            Causality::Parameter | Causality::Input => assert_eq!(v.initial, None),
+            Causality::CalculatedParameter => assert_eq!(v.initial, Some(Initial::Calculated)),
+            Causality::Output => assert!(v.initial.is_some()),
+        }
+        if v.causality == Causality::Parameter || v.causality == Causality::CalculatedParameter {
+            assert_eq!(v.variability, Variability::Fixed);
+        }
+        if matches!(
+            v.access,
+            Access::Boolean { .. }
+                | Access::Integer { .. }
+                | Access::Str { .. }
+                | Access::Enumeration { .. }
+        ) {
+            assert_ne!(
+                v.variability,
+                Variability::Continuous,
+                "{}: only Reals are continuous",
+                v.name
+            );
+        }
+    }
+    for name in [
+        "m",
+        "k_n",
+        "k_t",
+        "R_en",
+        "zeta_t",
+        "tangential_damping",
+        "R_et_target",
+        "phi",
+        "g",
+        "theta",
+        "separation",
+        "integrator",
+        "dt_explicit",
+        "x1",
+        "x3",
+        "v1",
+        "v3",
+        "F1_ext",
+        "F3_ext",
+        "contact",
+        "sliding",
+        "F_n",
+        "F_t",
+        "e_n",
+        "d_n",
+        "e_t",
+        "d_t",
+        "n_impacts",
+        "R_en_last",
+        "R_et_last",
+        "alpha_1_last",
+        "alpha_2_last",
+        "t_c_last",
+        "E_dissipated",
+        "zeta_n",
+        "zeta_t_used",
+        "eta_n",
+        "eta_t",
+        "t_c",
+        "w",
+        "R_et_stick",
+        "f_22",
+        "region",
+    ] {
+        assert!(
+            names.contains(name),
+            "the issue's variable {name} is in the table"
+        );
+    }
+}
