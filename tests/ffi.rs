@@ -629,3 +629,31 @@ fn strings_and_enumerations() {
     let v = [c"x".as_ptr()];
     assert_eq!(unsafe { fmi2SetString(f.c, &56, 1, v.as_ptr()) }, ERROR);
 }
+
+/// fmi2Reset brings back every start value, whatever was set and stepped before.
+#[test]
+fn reset_restores_the_start_values() {
+    let fresh = Fmu::initialized("fresh");
+    let f = Fmu::new("reset");
+    unsafe { fmi2EnterInitializationMode(f.c) };
+    assert_eq!(f.set(1, 3.0), OK);
+    assert_eq!(f.set(21, 0.2), OK);
+    assert_eq!(unsafe { fmi2ExitInitializationMode(f.c) }, OK);
+    assert_eq!(f.step(0.0, 0.01), OK);
+    assert_eq!(unsafe { fmi2Reset(f.c) }, OK);
+    unsafe {
+        fmi2SetupExperiment(f.c, 0, 0.0, 0.0, 0, 0.0);
+        fmi2EnterInitializationMode(f.c);
+        fmi2ExitInitializationMode(f.c);
+    }
+    for v in point_mass_impact::fmi::variables::VARIABLES {
+        if v.base_type() == point_mass_impact::fmi::variables::BaseType::Real {
+            let (a, b) = (f.get(v.vr), fresh.get(v.vr));
+            assert!(
+                a.1 == b.1 || (a.1.is_nan() && b.1.is_nan()),
+                "{}: {a:?} vs {b:?}",
+                v.name
+            );
+        }
+    }
+}

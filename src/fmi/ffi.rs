@@ -703,3 +703,77 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
         Err(FmiError::StatusUnavailable { function: F, kind })
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::Mutex;
+
+    static MESSAGES: Mutex<Vec<(c_int, String)>> = Mutex::new(Vec::new());
+
+    extern "C" fn record(
+        _: *mut c_void,
+        _: *const c_char,
+        status: c_int,
+        _: *const c_char,
+        _: *const c_char,
+        message: *const c_char,
+    ) {
+        let text = unsafe { CStr::from_ptr(message) }
+            .to_string_lossy()
+            .into_owned();
+        MESSAGES.lock().unwrap().push((status, text));
+    }
+
+    /// A panic inside an export is caught: fmi2Fatal, a log message, and the instance is
+    /// in state fatal, where every further call is refused.
+    #[test]
+    fn a_panic_becomes_fmi2_fatal() {
+        // SAFETY: the FMU always passes exactly one argument after the "%s" format, which
+        // the x86-64 System V ABI passes in the same register for both signatures.
+        let logger: Logger = unsafe {
+            std::mem::transmute::<
+                extern "C" fn(
+                    *mut c_void,
+                    *const c_char,
+                    c_int,
+                    *const c_char,
+                    *const c_char,
+                    *const c_char,
+                ),
+                Logger,
+            >(record)
+        };
+        let cb = CallbackFunctions {
+            logger: Some(logger),
+            allocate_memory: None,
+            free_memory: None,
+            step_finished: None,
+            component_environment: std::ptr::null_mut(),
+        };
+        let g = CString::new(guid()).unwrap();
+        let c = unsafe {
+            fmi2Instantiate(
+                c"panics".as_ptr(),
+                1,
+                g.as_ptr(),
+                std::ptr::null(),
+                &cb,
+                0,
+                0,
+            )
+        };
+        assert!(!c.is_null());
+        let status = call(c, "fmi2Test", |_| panic!("boom"));
+        assert_eq!(status, Status::Fatal as c_int);
+        let (st, msg) = MESSAGES.lock().unwrap().last().cloned().unwrap();
+        assert_eq!(st, Status::Fatal as c_int);
+        assert_eq!(msg, "fmi2Test: internal error (panic): boom");
+        assert_eq!(unsafe { fmi2Reset(c) }, Status::Error as c_int);
+        assert_eq!(
+            MESSAGES.lock().unwrap().last().unwrap().1,
+            "fmi2Reset: not allowed in state fatal"
+        );
+        unsafe { fmi2FreeInstance(c) };
+    }
+}
