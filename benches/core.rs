@@ -109,7 +109,9 @@ fn main() {
             gravity: 9.81,
             ..fig6
         },
-        [0.0, 1e9],
+        // High enough that all the calls of the benchmark (about 1e5 s of falling) stay
+        // in the air.
+        [0.0, 1e12],
         [1.0, 0.0],
     )
     .unwrap();
@@ -118,6 +120,10 @@ fn main() {
             .advance(1e-3, [0.0, 0.0], &mut |_| {})
             .unwrap();
     });
+    assert_eq!(flying.state().phase, Phase::Flight, "still flying");
+
+    // The same free-flight step through the C ABI (fmi2DoStep), to show the FMI overhead.
+    let fmi_step = fmi_do_step_time();
 
     println!("| what | ns per call | ratio to baseline |");
     println!("|---|---:|---:|");
@@ -137,10 +143,73 @@ fn main() {
     );
     row("one 1 ms step of a resting contact, exact", rest_step);
     row("one 1 ms step of free flight, exact", flight_step);
+    row(
+        "one 1 ms fmi2DoStep of free flight through the C ABI",
+        fmi_step,
+    );
     println!();
     println!(
         "R_et of the Fig. 6 impact: exact {exact_ret:.6}, central difference at t_c/50 {explicit_ret:.6} (error {:.2e}, {:.1} %)",
         (explicit_ret - exact_ret).abs(),
         100.0 * (explicit_ret - exact_ret).abs() / exact_ret.abs()
     );
+}
+
+extern "C" fn quiet_logger(
+    _: *mut std::ffi::c_void,
+    _: *const std::ffi::c_char,
+    _: i32,
+    _: *const std::ffi::c_char,
+    _: *const std::ffi::c_char,
+    _: *const std::ffi::c_char,
+) {
+}
+
+fn fmi_do_step_time() -> f64 {
+    use point_mass_impact::fmi::ffi::*;
+    // SAFETY: stable Rust cannot define a C-variadic logger; this one takes the one
+    // argument the FMU passes after "%s" (same registers on x86-64 System V). No message
+    // is logged here anyway (logging off, no errors).
+    let logger = unsafe {
+        std::mem::transmute::<
+            extern "C" fn(
+                *mut std::ffi::c_void,
+                *const std::ffi::c_char,
+                i32,
+                *const std::ffi::c_char,
+                *const std::ffi::c_char,
+                *const std::ffi::c_char,
+            ),
+            point_mass_impact::fmi::instance::Logger,
+        >(quiet_logger)
+    };
+    let cb = CallbackFunctions {
+        logger: Some(logger),
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: std::ptr::null_mut(),
+    };
+    let guid = std::ffi::CString::new(point_mass_impact::fmi::description::guid()).unwrap();
+    unsafe {
+        let c = fmi2Instantiate(
+            c"bench".as_ptr(),
+            1,
+            guid.as_ptr(),
+            std::ptr::null(),
+            &cb,
+            0,
+            0,
+        );
+        fmi2EnterInitializationMode(c);
+        fmi2SetReal(c, [9u32, 21].as_ptr(), 2, [9.81, 1e12].as_ptr());
+        assert_eq!(fmi2ExitInitializationMode(c), 0);
+        let mut t = 0.0;
+        let ns = time_per_call(|| {
+            assert_eq!(fmi2DoStep(c, t, 1e-3, 1), 0);
+            t += 1e-3;
+        });
+        fmi2FreeInstance(c);
+        ns
+    }
 }

@@ -281,7 +281,12 @@ impl ContactModel {
         }
         self.state.external_force = force;
         match self.params.integrator {
-            Integrator::Exact => super::exact::advance(self, h, force, sink),
+            Integrator::Exact => {
+                if super::exact::fast_step(self, h, force) {
+                    return Ok(());
+                }
+                super::exact::advance(self, h, force, sink)
+            }
             Integrator::CentralDifference => {
                 super::explicit::advance(self, h, force, sink);
                 Ok(())
@@ -326,13 +331,12 @@ impl ContactModel {
             Phase::Stick => -d.tangential.damping * s.velocity[0],
             Phase::AtCap => {
                 // The dashpot force that keeps the spring on the cap: m (a1_cap - a1_ext) + k_t s.
-                let a3_ext = d.gravity[1] + s.external_force[1] / d.mass;
+                let [a1_ext, a3_ext] = d.acceleration(s.external_force);
                 let a3 = a3_ext
                     - (d.normal_stiffness * s.position[1] + d.normal.damping * s.velocity[1])
                         / d.mass;
                 let ratio = d.friction * d.normal_stiffness / d.tangential_stiffness;
                 let a1_cap = -s.slip_direction * ratio * a3;
-                let a1_ext = d.gravity[0] + s.external_force[0] / d.mass;
                 d.mass * (a1_cap - a1_ext) + d.tangential_stiffness * s.spring_elongation
             }
             _ => 0.0,

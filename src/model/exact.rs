@@ -33,7 +33,15 @@ fn kind_index(kind: EventKind) -> usize {
     }
 }
 
+/// The steps that need no event search, taken without entering the general loop:
+/// `true` when the whole step was taken.
+#[inline]
+pub fn fast_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
+    free_flight(model, h, force) || at_rest(model, h, force)
+}
+
 /// Advances `model` by `h >= 0` (0: only the events due at this instant).
+#[inline(never)]
 pub fn advance(
     model: &mut ContactModel,
     h: f64,
@@ -45,9 +53,6 @@ pub fn advance(
     let mut events = 0usize;
     let mut zero_length = 0usize;
     let mut refused = [false; KINDS];
-    if free_flight(model, h, force) || at_rest(model, h, force) {
-        return Ok(());
-    }
     loop {
         let remaining = h - elapsed;
         let pm = model.dynamics.phase_motion(&model.state, force);
@@ -105,6 +110,7 @@ pub fn advance(
 
 /// The common case of a step in flight with no touch-down in it, without building the
 /// general phase machinery: `true` when the whole step was taken.
+#[inline]
 fn free_flight(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     let d = &model.dynamics;
     let s = &mut model.state;
@@ -112,21 +118,20 @@ fn free_flight(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     if s.phase != Phase::Flight || (x3 < 0.0 && d.separation == super::params::Separation::Force) {
         return false;
     }
-    let a = [
-        d.gravity[0] + force[0] / d.mass,
-        d.gravity[1] + force[1] / d.mass,
-    ];
-    let height = super::signal::Signal::quadratic(x3, v3, 0.5 * a[1]);
-    // Heading away from the plane and no root of the height inside the step.
-    let clear =
-        x3 > 0.0 && (v3 >= 0.0 && a[1] >= 0.0 || x3 + h * (v3 + 0.5 * a[1] * h).min(v3) > 0.0);
-    if !clear && (height.heading() < 0.0 || height.first_crossing(0.0, h).is_some()) {
-        return false;
-    }
+    let a = d.acceleration(force);
     let dx = [
         h * (s.velocity[0] + 0.5 * a[0] * h),
         h * (v3 + 0.5 * a[1] * h),
     ];
+    // Above the plane at both ends of the step, and the height concave or rising: its
+    // minimum over the step is at an end, so no touch-down. Otherwise ask the closed form.
+    let clear = x3 > 0.0 && x3 + dx[1] > 0.0 && (a[1] <= 0.0 || v3 >= 0.0);
+    if !clear {
+        let height = super::signal::Signal::quadratic(x3, v3, 0.5 * a[1]);
+        if height.heading() < 0.0 || height.first_crossing(0.0, h).is_some() {
+            return false;
+        }
+    }
     s.external_work += force[0] * dx[0] + force[1] * dx[1];
     s.position = [s.position[0] + dx[0], x3 + dx[1]];
     s.velocity = [s.velocity[0] + a[0] * h, v3 + a[1] * h];
@@ -136,16 +141,14 @@ fn free_flight(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
 
 /// A sticking contact exactly at its static equilibrium under this force stays there:
 /// the closed form would give the same state bit for bit, so only time moves.
+#[inline]
 fn at_rest(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     let d = &model.dynamics;
     let s = &mut model.state;
     if s.phase != Phase::Stick || s.velocity != [0.0, 0.0] {
         return false;
     }
-    let a = [
-        d.gravity[0] + force[0] / d.mass,
-        d.gravity[1] + force[1] / d.mass,
-    ];
+    let a = d.acceleration(force);
     let w_n = d.normal.natural_frequency;
     let w_t = d.tangential.natural_frequency;
     let resting = s.position[1] == a[1] / (w_n * w_n) && s.spring_elongation == a[0] / (w_t * w_t);
@@ -179,18 +182,26 @@ fn apply(model: &mut ContactModel, pm: &PhaseMotion, t: f64, force: [f64; 2]) {
     }
     let m = &pm.motion;
     let s = &mut model.state;
-    let x3 = m.x3.jet(t);
+    let (x3, v3) = m.normal.value_and_slope(t);
+    let (tangential, rate) = m.tangential.value_and_slope(t);
     let (x1, v1, spring) = match s.phase {
-        Phase::Stick => {
-            let sj = m.spring.jet(t);
-            (m.x1.eval(t), sj.value[1], sj.value[0])
-        }
-        _ => (m.x1.eval(t), m.v1.eval(t), m.spring.eval(t)),
+        Phase::Stick | Phase::AtCap => (m.x1_offset + tangential, rate, tangential),
+        Phase::Slip => (
+            tangential,
+            rate,
+            -s.slip_direction * ratio(&model.dynamics) * x3,
+        ),
+        Phase::Flight => (tangential, rate, 0.0),
     };
-    s.external_work += force[0] * (x1 - s.position[0]) + force[1] * (x3.value[0] - s.position[1]);
-    s.position = [x1, x3.value[0]];
-    s.velocity = [v1, x3.value[1]];
+    s.external_work += force[0] * (x1 - s.position[0]) + force[1] * (x3 - s.position[1]);
+    s.position = [x1, x3];
+    s.velocity = [v1, v3];
     s.spring_elongation = spring;
+}
+
+/// `mu k_n / k_t`: the spring elongation per unit depth at the cap.
+fn ratio(d: &super::motion::Dynamics) -> f64 {
+    d.friction * d.normal_stiffness / d.tangential_stiffness
 }
 
 /// Handles one event at the current instant; `false` when it is refused (the other

@@ -8,6 +8,7 @@ use super::state::Phase;
 
 /// Advances by `h` in steps of the model's explicit step; the last step is shortened so
 /// that the step ends exactly at `t + h`.
+#[inline(never)]
 pub fn advance(model: &mut ContactModel, h: f64, force: [f64; 2], sink: &mut dyn FnMut(&Event)) {
     let dt = model.explicit_step();
     let start = model.state.time;
@@ -28,10 +29,7 @@ pub fn advance(model: &mut ContactModel, h: f64, force: [f64; 2], sink: &mut dyn
 fn spring_acceleration(model: &ContactModel, force: [f64; 2]) -> ([f64; 2], [f64; 2]) {
     let d = &model.dynamics;
     let s = &model.state;
-    let mut a = [
-        d.gravity[0] + force[0] / d.mass,
-        d.gravity[1] + force[1] / d.mass,
-    ];
+    let mut a = d.acceleration(force);
     let mut c = [0.0, 0.0];
     if s.phase.in_contact() {
         a[0] -= d.tangential_stiffness * s.spring_elongation / d.mass;
@@ -106,7 +104,7 @@ fn step(model: &mut ContactModel, dt: f64, force: [f64; 2], sink: &mut dyn FnMut
         // The clamped model: the normal force never pulls.
         let d = &model.dynamics;
         if -d.normal_stiffness * x[1] - d.normal.damping * v[1] < 0.0 {
-            v[1] = half[1] + 0.5 * dt * (d.gravity[1] + force[1] / d.mass);
+            v[1] = half[1] + 0.5 * dt * d.acceleration(force)[1];
         }
     }
     model.state.velocity = v;

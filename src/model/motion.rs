@@ -38,14 +38,16 @@ pub enum EventKind {
     Stick,
 }
 
-/// Positions, velocities and spring elongation of one phase as functions of local time.
+/// The motion of one phase as functions of local time: two signals whose values and
+/// first derivatives give the whole state.
 #[derive(Clone, Copy, Debug)]
 pub struct Motion {
-    pub x1: Signal,
-    pub x3: Signal,
-    pub v1: Signal,
-    pub v3: Signal,
-    pub spring: Signal,
+    /// `x3(t)`; its derivative is `v3`.
+    pub normal: Signal,
+    /// Flight and slip: `x1(t)`. Stick and at-cap: the spring elongation `s(t)`, with
+    /// `x1 = x1_offset + s` and `v1 = s'`.
+    pub tangential: Signal,
+    pub x1_offset: f64,
 }
 
 /// A phase's motion and the functions whose first crossing to `<= 0` ends it.
@@ -83,44 +85,57 @@ fn oscillation(osc: &Oscillator, y0: f64, v0: f64, q: f64) -> Signal {
 }
 
 impl Dynamics {
+    /// The acceleration `(a1, a3)` from gravity and the external force `(F1, F3)`.
+    pub fn acceleration(&self, force: [f64; 2]) -> [f64; 2] {
+        [
+            self.gravity[0] + force[0] / self.mass,
+            self.gravity[1] + force[1] / self.mass,
+        ]
+    }
+
     /// The motion of `state.phase` from `state` under the external force `(F1, F3)`.
     pub fn phase_motion(&self, state: &State, force: [f64; 2]) -> PhaseMotion {
         let [x1, x3] = state.position;
         let [v1, v3] = state.velocity;
-        let a1 = self.gravity[0] + force[0] / self.mass;
-        let a3 = self.gravity[1] + force[1] / self.mass;
+        let [a1, a3] = self.acceleration(force);
         let empty = (EventKind::Touchdown, Signal::default());
         let mut pm = PhaseMotion {
-            motion: self.flight(state, [a1, a3]),
+            motion: Motion {
+                normal: Signal::quadratic(x3, v3, 0.5 * a3),
+                tangential: Signal::quadratic(x1, v1, 0.5 * a1),
+                x1_offset: 0.0,
+            },
             events: [empty; 3],
             event_count: 0,
         };
-        match state.phase {
-            Phase::Flight => {
-                let m = &pm.motion;
-                if self.separation == Separation::Force && x3 < 0.0 {
-                    let rise = m.x3.scaled(-1.0);
-                    let force_off =
-                        m.x3.combine(self.normal_stiffness, &m.v3, self.normal.damping);
-                    pm.push(EventKind::Emerge, rise);
-                    pm.push(EventKind::Touchdown, force_off);
-                } else {
-                    let height = m.x3;
-                    pm.push(EventKind::Touchdown, height);
-                }
+        if state.phase == Phase::Flight {
+            let height = pm.motion.normal;
+            if self.separation == Separation::Force && x3 < 0.0 {
+                // k_n x3 + eta_n v3 <= 0 is a compressive force: the contact re-engages.
+                let force_off = height.combine(
+                    self.normal_stiffness,
+                    &height.derivative(),
+                    self.normal.damping,
+                );
+                pm.push(EventKind::Emerge, height.scaled(-1.0));
+                pm.push(EventKind::Touchdown, force_off);
+            } else {
+                pm.push(EventKind::Touchdown, height);
             }
+            return pm;
+        }
+        let x3s = oscillation(&self.normal, x3, v3, a3);
+        pm.motion.normal = x3s;
+        pm.push(EventKind::Separation, self.separation_function(&x3s));
+        let ratio = self.friction * self.normal_stiffness / self.tangential_stiffness;
+        let sign = state.slip_direction;
+        match state.phase {
+            Phase::Flight => unreachable!("handled above"),
             Phase::Stick => {
-                let x3s = oscillation(&self.normal, x3, v3, a3);
                 let s0 = state.spring_elongation;
                 let spring = oscillation(&self.tangential, s0, v1, a1);
-                pm.motion = Motion {
-                    x1: spring.combine(1.0, &Signal::constant(x1 - s0), 1.0),
-                    x3: x3s,
-                    v1: spring.derivative(),
-                    v3: x3s.derivative(),
-                    spring,
-                };
-                pm.push(EventKind::Separation, self.separation_function(&pm.motion));
+                pm.motion.tangential = spring;
+                pm.motion.x1_offset = x1 - s0;
                 if self.friction.is_finite() {
                     let cap = x3s.scaled(-self.friction * self.normal_stiffness);
                     let k = self.tangential_stiffness;
@@ -129,21 +144,11 @@ impl Dynamics {
                 }
             }
             Phase::AtCap => {
-                let sign = state.slip_direction;
-                let x3s = oscillation(&self.normal, x3, v3, a3);
-                let ratio = self.friction * self.normal_stiffness / self.tangential_stiffness;
-                let spring = x3s.scaled(-sign * ratio);
-                let v3s = x3s.derivative();
-                pm.motion = Motion {
-                    x1: spring.combine(1.0, &Signal::constant(x1 - state.spring_elongation), 1.0),
-                    x3: x3s,
-                    v1: v3s.scaled(-sign * ratio),
-                    v3: v3s,
-                    spring,
-                };
-                pm.push(EventKind::Separation, self.separation_function(&pm.motion));
+                pm.motion.tangential = x3s.scaled(-sign * ratio);
+                pm.motion.x1_offset = x1 - state.spring_elongation;
                 // sign (a1_cap - a1_slip) and sign (a1_stick - a1_cap): both >= 0 while the
                 // boundary holds (a1_cap keeps the spring on the cap).
+                let v3s = x3s.derivative();
                 let to_slip = v3s
                     .derivative()
                     .combine(-ratio, &x3s, -self.tangential_stiffness * ratio / self.mass)
@@ -159,47 +164,28 @@ impl Dynamics {
                 pm.push(EventKind::Stick, to_stick);
             }
             Phase::Slip => {
-                let sign = state.slip_direction;
-                let x3s = oscillation(&self.normal, x3, v3, a3);
                 // Spring at the cap: -k_t s = sign mu k_n x3, no tangential dashpot.
                 let q = sign * self.friction * self.normal_stiffness / self.mass;
                 let v1s = Signal::quadratic(v1, a1, 0.0).combine(1.0, &x3s.integral(), q);
-                let ratio = self.friction * self.normal_stiffness / self.tangential_stiffness;
-                pm.motion = Motion {
-                    x1: v1s.integral().combine(1.0, &Signal::constant(x1), 1.0),
-                    x3: x3s,
-                    v1: v1s,
-                    v3: x3s.derivative(),
-                    spring: x3s.scaled(-sign * ratio),
-                };
-                pm.push(EventKind::Separation, self.separation_function(&pm.motion));
-                let m = &pm.motion;
-                pm.push(EventKind::Stick, m.v1.combine(sign, &m.v3, ratio));
+                pm.motion.tangential = v1s.integral().combine(1.0, &Signal::constant(x1), 1.0);
+                pm.push(
+                    EventKind::Stick,
+                    v1s.combine(sign, &x3s.derivative(), ratio),
+                );
             }
         }
         pm
     }
 
-    /// Ballistic motion under constant acceleration.
-    fn flight(&self, state: &State, a: [f64; 2]) -> Motion {
-        let [x1, x3] = state.position;
-        let [v1, v3] = state.velocity;
-        Motion {
-            x1: Signal::quadratic(x1, v1, 0.5 * a[0]),
-            x3: Signal::quadratic(x3, v3, 0.5 * a[1]),
-            v1: Signal::quadratic(v1, a[0], 0.0),
-            v3: Signal::quadratic(v3, a[1], 0.0),
-            spring: Signal::constant(0.0),
-        }
-    }
-
     /// Positive while the contact lasts: the depth `-x3`, or the normal force.
-    fn separation_function(&self, m: &Motion) -> Signal {
+    fn separation_function(&self, x3: &Signal) -> Signal {
         match self.separation {
-            Separation::Overlap => m.x3.scaled(-1.0),
-            Separation::Force => {
-                m.x3.combine(-self.normal_stiffness, &m.v3, -self.normal.damping)
-            }
+            Separation::Overlap => x3.scaled(-1.0),
+            Separation::Force => x3.combine(
+                -self.normal_stiffness,
+                &x3.derivative(),
+                -self.normal.damping,
+            ),
         }
     }
 }

@@ -24,12 +24,12 @@ impl Wave {
             freq,
             cos_coeff: c,
             sin_coeff: s,
-            magnitude: c.hypot(s),
+            magnitude: (c * c + s * s).sqrt(),
         }
     }
 
     fn amplitude(&self) -> f64 {
-        self.cos_coeff.hypot(self.sin_coeff)
+        (self.cos_coeff * self.cos_coeff + self.sin_coeff * self.sin_coeff).sqrt()
     }
 
     fn scaled(self, k: f64) -> Wave {
@@ -46,7 +46,7 @@ impl Wave {
         Wave {
             cos_coeff: -b * self.cos_coeff + w * self.sin_coeff,
             sin_coeff: -b * self.sin_coeff - w * self.cos_coeff,
-            magnitude: self.magnitude * b.hypot(w),
+            magnitude: self.magnitude * (b * b + w * w).sqrt(),
             ..self
         }
     }
@@ -365,10 +365,18 @@ impl Signal {
         let mut a = from;
         let mut fa = self.eval(from);
         let mut b = first.min(horizon);
+        // The wave's own zeros, (phase_w + pi/2 + k pi)/freq: the root itself when c = 0,
+        // and a close start for Newton when c is small.
+        let phase_w = w.sin_coeff.atan2(w.cos_coeff);
+        let zero_near = |a: f64, b: f64| {
+            let z0 = (phase_w + std::f64::consts::FRAC_PI_2) / w.freq;
+            let z = z0 + half * ((0.5 * (a + b) - z0) / half).round();
+            if z > a && z < b { z } else { 0.5 * (a + b) }
+        };
         loop {
             let fb = self.eval(b);
             if fa > 0.0 && fb <= 0.0 {
-                return Some(self.refine(a, b));
+                return Some(self.refine_from(a, b, zero_near(a, b)));
             }
             if b >= horizon {
                 return None;
@@ -443,8 +451,12 @@ impl Signal {
 
     /// Safeguarded Newton on a bracket with `f(a) > 0 >= f(b)`; returns the right end of
     /// the final bracket, where `f <= 0`, once the bracket is a few ulps wide.
-    fn refine(&self, mut a: f64, mut b: f64) -> f64 {
-        let mut t = 0.5 * (a + b);
+    fn refine(&self, a: f64, b: f64) -> f64 {
+        self.refine_from(a, b, 0.5 * (a + b))
+    }
+
+    /// `refine` starting Newton from `t` inside the bracket.
+    fn refine_from(&self, mut a: f64, mut b: f64, mut t: f64) -> f64 {
         for _ in 0..200 {
             let (ft, slope) = self.value_and_slope(t);
             if ft > 0.0 {
@@ -457,20 +469,21 @@ impl Signal {
             }
             let mid = 0.5 * (a + b);
             let step = ft / slope;
-            let mut next = t - step;
-            if !(next > a && next < b) {
-                next = mid;
-            } else if (next - t).abs() < 2.0 * (t.next_up() - t) {
+            let ulp = t.abs().next_up() - t.abs();
+            let newton = t - step;
+            t = if (newton - t).abs() < 2.0 * ulp {
                 // Newton has converged from one side: probe just across the root to close
                 // the bracket from the other side.
-                let ulp = t.next_up() - t;
-                next = if ft > 0.0 {
+                if ft > 0.0 {
                     (t + 2.0 * ulp).min(mid)
                 } else {
                     (t - 2.0 * ulp).max(mid)
-                };
-            }
-            t = next;
+                }
+            } else if newton > a && newton < b {
+                newton
+            } else {
+                mid
+            };
         }
         b
     }
