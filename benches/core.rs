@@ -167,29 +167,7 @@ extern "C" fn quiet_logger(
 
 fn fmi_do_step_time() -> f64 {
     use point_mass_impact::fmi::ffi::*;
-    // SAFETY: stable Rust cannot define a C-variadic logger; this one takes the one
-    // argument the FMU passes after "%s" (same registers on x86-64 System V). No message
-    // is logged here anyway (logging off, no errors).
-    let logger = unsafe {
-        std::mem::transmute::<
-            extern "C" fn(
-                *mut std::ffi::c_void,
-                *const std::ffi::c_char,
-                i32,
-                *const std::ffi::c_char,
-                *const std::ffi::c_char,
-                *const std::ffi::c_char,
-            ),
-            point_mass_impact::fmi::instance::Logger,
-        >(quiet_logger)
-    };
-    let cb = CallbackFunctions {
-        logger: Some(logger),
-        allocate_memory: None,
-        free_memory: None,
-        step_finished: None,
-        component_environment: std::ptr::null_mut(),
-    };
+    let cb = point_mass_impact::fmi::ffi::testing::callbacks(quiet_logger, std::ptr::null_mut());
     let guid = std::ffi::CString::new(point_mass_impact::fmi::description::guid()).unwrap();
     unsafe {
         let c = fmi2Instantiate(

@@ -10,6 +10,13 @@ use point_mass_impact::model::damping::*;
 use point_mass_impact::model::formulas::*;
 use point_mass_impact::model::*;
 
+fn damping_choice(events: &[Event]) -> Option<PerImpactChoice> {
+    events.iter().find_map(|e| match e {
+        Event::DampingChoice { choice, .. } => Some(*choice),
+        _ => None,
+    })
+}
+
 #[test]
 fn rule_1_given_uses_zeta_t() {
     let m = ContactModel::new(case(0.5, 0.37, 1.0), [0.0, 1.0], [0.0, 0.0]).unwrap();
@@ -151,10 +158,7 @@ fn rule_4_rigid_body_per_impact() {
     };
     for alpha in [10.0, 30.0, 60.0] {
         let (rec, events) = impact(p, incoming(10.0, alpha));
-        let choice = events.iter().find_map(|e| match e {
-            Event::DampingChoice { choice, .. } => Some(*choice),
-            _ => None,
-        });
+        let choice = damping_choice(&events);
         // The start at (0,0) resolves at construction; the choice is in the state.
         assert!(choice.is_none());
         assert!(
@@ -177,13 +181,7 @@ fn rule_4_rigid_body_per_impact() {
         model
             .advance(0.05, [0.0, 0.0], &mut |e| events.push(*e))
             .unwrap();
-        let choice = events
-            .iter()
-            .find_map(|e| match e {
-                Event::DampingChoice { choice, .. } => Some(*choice),
-                _ => None,
-            })
-            .expect("a choice at touch-down");
+        let choice = damping_choice(&events).expect("a choice at touch-down");
         let a1 = alpha.to_radians();
         let expected = RigidBodyCase::classify(mu, p.normal_restitution, a1).physical_ratio();
         assert_eq!(choice.target, expected);
@@ -205,13 +203,7 @@ fn rule_4_rigid_body_per_impact() {
     model
         .advance(0.05, [0.0, 0.0], &mut |e| events.push(*e))
         .unwrap();
-    let choice = events
-        .iter()
-        .find_map(|e| match e {
-            Event::DampingChoice { choice, .. } => Some(*choice),
-            _ => None,
-        })
-        .unwrap();
+    let choice = damping_choice(&events).unwrap();
     let range = choice.fallback.expect("unreachable");
     assert_eq!(choice.target, 0.0);
     assert_eq!(choice.achieved, range.max);

@@ -3,12 +3,11 @@
 //! blobs, status functions, logging, many instances.
 //!
 //! The logger: stable Rust cannot define a C-variadic function, so the test logger takes
-//! the one argument the FMU always passes (the message, for its "%s" format) and is cast
-//! to the variadic type. On x86-64 System V both calls pass the same registers.
+//! the one argument the FMU always passes (the message, for its "%s" format); see
+//! `point_mass_impact::fmi::ffi::testing`.
 
 use point_mass_impact::fmi::description::guid;
 use point_mass_impact::fmi::ffi::*;
-use point_mass_impact::fmi::instance::Logger;
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
 use std::ptr::{null, null_mut};
 use std::sync::Mutex;
@@ -49,26 +48,7 @@ extern "C" fn logger(
 }
 
 fn callbacks(env: usize) -> CallbackFunctions {
-    CallbackFunctions {
-        // SAFETY: see the module comment.
-        logger: Some(unsafe {
-            std::mem::transmute::<
-                extern "C" fn(
-                    *mut c_void,
-                    *const c_char,
-                    c_int,
-                    *const c_char,
-                    *const c_char,
-                    *const c_char,
-                ),
-                Logger,
-            >(logger)
-        }),
-        allocate_memory: None,
-        free_memory: None,
-        step_finished: None,
-        component_environment: env as *mut c_void,
-    }
+    testing::callbacks(logger, env as *mut c_void)
 }
 
 fn messages_for(name: &str) -> Vec<Logged> {

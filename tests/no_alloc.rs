@@ -71,4 +71,61 @@ fn stepping_allocates_nothing() {
         phases[0] && phases[1] && phases[2],
         "flight, stick and slip visited: {phases:?}"
     );
+
+    // Through the C ABI: fmi2SetReal of an input, fmi2DoStep and fmi2GetReal in a loop,
+    // with event logging on (messages are formatted into a fixed buffer).
+    use point_mass_impact::fmi::ffi::*;
+    extern "C" fn quiet(
+        _: *mut std::ffi::c_void,
+        _: *const std::ffi::c_char,
+        _: i32,
+        _: *const std::ffi::c_char,
+        _: *const std::ffi::c_char,
+        _: *const std::ffi::c_char,
+    ) {
+    }
+    let cb = testing::callbacks(quiet, std::ptr::null_mut());
+    let guid = std::ffi::CString::new(point_mass_impact::fmi::description::guid()).unwrap();
+    let mut logged_steps = 0;
+    unsafe {
+        let c = fmi2Instantiate(
+            c"noalloc".as_ptr(),
+            1,
+            guid.as_ptr(),
+            std::ptr::null(),
+            &cb,
+            0,
+            1,
+        );
+        assert!(!c.is_null());
+        assert_eq!(fmi2EnterInitializationMode(c), 0);
+        let setup = [9u32, 8, 21];
+        assert_eq!(
+            fmi2SetReal(c, setup.as_ptr(), 3, [9.81, 0.4, 0.01].as_ptr()),
+            0
+        );
+        assert_eq!(fmi2ExitInitializationMode(c), 0);
+        let outputs = [20u32, 21, 22, 23, 42];
+        let mut out = [0.0; 5];
+        let mut impacts = 0;
+        for k in 0..2000 {
+            let before = ALLOCATIONS.load(Ordering::SeqCst);
+            assert_eq!(fmi2SetReal(c, &30, 1, &((k % 5) as f64)), 0);
+            assert_eq!(fmi2DoStep(c, k as f64 * 1e-3, 1e-3, 1), 0);
+            assert_eq!(fmi2GetReal(c, outputs.as_ptr(), 5, out.as_mut_ptr()), 0);
+            assert_eq!(fmi2GetInteger(c, &48, 1, &mut impacts), 0);
+            assert_eq!(
+                ALLOCATIONS.load(Ordering::SeqCst),
+                before,
+                "the FMI step allocated at step {k}"
+            );
+            logged_steps += 1;
+        }
+        assert!(
+            impacts >= 1,
+            "events happened (and were logged) while counting"
+        );
+        fmi2FreeInstance(c);
+    }
+    assert_eq!(logged_steps, 2000);
 }

@@ -34,21 +34,21 @@ impl FsmState {
         }
     }
 
+    /// Every state, in the standard's order.
+    pub const ALL: [FsmState; 9] = [
+        FsmState::Instantiated,
+        FsmState::InitializationMode,
+        FsmState::StepComplete,
+        FsmState::StepInProgress,
+        FsmState::StepFailed,
+        FsmState::StepCanceled,
+        FsmState::Terminated,
+        FsmState::Error,
+        FsmState::Fatal,
+    ];
+
     pub fn from_bits(bits: u32) -> Option<FsmState> {
-        use FsmState::*;
-        [
-            Instantiated,
-            InitializationMode,
-            StepComplete,
-            StepInProgress,
-            StepFailed,
-            StepCanceled,
-            Terminated,
-            Error,
-            Fatal,
-        ]
-        .into_iter()
-        .find(|s| *s as u32 == bits)
+        FsmState::ALL.into_iter().find(|s| *s as u32 == bits)
     }
 }
 

@@ -704,6 +704,37 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
     })
 }
 
+/// For tests and benchmarks in Rust, which cannot define a C-variadic logger.
+#[doc(hidden)]
+pub mod testing {
+    use super::{CallbackFunctions, Logger};
+    use std::ffi::{c_char, c_int, c_void};
+
+    /// A logger that takes the one argument the FMU always passes after its "%s" format.
+    pub type FixedLogger = extern "C" fn(
+        *mut c_void,
+        *const c_char,
+        c_int,
+        *const c_char,
+        *const c_char,
+        *const c_char,
+    );
+
+    /// Callbacks with `logger` as the logger and `env` as `componentEnvironment`.
+    pub fn callbacks(logger: FixedLogger, env: *mut c_void) -> CallbackFunctions {
+        // SAFETY: every message goes as exactly one argument after "%s", and on x86-64
+        // System V a variadic call passes it in the same register as this fixed signature.
+        let logger = unsafe { std::mem::transmute::<FixedLogger, Logger>(logger) };
+        CallbackFunctions {
+            logger: Some(logger),
+            allocate_memory: None,
+            free_memory: None,
+            step_finished: None,
+            component_environment: env,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -729,28 +760,7 @@ mod tests {
     /// in state fatal, where every further call is refused.
     #[test]
     fn a_panic_becomes_fmi2_fatal() {
-        // SAFETY: the FMU always passes exactly one argument after the "%s" format, which
-        // the x86-64 System V ABI passes in the same register for both signatures.
-        let logger: Logger = unsafe {
-            std::mem::transmute::<
-                extern "C" fn(
-                    *mut c_void,
-                    *const c_char,
-                    c_int,
-                    *const c_char,
-                    *const c_char,
-                    *const c_char,
-                ),
-                Logger,
-            >(record)
-        };
-        let cb = CallbackFunctions {
-            logger: Some(logger),
-            allocate_memory: None,
-            free_memory: None,
-            step_finished: None,
-            component_environment: std::ptr::null_mut(),
-        };
+        let cb = testing::callbacks(record, std::ptr::null_mut());
         let g = CString::new(guid()).unwrap();
         let c = unsafe {
             fmi2Instantiate(

@@ -514,36 +514,25 @@ impl Instance {
     }
 
     /// Validates every value first, then applies them all: an error changes nothing.
-    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmiError> {
-        const F: &str = "fmi2SetReal";
-        self.check_state(F, mask::SET)?;
+    fn set_values<T: Copy>(
+        &mut self,
+        function: &'static str,
+        base: BaseType,
+        vrs: &[u32],
+        values: &[T],
+        validate: impl Fn(&Variable, T) -> Result<(), FmiError>,
+        apply: impl Fn(&Variable, &mut InstanceData, T),
+    ) -> Result<(), FmiError> {
+        self.check_state(function, mask::SET)?;
         for (&vr, &value) in vrs.iter().zip(values) {
-            let v = Self::lookup(F, BaseType::Real, vr)?;
-            self.check_settable(F, v)?;
-            if !value.is_finite() {
-                return Err(FmiError::NotFinite {
-                    function: F,
-                    variable: v.name,
-                    value,
-                });
-            }
-            if let Some(r) = v.range {
-                if !r.contains(value) {
-                    return Err(FmiError::OutOfRange {
-                        function: F,
-                        variable: v.name,
-                        value: value.to_string(),
-                        range: r.text(),
-                    });
-                }
-            }
+            let v = Self::lookup(function, base, vr)?;
+            self.check_settable(function, v)?;
+            validate(v, value)?;
         }
         for (&vr, &value) in vrs.iter().zip(values) {
-            let v = Self::lookup(F, BaseType::Real, vr)?;
-            let Access::Real { set: Some(set), .. } = v.access else {
-                unreachable!("settable Real variables have a setter")
-            };
-            set(&mut self.data, value);
+            let v = Self::lookup(function, base, vr)?;
+            apply(v, &mut self.data, value);
+            // A new parameter or start value: the model is rebuilt before it is used.
             if v.causality != variables::Causality::Input {
                 self.data.stale = true;
             }
@@ -551,12 +540,37 @@ impl Instance {
         Ok(())
     }
 
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmiError> {
+        const F: &str = "fmi2SetReal";
+        let validate = |v: &Variable, value: f64| {
+            if !value.is_finite() {
+                return Err(FmiError::NotFinite {
+                    function: F,
+                    variable: v.name,
+                    value,
+                });
+            }
+            match v.range {
+                Some(r) if !r.contains(value) => Err(FmiError::OutOfRange {
+                    function: F,
+                    variable: v.name,
+                    value: value.to_string(),
+                    range: r.text(),
+                }),
+                _ => Ok(()),
+            }
+        };
+        let apply = |v: &Variable, d: &mut InstanceData, value: f64| {
+            if let Access::Real { set: Some(set), .. } = v.access {
+                set(d, value);
+            }
+        };
+        self.set_values(F, BaseType::Real, vrs, values, validate, apply)
+    }
+
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), FmiError> {
         const F: &str = "fmi2SetInteger";
-        self.check_state(F, mask::SET)?;
-        for (&vr, &value) in vrs.iter().zip(values) {
-            let v = Self::lookup(F, BaseType::Integer, vr)?;
-            self.check_settable(F, v)?;
+        let validate = |v: &Variable, value: i32| {
             let Access::Enumeration {
                 items, type_name, ..
             } = v.access
@@ -576,15 +590,14 @@ impl Instance {
                     range: format!("{type_name} {{{}}}", listed.join(", ")),
                 });
             }
-        }
-        for (&vr, &value) in vrs.iter().zip(values) {
-            if let Access::Enumeration { set, .. } = Self::lookup(F, BaseType::Integer, vr)?.access
-            {
-                set(&mut self.data, value);
-                self.data.stale = true;
+            Ok(())
+        };
+        let apply = |v: &Variable, d: &mut InstanceData, value: i32| {
+            if let Access::Enumeration { set, .. } = v.access {
+                set(d, value);
             }
-        }
-        Ok(())
+        };
+        self.set_values(F, BaseType::Integer, vrs, values, validate, apply)
     }
 
     /// Booleans and Strings: every such variable is an output, so any reference is refused.

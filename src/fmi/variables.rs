@@ -293,6 +293,30 @@ macro_rules! start_state {
     };
 }
 
+macro_rules! input {
+    ($name:literal, $vr:literal, $idx:literal, $desc:literal) => {
+        Variable {
+            name: $name,
+            vr: $vr,
+            description: $desc,
+            causality: Causality::Input,
+            variability: Variability::Continuous,
+            initial: None,
+            unit: Some("N"),
+            display_unit: None,
+            range: Some(Range::closed(f64::NEG_INFINITY, f64::INFINITY)),
+            access: Access::Real {
+                get: |d| d.input_force[$idx],
+                // The model sees the new force from the next step on (and in its outputs).
+                set: Some(|d, v| {
+                    d.input_force[$idx] = v;
+                    d.model.state.external_force[$idx] = v
+                }),
+            },
+        }
+    };
+}
+
 macro_rules! enum_param {
     ($name:literal, $vr:literal, $ty:literal, $items:ident, $desc:literal, $field:ident, $enum:ident) => {
         Variable {
@@ -494,42 +518,18 @@ pub static VARIABLES: &[Variable] = &[
         1,
         |d| d.model.state().velocity[1]
     ),
-    Variable {
-        name: "F1_ext",
-        vr: 30,
-        description: "external force on the mass along x1 (N), held constant over a step",
-        causality: Causality::Input,
-        variability: Variability::Continuous,
-        initial: None,
-        unit: Some("N"),
-        display_unit: None,
-        range: Some(Range::closed(f64::NEG_INFINITY, f64::INFINITY)),
-        access: Access::Real {
-            get: |d| d.input_force[0],
-            set: Some(|d, v| {
-                d.input_force[0] = v;
-                d.model.state.external_force[0] = v
-            }),
-        },
-    },
-    Variable {
-        name: "F3_ext",
-        vr: 31,
-        description: "external force on the mass along x3 (N), held constant over a step",
-        causality: Causality::Input,
-        variability: Variability::Continuous,
-        initial: None,
-        unit: Some("N"),
-        display_unit: None,
-        range: Some(Range::closed(f64::NEG_INFINITY, f64::INFINITY)),
-        access: Access::Real {
-            get: |d| d.input_force[1],
-            set: Some(|d, v| {
-                d.input_force[1] = v;
-                d.model.state.external_force[1] = v
-            }),
-        },
-    },
+    input!(
+        "F1_ext",
+        30,
+        0,
+        "external force on the mass along x1 (N), held constant over a step"
+    ),
+    input!(
+        "F3_ext",
+        31,
+        1,
+        "external force on the mass along x3 (N), held constant over a step"
+    ),
     output!(
         "contact",
         40,
