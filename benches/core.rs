@@ -155,19 +155,12 @@ fn main() {
     );
 }
 
-extern "C" fn quiet_logger(
-    _: *mut std::ffi::c_void,
-    _: *const std::ffi::c_char,
-    _: i32,
-    _: *const std::ffi::c_char,
-    _: *const std::ffi::c_char,
-    _: *const std::ffi::c_char,
-) {
-}
-
 fn fmi_do_step_time() -> f64 {
     use point_mass_impact::fmi::ffi::*;
-    let cb = point_mass_impact::fmi::ffi::testing::callbacks(quiet_logger, std::ptr::null_mut());
+    let cb = point_mass_impact::fmi::ffi::testing::callbacks(
+        point_mass_impact::fmi::ffi::testing::discard,
+        std::ptr::null_mut(),
+    );
     let guid = std::ffi::CString::new(point_mass_impact::fmi::description::guid()).unwrap();
     unsafe {
         let c = fmi2Instantiate(

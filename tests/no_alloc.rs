@@ -75,16 +75,10 @@ fn stepping_allocates_nothing() {
     // Through the C ABI: fmi2SetReal of an input, fmi2DoStep and fmi2GetReal in a loop,
     // with event logging on (messages are formatted into a fixed buffer).
     use point_mass_impact::fmi::ffi::*;
-    extern "C" fn quiet(
-        _: *mut std::ffi::c_void,
-        _: *const std::ffi::c_char,
-        _: i32,
-        _: *const std::ffi::c_char,
-        _: *const std::ffi::c_char,
-        _: *const std::ffi::c_char,
-    ) {
-    }
-    let cb = testing::callbacks(quiet, std::ptr::null_mut());
+    let cb = testing::callbacks(
+        point_mass_impact::fmi::ffi::testing::discard,
+        std::ptr::null_mut(),
+    );
     let guid = std::ffi::CString::new(point_mass_impact::fmi::description::guid()).unwrap();
     let mut logged_steps = 0;
     unsafe {

@@ -720,6 +720,17 @@ pub mod testing {
         *const c_char,
     );
 
+    /// A logger that drops every message.
+    pub extern "C" fn discard(
+        _: *mut c_void,
+        _: *const c_char,
+        _: c_int,
+        _: *const c_char,
+        _: *const c_char,
+        _: *const c_char,
+    ) {
+    }
+
     /// Callbacks with `logger` as the logger and `env` as `componentEnvironment`.
     pub fn callbacks(logger: FixedLogger, env: *mut c_void) -> CallbackFunctions {
         // SAFETY: every message goes as exactly one argument after "%s", and on x86-64
