@@ -40,6 +40,23 @@ def test_fmutool_check_passes(fmu):
     assert "ERROR" not in text, text
 
 
+def test_only_fmi2_symbols_are_exported(fmu, tmp_path):
+    import zipfile
+
+    with zipfile.ZipFile(fmu) as z:
+        z.extract("binaries/linux64/PointMassImpact.so", tmp_path)
+    so = tmp_path / "binaries" / "linux64" / "PointMassImpact.so"
+    out = subprocess.run(["nm", "-D", "--defined-only", str(so)], capture_output=True, text=True, check=True)
+    symbols = sorted(line.split()[-1] for line in out.stdout.splitlines() if line.strip())
+    common = ["GetTypesPlatform", "GetVersion", "SetDebugLogging", "Instantiate", "FreeInstance", "SetupExperiment",
+              "EnterInitializationMode", "ExitInitializationMode", "Terminate", "Reset", "GetReal", "GetInteger", "GetBoolean",
+              "GetString", "SetReal", "SetInteger", "SetBoolean", "SetString", "GetFMUstate", "SetFMUstate", "FreeFMUstate",
+              "SerializedFMUstateSize", "SerializeFMUstate", "DeSerializeFMUstate", "GetDirectionalDerivative"]
+    cosim = ["SetRealInputDerivatives", "GetRealOutputDerivatives", "DoStep", "CancelStep", "GetStatus", "GetRealStatus",
+             "GetIntegerStatus", "GetBooleanStatus", "GetStringStatus"]
+    assert symbols == sorted("fmi2" + n for n in common + cosim)
+
+
 def test_model_description_interface(fmu):
     md = read_model_description(fmu)
     assert md.fmiVersion == "2.0"
@@ -53,10 +70,13 @@ def test_model_description_interface(fmu):
     assert float(md.defaultExperiment.stopTime) > 0.005
 
 
+@pytest.mark.parametrize("step", [1e-6, 1e-4, 1e-2, 1.0])
 @pytest.mark.parametrize("zn,zt,kt_kn", [(0.70, 0.15, 1.0), (0.75, 0.15, 1.0), (0.36, 0.36, 0.1)])
-def test_paper_cases(fmu, zn, zt, kt_kn):
-    r = simulate_fmu(fmu, fmi_type="CoSimulation", start_values=paper_start(zn, zt, kt_kn), stop_time=0.01, step_size=1e-4,
-                     output=["R_en_last", "R_et_last", "w", "n_impacts", "v1", "v3"])
+def test_paper_cases(fmu, zn, zt, kt_kn, step):
+    """MODEL.md section 7 with communication steps from 1e-6 s to 1 s."""
+    stop = max(0.01, step)
+    r = simulate_fmu(fmu, fmi_type="CoSimulation", start_values=paper_start(zn, zt, kt_kn), stop_time=stop, step_size=step,
+                     output_interval=max(step, 1e-3), output=["R_en_last", "R_et_last", "w", "n_impacts", "v1", "v3"])
     last = r[-1]
     assert last["n_impacts"] == 1
     assert last["R_en_last"] == pytest.approx(restitution_from_zeta(zn), rel=1e-10)

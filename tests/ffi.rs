@@ -637,3 +637,141 @@ fn reset_restores_the_start_values() {
         }
     }
 }
+
+/// Every state-dependent function in every reachable state: allowed exactly where the
+/// standard's table (the masks in `instance::mask`) allows it, else fmi2Error with the
+/// "not allowed in state" message.
+#[test]
+fn state_machine_table() {
+    const STATES: [&str; 5] = [
+        "instantiated",
+        "initialization mode",
+        "step complete",
+        "terminated",
+        "error",
+    ];
+    fn reach(name: &str, state: &str) -> Fmu {
+        let f = Fmu::new(name);
+        unsafe {
+            match state {
+                "instantiated" => {}
+                "initialization mode" => assert_eq!(fmi2EnterInitializationMode(f.c), OK),
+                "step complete" | "terminated" => {
+                    assert_eq!(fmi2EnterInitializationMode(f.c), OK);
+                    assert_eq!(fmi2ExitInitializationMode(f.c), OK);
+                    if state == "terminated" {
+                        assert_eq!(fmi2Terminate(f.c), OK);
+                    }
+                }
+                "error" => assert_eq!(fmi2Terminate(f.c), ERROR),
+                _ => unreachable!(),
+            }
+        }
+        f
+    }
+    type Call = fn(&Fmu) -> c_int;
+    // (function, call, states where the standard allows it)
+    let table: [(&str, Call, &[&str]); 12] = [
+        (
+            "fmi2SetupExperiment",
+            |f| unsafe { fmi2SetupExperiment(f.c, 0, 0.0, 0.0, 0, 0.0) },
+            &["instantiated"],
+        ),
+        (
+            "fmi2EnterInitializationMode",
+            |f| unsafe { fmi2EnterInitializationMode(f.c) },
+            &["instantiated"],
+        ),
+        (
+            "fmi2ExitInitializationMode",
+            |f| unsafe { fmi2ExitInitializationMode(f.c) },
+            &["initialization mode"],
+        ),
+        (
+            "fmi2Terminate",
+            |f| unsafe { fmi2Terminate(f.c) },
+            &["step complete"],
+        ),
+        (
+            "fmi2Reset",
+            |f| unsafe { fmi2Reset(f.c) },
+            &[
+                "instantiated",
+                "initialization mode",
+                "step complete",
+                "terminated",
+                "error",
+            ],
+        ),
+        (
+            "fmi2GetReal",
+            |f| f.get(20).0,
+            &[
+                "initialization mode",
+                "step complete",
+                "terminated",
+                "error",
+            ],
+        ),
+        (
+            "fmi2SetReal",
+            |f| f.set(30, 1.0),
+            &["instantiated", "initialization mode", "step complete"],
+        ),
+        ("fmi2DoStep", |f| f.step(0.0, 1e-4), &["step complete"]),
+        ("fmi2CancelStep", |f| unsafe { fmi2CancelStep(f.c) }, &[]),
+        (
+            "fmi2GetRealStatus",
+            |f| unsafe { fmi2GetRealStatus(f.c, 2, &mut 0.0) },
+            &["step complete", "terminated"],
+        ),
+        (
+            "fmi2GetFMUstate",
+            |f| unsafe {
+                let mut s = null_mut();
+                let status = fmi2GetFMUstate(f.c, &mut s);
+                if !s.is_null() {
+                    fmi2FreeFMUstate(f.c, &mut s);
+                }
+                status
+            },
+            &[
+                "instantiated",
+                "initialization mode",
+                "step complete",
+                "terminated",
+                "error",
+            ],
+        ),
+        (
+            "fmi2SetDebugLogging",
+            |f| unsafe { fmi2SetDebugLogging(f.c, 1, 0, null()) },
+            &[
+                "instantiated",
+                "initialization mode",
+                "step complete",
+                "terminated",
+                "error",
+            ],
+        ),
+    ];
+    let mut checked = 0;
+    for (function, call, allowed) in table {
+        for state in STATES {
+            let name = format!("fsm-{function}-{state}");
+            let f = reach(&name, state);
+            let status = call(&f);
+            if allowed.contains(&state) {
+                assert_eq!(status, OK, "{function} in {state}: {}", last_message(&name));
+            } else {
+                assert_eq!(status, ERROR, "{function} in {state}");
+                assert_eq!(
+                    last_message(&name),
+                    format!("{function}: not allowed in state {state}")
+                );
+            }
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 60);
+}
