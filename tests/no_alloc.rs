@@ -1,5 +1,5 @@
 //! Stepping allocates nothing: a counting global allocator around every `advance`.
-//! (One test in this binary, so no other thread allocates while it counts.)
+//! Only the test's own thread is counted (the harness's threads allocate as they like).
 
 use point_mass_impact::model::*;
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -8,16 +8,26 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 struct Counting;
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    static COUNTED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+fn count() {
+    if COUNTED.with(|c| c.get()) {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+    }
+}
+
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -27,6 +37,14 @@ static GLOBAL: Counting = Counting;
 
 #[test]
 fn stepping_allocates_nothing() {
+    COUNTED.with(|c| c.set(true));
+    // The counter works: an allocation on this thread is seen.
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    drop(std::hint::black_box(Box::new(1u64)));
+    assert!(
+        ALLOCATIONS.load(Ordering::SeqCst) > before,
+        "the counting allocator counts"
+    );
     let base = Parameters {
         gravity: 9.81,
         slope: 0.3,
