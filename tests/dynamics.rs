@@ -476,3 +476,40 @@ fn impact_record_is_consistent() {
         max_relative = 1e-15
     );
 }
+
+/// Regression: at separation without gravity the friction cap vanishes with the depth, so
+/// stick to slip and separation fall on the same instant (one ulp apart). The separation
+/// must still happen; it was once refused because the contact's closed form left
+/// x3 = -1e-22, which read as an immediate touch-down, and the mass stayed in a tensile
+/// "contact" above the plane with its energy rising.
+#[test]
+fn separation_when_the_cap_vanishes_at_the_same_instant() {
+    let p = Parameters {
+        mass: 4.213248005603792,
+        normal_stiffness: 1250403.1613235206,
+        tangential_stiffness: 802970227.1669606,
+        normal_restitution: 0.00013309038612972706,
+        tangential_damping_ratio: 0.3994616645950251,
+        friction_angle: 1.230913253479739,
+        slope: -0.05020726434925071,
+        ..Parameters::default()
+    };
+    let mut m =
+        ContactModel::new(p, [0.0, 0.0], [-0.07966664601816838, -6.5448539985967935]).unwrap();
+    let h = 1.6341967809939874e-2;
+    let mut e_prev = m.energy();
+    for _ in 0..4 {
+        m.advance(h, [0.0, 0.0], &mut |_| {}).unwrap();
+        assert!(m.energy() <= e_prev + 1e-15);
+        e_prev = m.energy();
+    }
+    let s = m.state();
+    assert_eq!(s.phase, Phase::Flight);
+    assert_eq!(s.impact_count, 1);
+    assert!(s.position[1] > 0.0 && s.velocity[1] > 0.0);
+    assert_relative_eq!(
+        s.last_impact.duration,
+        m.contact_time(),
+        max_relative = 1e-12
+    );
+}

@@ -246,10 +246,16 @@ fn handle(
         EventKind::Separation => {
             let mut trial = model.state;
             trial.phase = Phase::Flight;
+            if model.dynamics.separation == super::params::Separation::Overlap {
+                // The surface: x3 is 0 here to the precision of the event, and a residue
+                // of the contact's closed form (say -1e-22) must not read as a touch-down.
+                trial.position[1] = trial.position[1].max(0.0);
+            }
             let pm = model.dynamics.phase_motion(&trial, force);
             if !heads_inward(&pm) {
                 return false;
             }
+            model.state.position[1] = trial.position[1];
             model.end_contact(sink);
             true
         }
