@@ -513,3 +513,42 @@ fn separation_when_the_cap_vanishes_at_the_same_instant() {
         max_relative = 1e-12
     );
 }
+
+/// Regression: with the force criterion the separation state (F_n = 0 from the contact's
+/// closed form) was rebuilt as a flight whose re-engagement function read a rounding
+/// residue of -2e-13 N as "compressive at once", so the separation was refused; the mass
+/// then left the plane inside a "contact", came back down, and its spring reversed with a
+/// jump in v1 (energy rose by 0.3 J).
+#[test]
+fn force_separation_is_not_refused_by_a_rounding_residue() {
+    let p = Parameters {
+        mass: 35.29704531899072,
+        normal_stiffness: 231441.64185917447,
+        tangential_stiffness: 31136.457467569246,
+        normal_restitution: 0.9994630537732742,
+        tangential_damping_ratio: 0.6952175237287269,
+        friction_angle: 0.9266254162614989,
+        gravity: 9.81,
+        separation: Separation::Force,
+        ..Parameters::default()
+    };
+    let mut m =
+        ContactModel::new(p, [0.0, 0.0], [1.4745061286073677, -0.9288061310675281]).unwrap();
+    let mut e_prev = m.energy();
+    let mut separations = Vec::new();
+    for _ in 0..4 {
+        m.advance(3.2411531451887986e-2, [0.0, 0.0], &mut |e| {
+            if let Event::Separation { record, .. } = e {
+                separations.push(*record);
+            }
+        })
+        .unwrap();
+        assert!(m.energy() <= e_prev + 1e-12 * e_prev.abs());
+        e_prev = m.energy();
+    }
+    assert!(!separations.is_empty());
+    for r in separations {
+        assert!(r.takeoff_velocity[1] > 0.0, "leaves moving up: {r:?}");
+        assert!(r.normal_ratio > 0.0);
+    }
+}

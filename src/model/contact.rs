@@ -458,9 +458,19 @@ impl ContactModel {
         if !unloads {
             return Phase::Slip;
         }
-        // Neither holds: stay on the boundary, the spring moving with the cap.
+        // Neither holds: stay on the boundary, the spring moving with the cap. There
+        // v1 = -direction ratio v3 already (to rounding, as the slip/stick functions both
+        // vanish); only such a rounding-size correction is applied, never a jump.
+        let v1 = -direction * ratio * self.state.velocity[1];
+        let scale = self.state.velocity[0]
+            .abs()
+            .max(v1.abs())
+            .max(f64::MIN_POSITIVE);
+        if (v1 - self.state.velocity[0]).abs() > 1e-9 * scale {
+            return Phase::Slip;
+        }
         self.state.phase = Phase::AtCap;
-        self.state.velocity[0] = -direction * ratio * self.state.velocity[1];
+        self.state.velocity[0] = v1;
         Phase::AtCap
     }
 }

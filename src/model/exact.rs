@@ -246,11 +246,18 @@ fn handle(
         EventKind::Separation => {
             let mut trial = model.state;
             trial.phase = Phase::Flight;
-            if model.dynamics.separation == super::params::Separation::Overlap {
-                // The surface: x3 is 0 here to the precision of the event, and a residue
-                // of the contact's closed form (say -1e-22) must not read as a touch-down.
-                trial.position[1] = trial.position[1].max(0.0);
-            }
+            // Put the state exactly on the boundary it reached (it is there to the precision
+            // of the event): a residue of the contact's closed form, of the order of eps
+            // times the oscillation's amplitude, must not read as an immediate touch-down
+            // in the flight that follows.
+            let d = &model.dynamics;
+            trial.position[1] = match d.separation {
+                super::params::Separation::Overlap => trial.position[1].max(0.0),
+                // Zero normal force: k_n x3 + eta_n v3 = 0.
+                super::params::Separation::Force => {
+                    (-d.normal.damping * trial.velocity[1] / d.normal_stiffness).min(0.0)
+                }
+            };
             let pm = model.dynamics.phase_motion(&trial, force);
             if !heads_inward(&pm) {
                 return false;
