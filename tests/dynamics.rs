@@ -29,6 +29,18 @@ fn random_params(rng: &mut Rng) -> Parameters {
     }
 }
 
+/// As `random_params`, out to the edges of the allowed ranges: R_en down to 1e-6
+/// (zeta_n near 1), zeta_t up to 0.9999, k_t/k_n from 1e-3 to 1e3.
+fn extreme_params(rng: &mut Rng) -> Parameters {
+    let p = random_params(rng);
+    Parameters {
+        normal_restitution: 10f64.powf(rng.uniform(-6.0, 0.0)),
+        tangential_damping_ratio: rng.uniform(0.0, 0.9999),
+        tangential_stiffness: p.normal_stiffness * 10f64.powf(rng.uniform(-3.0, 3.0)),
+        ..p
+    }
+}
+
 fn random_start(rng: &mut Rng) -> ([f64; 2], [f64; 2]) {
     let speed = rng.uniform(0.1, 15.0);
     let alpha = rng.uniform(0.0, 85.0);
@@ -96,14 +108,16 @@ fn step_split_invariance() {
 }
 
 /// Energy never increases without external work: 10,000 seeded random cases (stick,
-/// slip, slopes, bounces, both separation criteria), checked after every one of 20 steps.
+/// slip, slopes, bounces, both separation criteria) over the whole allowed parameter
+/// ranges, checked after every one of 20 steps. (This is how the two separation
+/// regressions below were found.)
 #[test]
 fn energy_never_increases() {
     let mut rng = Rng(2026);
     let mut contacts = 0;
     let mut slips = 0;
     for case in 0..10_000 {
-        let p = random_params(&mut rng);
+        let p = extreme_params(&mut rng);
         let (x, v) = random_start(&mut rng);
         let mut model = ContactModel::new(p, x, v).unwrap();
         let h = model.contact_time() * rng.uniform(0.05, 1.0);
