@@ -7,13 +7,11 @@ Run: .venv/bin/python fmpy_tests/default_impact.py  (after building the FMU)
 """
 
 import math
-import pathlib
 import sys
 
-import numpy as np
 from fmpy import simulate_fmu
 
-from pmi import FMU, ROOT, sticking_ratio, zeta_from_restitution
+from pmi import FMU, ROOT
 
 OUTPUTS = ["x1", "x3", "v1", "v3", "F_n", "F_t", "n_impacts", "R_en_last", "R_et_last", "alpha_1_last", "alpha_2_last", "t_c_last",
            "zeta_n", "zeta_t_used", "t_c", "w", "R_et_stick", "region"]

@@ -4,7 +4,6 @@ import math
 import os
 import pathlib
 import shutil
-import tempfile
 from ctypes import byref
 
 from fmpy import extract, read_model_description

@@ -7,7 +7,6 @@ rounding of up to 10^4 steps); R_et against eq. (19) to 1e-9.
 
 import math
 import pathlib
-import shutil
 import subprocess
 import sys
 
@@ -19,7 +18,6 @@ from fmpy.validation import validate_fmu
 
 from pmi import Slave, restitution_from_zeta, sticking_ratio
 
-SPEED, ALPHA = 10.0, math.radians(30.0)
 
 
 def paper_start(zn, zt, kt_kn):
