@@ -13,12 +13,6 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 FMU = pathlib.Path(os.environ.get("PMI_FMU", ROOT / "target" / "fmu" / "PointMassImpact.fmu"))
 
 
-def zeta_from_restitution(r):
-    """Eq. (1)/(15) inverted."""
-    l = math.log(r)
-    return abs(l) / math.sqrt(math.pi ** 2 + l * l)
-
-
 def restitution_from_zeta(z):
     """Eq. (15)."""
     return math.exp(-z * math.pi / math.sqrt(1 - z * z))
