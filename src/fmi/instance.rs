@@ -30,21 +30,12 @@ pub mod mask {
         }
         bits
     }
-    pub const SET_DEBUG_LOGGING: u32 = m(&[
-        Instantiated,
-        InitializationMode,
-        StepComplete,
-        StepInProgress,
-        StepFailed,
-        StepCanceled,
-        Terminated,
-        Error,
-    ]);
     pub const SETUP_EXPERIMENT: u32 = m(&[Instantiated]);
     pub const ENTER_INITIALIZATION_MODE: u32 = m(&[Instantiated]);
     pub const EXIT_INITIALIZATION_MODE: u32 = m(&[InitializationMode]);
     pub const TERMINATE: u32 = m(&[StepComplete, StepFailed]);
-    pub const RESET: u32 = m(&[
+    /// Every state but step in progress (and fatal).
+    const NOT_IN_STEP: u32 = m(&[
         Instantiated,
         InitializationMode,
         StepComplete,
@@ -53,33 +44,15 @@ pub mod mask {
         Terminated,
         Error,
     ]);
-    pub const GET: u32 = m(&[
-        InitializationMode,
-        StepComplete,
-        StepFailed,
-        StepCanceled,
-        Terminated,
-        Error,
-    ]);
+    /// From initialization mode on (and not fatal).
+    const INITIALIZED: u32 = NOT_IN_STEP & !(Instantiated as u32);
+    pub const SET_DEBUG_LOGGING: u32 = NOT_IN_STEP | StepInProgress as u32;
+    pub const RESET: u32 = NOT_IN_STEP;
+    pub const GET: u32 = INITIALIZED;
     pub const SET: u32 = m(&[Instantiated, InitializationMode, StepComplete]);
-    pub const FMU_STATE: u32 = m(&[
-        Instantiated,
-        InitializationMode,
-        StepComplete,
-        StepFailed,
-        StepCanceled,
-        Terminated,
-        Error,
-    ]);
-    pub const DIRECTIONAL_DERIVATIVE: u32 = m(&[
-        InitializationMode,
-        StepComplete,
-        StepFailed,
-        StepCanceled,
-        Terminated,
-        Error,
-    ]);
-    pub const SET_INPUT_DERIVATIVES: u32 = m(&[Instantiated, InitializationMode, StepComplete]);
+    pub const FMU_STATE: u32 = NOT_IN_STEP;
+    pub const DIRECTIONAL_DERIVATIVE: u32 = INITIALIZED;
+    pub const SET_INPUT_DERIVATIVES: u32 = SET;
     pub const GET_OUTPUT_DERIVATIVES: u32 =
         m(&[StepComplete, StepFailed, StepCanceled, Terminated, Error]);
     pub const DO_STEP: u32 = m(&[StepComplete]);
