@@ -616,7 +616,8 @@ impl Instance {
                 });
             }
         }
-        let before = self.data.model;
+        // The state alone (not the parameters) is what a failed step must give back.
+        let before = *self.data.model.state();
         let force = self.data.input_force;
         let (logger, env, name, log_events) =
             (self.logger, self.environment, &self.name, self.log.events);
@@ -644,7 +645,7 @@ impl Instance {
                 Ok(())
             }
             Err(e) => {
-                self.data.model = before;
+                self.data.model.set_state(before);
                 self.data.last_step_status = Status::Discard as i32;
                 Err(FmiError::StepDiscarded {
                     message: format!("{e}; the state is kept at t = {now}"),
