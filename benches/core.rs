@@ -9,7 +9,9 @@ use point_mass_impact::model::*;
 use std::hint::black_box;
 use std::time::Instant;
 
-/// Median over 15 batches of the time per call, in nanoseconds.
+/// Time per call in nanoseconds: the fastest of 31 batches of about 20 ms. On a shared
+/// machine other tenants only ever add time, so the minimum is the least disturbed
+/// estimate (the median moved by up to 2x between runs here).
 fn time_per_call(mut f: impl FnMut()) -> f64 {
     // Size a batch to about 20 ms.
     let mut n = 1usize;
@@ -23,7 +25,7 @@ fn time_per_call(mut f: impl FnMut()) -> f64 {
         }
         n *= 2;
     }
-    let mut samples: Vec<f64> = (0..15)
+    let mut samples: Vec<f64> = (0..31)
         .map(|_| {
             let t = Instant::now();
             for _ in 0..n {
@@ -33,7 +35,7 @@ fn time_per_call(mut f: impl FnMut()) -> f64 {
         })
         .collect();
     samples.sort_by(f64::total_cmp);
-    samples[samples.len() / 2]
+    samples[0]
 }
 
 fn paper_impact(params: Parameters) -> ContactModel {
