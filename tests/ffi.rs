@@ -775,3 +775,46 @@ fn state_machine_table() {
     }
     assert_eq!(checked, 60);
 }
+
+/// A step with more events than the core handles in one call (an elastic ball bouncing
+/// for 2e5 s in one step) is discarded: fmi2Discard, state step failed, the values and
+/// fmi2LastSuccessfulTime of before the step, and the master can go on after setting a
+/// stored state back.
+#[test]
+fn a_step_with_too_many_events_is_discarded() {
+    let f = Fmu::new("discard");
+    unsafe { fmi2EnterInitializationMode(f.c) };
+    for (vr, v) in [(4u32, 1.0), (9, 9.81), (21, 0.0), (22, 0.0), (23, -1.0)] {
+        assert_eq!(f.set(vr, v), OK);
+    }
+    assert_eq!(unsafe { fmi2ExitInitializationMode(f.c) }, OK);
+    assert_eq!(f.step(0.0, 1.0), OK);
+    let mut s = null_mut();
+    assert_eq!(unsafe { fmi2GetFMUstate(f.c, &mut s) }, OK);
+    let before = [f.get(21).1, f.get(23).1];
+    let mut impacts = 0;
+    unsafe { fmi2GetInteger(f.c, &48, 1, &mut impacts) };
+    assert!(impacts > 3);
+    assert_eq!(f.step(1.0, 2e5), DISCARD);
+    assert!(
+        last_message("discard").contains("events at t ="),
+        "{}",
+        last_message("discard")
+    );
+    assert_eq!(
+        [f.get(21).1, f.get(23).1],
+        before,
+        "the state of before the step"
+    );
+    let mut t = 0.0;
+    assert_eq!(unsafe { fmi2GetRealStatus(f.c, 2, &mut t) }, OK);
+    assert_eq!(t, 1.0);
+    assert_eq!(f.step(1.0, 1.0), ERROR, "no stepping in state step failed");
+    assert_eq!(unsafe { fmi2SetFMUstate(f.c, s) }, OK);
+    assert_eq!(
+        f.step(1.0, 1.0),
+        OK,
+        "a stored state brings the instance back"
+    );
+    unsafe { fmi2FreeFMUstate(f.c, &mut s) };
+}

@@ -15,8 +15,9 @@ use super::contact::{ContactModel, Event, StepError};
 use super::motion::{EventKind, PhaseMotion};
 use super::state::Phase;
 
-/// Events handled inside one call before the step is abandoned.
-pub const MAX_EVENTS_PER_STEP: usize = 10_000_000;
+/// Events handled inside one call before the step is abandoned (about a second of work):
+/// a step that long is far too large for the motion, and the master can retry smaller.
+pub const MAX_EVENTS_PER_STEP: usize = 1_000_000;
 /// Phase changes at one instant before the step is abandoned.
 pub const MAX_ZERO_LENGTH_EVENTS: usize = 64;
 
