@@ -43,6 +43,20 @@ fn paper_impact(params: Parameters) -> ContactModel {
     ContactModel::new(params, [0.0, 0.0], [10.0 * a.sin(), -10.0 * a.cos()]).unwrap()
 }
 
+/// R_et of one impact from the prepared start, over 1.5 t_c.
+fn impact_ratio(prepared: &ContactModel, t_c: f64) -> f64 {
+    let mut m = *prepared;
+    m.advance(1.5 * t_c, [0.0, 0.0], &mut |_| {}).unwrap();
+    m.state().last_impact.tangential_ratio
+}
+
+/// Time of one complete impact from a copy of the prepared start.
+fn time_impact(prepared: &ContactModel, t_c: f64) -> f64 {
+    time_per_call(|| {
+        black_box(impact_ratio(black_box(prepared), t_c));
+    })
+}
+
 fn main() {
     let fig6 = Parameters::default();
     let normal = formulas::Oscillator::new(1.0, 1e6, 0.75);
@@ -56,38 +70,19 @@ fn main() {
 
     let prepared = paper_impact(fig6);
     let t_c = prepared.contact_time();
-    let impact = time_per_call(|| {
-        let mut m = black_box(&prepared).clone();
-        m.advance(1.5 * t_c, [0.0, 0.0], &mut |_| {}).unwrap();
-        black_box(m.state().last_impact.tangential_ratio);
-    });
-    let mut exact = prepared.clone();
-    exact.advance(1.5 * t_c, [0.0, 0.0], &mut |_| {}).unwrap();
-    let exact_ret = exact.state().last_impact.tangential_ratio;
-
+    let impact = time_impact(&prepared, t_c);
+    let exact_ret = impact_ratio(&prepared, t_c);
     let sliding = paper_impact(Parameters {
         friction_angle: 20f64.to_radians(),
         ..fig6
     });
-    let impact_slip = time_per_call(|| {
-        let mut m = black_box(&sliding).clone();
-        m.advance(1.5 * t_c, [0.0, 0.0], &mut |_| {}).unwrap();
-        black_box(m.state().last_impact.tangential_ratio);
-    });
-
-    let explicit_params = Parameters {
+    let impact_slip = time_impact(&sliding, t_c);
+    let prepared_explicit = paper_impact(Parameters {
         integrator: Integrator::CentralDifference,
         ..fig6
-    };
-    let prepared_explicit = paper_impact(explicit_params);
-    let explicit = time_per_call(|| {
-        let mut m = black_box(&prepared_explicit).clone();
-        m.advance(1.5 * t_c, [0.0, 0.0], &mut |_| {}).unwrap();
-        black_box(m.state().last_impact.tangential_ratio);
     });
-    let mut e = prepared_explicit.clone();
-    e.advance(1.5 * t_c, [0.0, 0.0], &mut |_| {}).unwrap();
-    let explicit_ret = e.state().last_impact.tangential_ratio;
+    let explicit = time_impact(&prepared_explicit, t_c);
+    let explicit_ret = impact_ratio(&prepared_explicit, t_c);
 
     // A mass at rest on a slope (settled for 10 s), then steps of 1 ms.
     let resting_params = Parameters {
