@@ -238,3 +238,48 @@ fn rebound_map_agrees_with_eq_19_and_the_region_rule() {
     }
     assert!(forward > 0 && forward < 40 * 50);
 }
+
+/// The outward walk of `suggest_stiffness_ratio` finds what a scan of the whole lattice
+/// finds: the reachable lattice point nearest in log scale, the lower one on a tie.
+#[test]
+fn suggested_stiffness_ratio_is_the_nearest_reachable_lattice_point() {
+    let exhaustive = |zn: f64, ratio: f64, target: f64| {
+        let mut best: Option<(f64, f64)> = None;
+        for i in 0..=320 {
+            let r = 10f64.powf(-4.0 + i as f64 / 40.0);
+            let range = reachable_range(zn, r);
+            if target >= range.min && target <= range.max {
+                let d = (r / ratio).ln().abs();
+                if best.is_none_or(|(bd, _)| d < bd) {
+                    best = Some((d, r));
+                }
+            }
+        }
+        best.map(|(_, r)| r)
+    };
+    let mut rng = Rng(7);
+    let mut found = 0;
+    for _ in 0..12 {
+        let zn = rng.uniform(0.05, 0.95);
+        let ratio = 10f64.powf(rng.uniform(-4.5, 4.5));
+        let target = rng.uniform(-0.3, 0.5);
+        let walk = suggest_stiffness_ratio(zn, ratio, target);
+        assert_eq!(
+            walk,
+            exhaustive(zn, ratio, target),
+            "zeta_n {zn}, k_t/k_n {ratio}, target {target}"
+        );
+        found += walk.is_some() as usize;
+    }
+    // Exact lattice points and the range's ends, where the tie rule matters.
+    for ratio in [1e-4, 1e4, 1.0, 10f64.powf(-4.0 + 163.5 / 40.0)] {
+        assert_eq!(
+            suggest_stiffness_ratio(0.3, ratio, 0.05),
+            exhaustive(0.3, ratio, 0.05)
+        );
+    }
+    assert!(
+        found >= 4,
+        "too few reachable cases to test the walk: {found}"
+    );
+}

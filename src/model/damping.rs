@@ -199,20 +199,43 @@ pub fn reachable_range(normal_zeta: f64, stiffness_ratio: f64) -> ReachableRange
 }
 
 /// The `k_t/k_n` in [1e-4, 1e4] nearest to `stiffness_ratio` (in log scale) at which the
-/// target is reachable, searched on 40 points a decade.
+/// target is reachable, searched on 40 points a decade. The lattice is walked outward from
+/// `stiffness_ratio` in order of distance (the lower point first on a tie), so the search
+/// stops at the first reachable point: a refusal costs a few range scans, not 321.
 pub fn suggest_stiffness_ratio(normal_zeta: f64, stiffness_ratio: f64, target: f64) -> Option<f64> {
-    let mut best: Option<(f64, f64)> = None;
-    for i in 0..=320 {
-        let ratio = 10f64.powf(-4.0 + i as f64 / 40.0);
-        let range = reachable_range(normal_zeta, ratio);
-        if target >= range.min && target <= range.max {
-            let distance = (ratio / stiffness_ratio).ln().abs();
-            if best.is_none_or(|(d, _)| distance < d) {
-                best = Some((distance, ratio));
+    const LAST: i32 = 320;
+    let lattice = |i: i32| 10f64.powf(-4.0 + i as f64 / 40.0);
+    let distance = |i: i32| {
+        if (0..=LAST).contains(&i) {
+            (lattice(i) / stiffness_ratio).ln().abs()
+        } else {
+            f64::INFINITY
+        }
+    };
+    let reachable = |i: i32| {
+        let range = reachable_range(normal_zeta, lattice(i));
+        target >= range.min && target <= range.max
+    };
+    let split = ((stiffness_ratio.log10() + 4.0) * 40.0).floor();
+    let mut below = split.clamp(-1.0, LAST as f64) as i32;
+    let mut above = below + 1;
+    loop {
+        let (d_below, d_above) = (distance(below), distance(above));
+        if d_below.is_infinite() && d_above.is_infinite() {
+            return None;
+        }
+        if d_below <= d_above {
+            if reachable(below) {
+                return Some(lattice(below));
             }
+            below -= 1;
+        } else {
+            if reachable(above) {
+                return Some(lattice(above));
+            }
+            above += 1;
         }
     }
-    best.map(|(_, r)| r)
 }
 
 /// Rule `TargetRet`: the root of eq. (19) nearest to `preferred_zeta`, or an error with

@@ -1,0 +1,93 @@
+"""A block released above a slope, bouncing down it until it rests or passes a given
+length, for several tangential-damping rules side by side."""
+
+from ..trajectory import trajectory
+from ._common import np, pd, plt
+
+DEFAULT_RULES = ["given", "equal_to_normal", "rigid_body_per_impact"]
+OUTPUTS = ["x1", "x3", "v1", "v3", "e_n", "e_t", "contact", "n_impacts", "E_dissipated"]
+
+
+def settings(ctx):
+    return {
+        "mass": 10.0, "k_n": 1e6, "k_ratio": ctx.option("k_ratio", 0.1), "R_en": ctx.option("R_en", 0.3),
+        "phi": np.radians(ctx.option("phi_deg", 35.0)), "slope": np.radians(ctx.option("slope_deg", 30.0)),
+        "height": float(ctx.option("height", 5.0)), "length": float(ctx.option("length", 60.0)),
+        "stop_time": float(ctx.option("stop_time", 30.0)), "dt": float(ctx.option("dt", 1e-3)),
+    }
+
+
+def run_rule(ctx, rule, s):
+    values = {"m": s["mass"], "k_n": s["k_n"], "k_t": s["k_n"] * s["k_ratio"], "R_en": s["R_en"], "phi": s["phi"], "g": 9.81,
+              "theta": s["slope"], "tangential_damping": rule, "zeta_t": ctx.option("zeta_t", 0.15),
+              "R_et_target": ctx.option("target", 0.0), "x1": 0.0, "x3": s["height"], "v1": 0.0, "v3": 0.0,
+              "separation": ctx.option("separation", "overlap")}
+    still = {"since": None}
+
+    def stop(row):
+        if row["x1"] > s["length"]:
+            return True
+        resting = row["contact"] and np.hypot(row["v1"], row["v3"]) < 1e-3
+        still["since"] = (still["since"] if still["since"] is not None else row["time"]) if resting else None
+        return still["since"] is not None and row["time"] - still["since"] > 0.2
+
+    h = trajectory(values, s["stop_time"], s["dt"], outputs=OUTPUTS, fmu=ctx.fmu, until=stop)
+    m, g, th = s["mass"], 9.81, s["slope"]
+    h["rule"] = rule
+    h["E_kin"] = 0.5 * m * (h.v1**2 + h.v3**2)
+    # Height above the release point's foot, in the horizontal frame (Z up, X downhill).
+    h["X"] = h.x1 * np.cos(th) + h.x3 * np.sin(th)
+    h["Z"] = -h.x1 * np.sin(th) + h.x3 * np.cos(th)
+    h["E_pot"] = m * g * h.Z
+    h["E_spring"] = h.e_n**2 / (2 * s["k_n"]) + h.e_t**2 / (2 * s["k_n"] * s["k_ratio"])
+    return h
+
+
+def bounce_heights(h):
+    """The apex of x3 in each flight between impacts."""
+    flight = h[~h.contact.astype(bool)]
+    return flight.groupby("n_impacts").x3.max()
+
+
+def run(ctx):
+    rules = ctx.option("rules", DEFAULT_RULES)
+    rules = rules.split(",") if isinstance(rules, str) else list(rules)
+    s = settings(ctx)
+    runs = [run_rule(ctx, rule, s) for rule in rules]
+    full = pd.concat(runs, ignore_index=True)
+    full = full.rename(columns={"time": "t"})
+    ctx.csv(full[["rule", "t", "x1", "x3", "v1", "v3", "E_kin", "n_impacts"]], "rockfall.csv")
+    fig, axes = plt.subplots(2, 1, figsize=(9, 7))
+    for h in runs:
+        axes[0].plot(h.x1, h.x3, lw=0.8, label=h.rule.iloc[0])
+        axes[1].plot(h.X, h.Z, lw=0.8, label=h.rule.iloc[0])
+    x = np.linspace(0, max(h.X.max() for h in runs), 2)
+    axes[1].plot(x, -x * np.tan(s["slope"]), "k", lw=1.2, label="slope")
+    axes[0].set_xlabel("x1 along the slope (m)"), axes[0].set_ylabel("x3 above the slope (m)")
+    axes[1].set_xlabel("X horizontal (m)"), axes[1].set_ylabel("Z (m)"), axes[1].set_aspect("equal", adjustable="datalim")
+    axes[0].set_title(f"Rockfall: slope {np.degrees(s['slope']):g} deg, R_en = {s['R_en']:g}, k_t/k_n = {s['k_ratio']:g}, "
+                      f"phi = {np.degrees(s['phi']):g} deg")
+    for ax in axes:
+        ax.legend(fontsize=8)
+    ctx.png(fig, "rockfall_trajectory.png")
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    for h in runs:
+        heights = bounce_heights(h)
+        axes[0].plot(heights.index, heights.values, "o-", ms=3, label=h.rule.iloc[0])
+        axes[1].plot(h.time, h.E_kin, lw=0.8, label=f"E_kin, {h.rule.iloc[0]}")
+        axes[1].plot(h.time, h.E_dissipated, lw=0.8, ls="--", label=f"E_dissipated, {h.rule.iloc[0]}")
+    axes[0].set_xlabel("impacts so far"), axes[0].set_ylabel("bounce apex x3 (m)"), axes[0].set_yscale("log")
+    axes[1].set_xlabel("t (s)"), axes[1].set_ylabel("J")
+    for ax in axes:
+        ax.legend(fontsize=7)
+    ctx.png(fig, "rockfall_energy.png")
+    runout = []
+    for h in runs:
+        end = h.iloc[-1]
+        state = "passed the length" if end.x1 > s["length"] else ("at rest" if end.contact and np.hypot(end.v1, end.v3) < 1e-3 else "moving")
+        runout.append((h.rule.iloc[0], float(end.x1), int(end.n_impacts), float(end.time), state))
+        ctx.say(f"  {h.rule.iloc[0]}: run-out {end.x1:.3f} m along the slope after {int(end.n_impacts)} impacts, "
+                f"t = {end.time:.3f} s ({state}); E_dissipated = {end.E_dissipated:.2f} J")
+    runout = pd.DataFrame(runout, columns=["rule", "runout_x1", "n_impacts", "t_end", "state"])
+    ctx.csv(runout, "rockfall_runout.csv")
+    return {"runs": runs, "runout": runout, "settings": s}
