@@ -13,6 +13,7 @@ in exactly the same way, so their results agree value for value.
 
 from __future__ import annotations
 
+import logging
 import math
 import multiprocessing
 import os
@@ -197,13 +198,12 @@ def _assemble(cases: pd.DataFrame, pieces: list[dict], outputs=()) -> pd.DataFra
     out = cases.copy()
     # An input column named like a result (R_en: the parameter) is kept as NAME_param.
     out = out.rename(columns={c: f"{c}_param" for c in cases.columns if c in RESULT_COLUMNS})
-    names = ["R_en", "R_et", "alpha_1", "alpha_2", "t_c", "zeta_t_used"]
-    for j, name in enumerate(names):
-        out[name] = floats[:, j]
-    out["n_impacts"] = pd.array(np.where(impacts < 0, 0, impacts), dtype="Int64")
-    out.loc[impacts < 0, "n_impacts"] = pd.NA
-    out["phase"] = phase
-    out["error"] = error
+    values = dict(zip(["R_en", "R_et", "alpha_1", "alpha_2", "t_c", "zeta_t_used"], floats.T))
+    counts = pd.array(np.where(impacts < 0, 0, impacts), dtype="Int64")
+    counts[impacts < 0] = pd.NA
+    values.update(n_impacts=counts, phase=phase, error=error)
+    for name in RESULT_COLUMNS:
+        out[name] = values[name]
     extra = np.concatenate([p["extra"] for p in pieces]) if pieces else np.zeros((0, len(outputs)))
     for j, name in enumerate(outputs):
         out[name] = extra[:, j]
@@ -288,8 +288,9 @@ def _dask(path, plan, outputs, workers, scheduler, show, parts):
     if isinstance(scheduler, Client):
         client = scheduler
     elif scheduler == "local":
-        own_cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
-                                   silence_logs="error")
+        # On loopback only, the dashboard on a free port: a local cluster serves no one else.
+        own_cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                   dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
         client = own_client = Client(own_cluster)
     else:
         client = own_client = Client(scheduler)

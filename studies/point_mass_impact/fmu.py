@@ -8,6 +8,7 @@ arrays built once per batch so that a case costs a handful of FMI calls).
 from __future__ import annotations
 
 import hashlib
+import itertools
 import os
 import pathlib
 import shutil
@@ -95,6 +96,22 @@ class ModelInfo:
         return int(value)
 
 
+# fmpy's native logger proxy (addLoggerProxy) keeps one Python logger per process: the
+# last one registered receives every instance's messages. So there is one logger, which
+# hands each message to the list of the instance it names.
+_MESSAGES: dict[str, list] = {}
+_NAMES = itertools.count()
+
+
+def _dispatch(env, instance, status, category, message):
+    target = _MESSAGES.get(instance.decode(errors="replace") if instance else "")
+    if target is not None:
+        target.append((status, category.decode(errors="replace"), message.decode(errors="replace")))
+
+
+_LOGGER = fmi2CallbackLoggerTYPE(_dispatch)
+
+
 class Runner:
     """One FMU instance (fmpy `FMU2Slave`), reset between cases.
 
@@ -107,14 +124,12 @@ class Runner:
         self._dir = tempfile.mkdtemp(prefix="pmi_")
         extract(str(self.path), self._dir)
         self.messages: list[tuple[int, str, str]] = []
-
-        def record(env, instance, status, category, message):
-            self.messages.append((status, category.decode(errors="replace"), message.decode(errors="replace")))
-
-        # The callbacks must outlive the instance: keep references on self.
-        self._logger = fmi2CallbackLoggerTYPE(record)
+        name = f"{name}-{os.getpid()}-{next(_NAMES)}"
+        _MESSAGES[name] = self.messages
+        self.name = name
+        # The callbacks must outlive the instance: keep a reference on self.
         self._callbacks = fmi2CallbackFunctions()
-        self._callbacks.logger = self._logger
+        self._callbacks.logger = _LOGGER
         self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
         addLoggerProxy(byref(self._callbacks))
@@ -195,6 +210,7 @@ class Runner:
         try:
             self.slave.freeInstance()
         finally:
+            _MESSAGES.pop(self.name, None)
             shutil.rmtree(self._dir, ignore_errors=True)
 
     def __enter__(self):
