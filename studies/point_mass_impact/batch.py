@@ -21,7 +21,7 @@ import pathlib
 import tempfile
 import threading
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from ctypes import c_double, c_int
+from ctypes import c_double, c_int, memmove
 from dataclasses import dataclass
 
 import numpy as np
@@ -129,16 +129,17 @@ def run_plan(runner: Runner, plan: Plan, outputs=()) -> dict:
     int_vr = runner.vr_array(plan.int_names)
     real_values = (c_double * len(plan.real_names))()
     int_values = (c_int * len(plan.int_names))()
+    real = np.ascontiguousarray(plan.real, dtype=np.float64)
+    ints = np.ascontiguousarray(plan.ints, dtype=np.int32)
+    real_base, real_row = real.ctypes.data, real.shape[1] * 8
+    int_base, int_row = ints.ctypes.data, ints.shape[1] * 4
     for i in range(n):
         if plan.prep_error[i]:
             error[i] = plan.prep_error[i]
             continue
-        row = plan.real[i]
-        for j in range(len(real_values)):
-            real_values[j] = row[j]
-        irow = plan.ints[i]
-        for j in range(len(int_values)):
-            int_values[j] = int(irow[j])
+        # One copy per row into the arrays the FMI calls read (the rows are contiguous).
+        memmove(real_values, real_base + i * real_row, real_row)
+        memmove(int_values, int_base + i * int_row, int_row)
         try:
             runner.start_case(real_vr, real_values, int_vr, int_values)
             r_en, r_et, a1, a2, t_c, zeta, count, ph, in_contact, t_end = runner.impact(plan.duration[i], MAX_STEPS)

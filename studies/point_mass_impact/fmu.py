@@ -140,8 +140,6 @@ class Runner:
         vr = {n: v.vr for n, v in self.info.variables.items()}
         self._tc_vr = (c_uint * 1)(vr["t_c"])
         self._tc = (c_double * 1)()
-        self._contact_vr = (c_uint * 1)(vr["contact"])
-        self._contact = (c_int * 1)()
         names = ["R_en_last", "R_et_last", "alpha_1_last", "alpha_2_last", "t_c_last", "zeta_t_impact"]
         self._out_vr = (c_uint * len(names))(*[vr[n] for n in names])
         self._out = (c_double * len(names))()
@@ -196,15 +194,15 @@ class Runner:
         for _ in range(max_steps):
             s.fmi2DoStep(c, t, h, 1)
             t += h
-            s.fmi2GetBoolean(c, self._contact_vr, 1, self._contact)
-            if not self._contact[0]:
+            s.fmi2GetString(c, self._phase_vr, 1, self._phase)
+            if self._phase[0] == b"flight":
                 break
             h = t_c
         s.fmi2GetReal(c, self._out_vr, len(self._out_vr), self._out)
         s.fmi2GetInteger(c, self._n_vr, 1, self._n)
-        s.fmi2GetString(c, self._phase_vr, 1, self._phase)
         o = self._out
-        return o[0], o[1], o[2], o[3], o[4], o[5], self._n[0], self._phase[0].decode(), bool(self._contact[0]), t
+        phase = self._phase[0].decode()
+        return o[0], o[1], o[2], o[3], o[4], o[5], self._n[0], phase, phase != "flight", t
 
     def close(self):
         try:

@@ -85,6 +85,12 @@ def common_case(ctx, **extra):
     return case
 
 
+def rules(ctx, default=RULES):
+    """The rules a study compares: --rules as a comma-separated list, else `default`."""
+    value = ctx.option("rules", default)
+    return value.split(",") if isinstance(value, str) else list(value)
+
+
 def rebound_word(r_et):
     if not math.isfinite(r_et):
         return "refused"
@@ -96,4 +102,4 @@ def rebound_word(r_et):
 
 
 __all__ = ["Context", "make_context", "plt", "np", "pd", "FIG6_RESTITUTION", "RULES", "BACKWARD", "PAPER_SPEED", "separation",
-           "common_case", "rebound_word"]
+           "common_case", "rebound_word", "rules"]

@@ -56,14 +56,13 @@ def run(ctx):
     for k in (1.0, 2 / 7):
         ax.axvline(k, color="grey", lw=0.8, ls=":")
     ax.axhline(zeta_n, color="grey", lw=0.8, ls="--", label=f"zeta_t = zeta_n = {zeta_n:.4f}")
-    for (label, k, z), value in zip(marks, marked.R_et):
-        ax.plot(k, z, "k*", ms=11)
-        ax.annotate(f"{label}\nR_et = {value:+.4f}: {rebound_word(value)}", (k, z), textcoords="offset points", xytext=(6, 8), fontsize=7)
+    for (label, k, z), value, marker in zip(marks, marked.R_et, ("*", "P")):
+        ax.plot(k, z, marker, color="k", ms=11, ls="none", label=f"{label}: R_et = {value:+.4f}, {rebound_word(value)}")
     ax.set_xscale("log")
     ax.set_xlabel("k_t / k_n")
     ax.set_ylabel("zeta_t")
     ax.set_title(f"Design chart for R_en = {r_en:.4g} ({ctx.option('separation', 'overlap')}): hatched = rebounds backward")
-    ax.legend(fontsize=7, loc="upper right")
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=1)
     ctx.png(fig, "design_chart.png")
     ctx.say(f"  zeta_n = {zeta_n:.6f}; forward (R_et >= 0) in {100 * (table.R_et >= 0).mean():.1f} % of the chart;"
             f" {len(edge)} boundary points")

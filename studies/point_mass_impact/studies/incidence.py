@@ -2,12 +2,7 @@
 rigid-body law of eq. (7): the point-mass form of the Chung and Ooi oblique-impact test."""
 
 from ..reference import rigid_body_tangential_ratio
-from ._common import BACKWARD, FIG6_RESTITUTION, PAPER_SPEED, RULES, common_case, np, pd, plt
-
-
-def rules_of(ctx):
-    rules = ctx.option("rules", RULES)
-    return rules.split(",") if isinstance(rules, str) else list(rules)
+from ._common import BACKWARD, FIG6_RESTITUTION, PAPER_SPEED, common_case, np, pd, plt, rules
 
 
 #: k_t/k_n of the sweep unless --k-ratio says otherwise: Fig. 7's ratio. With k_t = k_n and
@@ -24,7 +19,7 @@ def run(ctx):
     phi = np.radians(ctx.option("phi_deg", 30.0))
     angles = np.arange(1.0, 90.0, float(ctx.option("step_deg", 1.0)))
     rows = []
-    for rule in rules_of(ctx):
+    for rule in rules(ctx):
         for a in angles:
             rows.append(common_case(ctx, R_en=r_en, phi=phi, tangential_damping=rule, zeta_t=ctx.option("zeta_t", 0.15),
                                     R_et_target=ctx.option("target", 0.0), v_i=PAPER_SPEED, alpha_1_deg=a))

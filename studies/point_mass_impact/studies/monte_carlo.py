@@ -1,7 +1,7 @@
 """Many impacts with parameters and incidence drawn from distributions (seeded): the share
 of backward rebounds and histograms of R_et and alpha_2 per rule."""
 
-from ._common import BACKWARD, PAPER_SPEED, RULES, np, pd, plt
+from ._common import BACKWARD, np, pd, plt, rules
 
 #: Distribution per drawn quantity: "uniform:LO:HI", "normal:MEAN:SD", "loguniform:LO:HI" or a number.
 DEFAULT_DISTRIBUTIONS = {"R_en": "uniform:0.02:0.6", "alpha_deg": "uniform:1:89", "phi_deg": "uniform:20:40",
@@ -37,10 +37,8 @@ def cases(ctx):
     for key, default in DEFAULT_DISTRIBUTIONS.items():
         lo, hi = LIMITS[key]
         drawn[key] = np.clip(draw(given.get(key) or default, n, rng), lo, hi)
-    rules = ctx.option("rules", RULES)
-    rules = rules.split(",") if isinstance(rules, str) else list(rules)
     frames = []
-    for rule in rules:
+    for rule in rules(ctx):
         frames.append(pd.DataFrame({"tangential_damping": rule, "R_en": drawn["R_en"], "k_n": 1e6, "k_t": 1e6 * drawn["k_ratio"],
                                     "zeta_t": drawn["zeta_t"], "R_et_target": float(ctx.option("target", 0.0)),
                                     "phi": np.radians(drawn["phi_deg"]), "v_i": drawn["v_i"], "alpha_1_deg": drawn["alpha_deg"],

@@ -2,7 +2,7 @@
 length, for several tangential-damping rules side by side."""
 
 from ..trajectory import trajectory
-from ._common import np, pd, plt
+from ._common import np, pd, plt, rules
 
 DEFAULT_RULES = ["given", "equal_to_normal", "rigid_body_per_impact"]
 OUTPUTS = ["x1", "x3", "v1", "v3", "e_n", "e_t", "contact", "n_impacts", "E_dissipated"]
@@ -50,10 +50,8 @@ def bounce_heights(h):
 
 
 def run(ctx):
-    rules = ctx.option("rules", DEFAULT_RULES)
-    rules = rules.split(",") if isinstance(rules, str) else list(rules)
     s = settings(ctx)
-    runs = [run_rule(ctx, rule, s) for rule in rules]
+    runs = [run_rule(ctx, rule, s) for rule in rules(ctx, DEFAULT_RULES)]
     full = pd.concat(runs, ignore_index=True)
     full = full.rename(columns={"time": "t"})
     ctx.csv(full[["rule", "t", "x1", "x3", "v1", "v3", "E_kin", "n_impacts"]], "rockfall.csv")
