@@ -5,7 +5,7 @@ from ..trajectory import trajectory
 from ._common import np, pd, plt, rules
 
 DEFAULT_RULES = ["given", "equal_to_normal", "rigid_body_per_impact"]
-OUTPUTS = ["x1", "x3", "v1", "v3", "e_n", "e_t", "contact", "n_impacts", "E_dissipated"]
+OUTPUTS = ["x1", "x3", "v1", "v3", "e_n", "e_t", "contact", "n_impacts", "E_dissipated", "phase", "zeta_t_impact"]
 
 
 def settings(ctx):
@@ -82,7 +82,15 @@ def run(ctx):
     runout = []
     for h in runs:
         end = h.iloc[-1]
-        state = "passed the length" if end.x1 > s["length"] else ("at rest" if end.contact and np.hypot(end.v1, end.v3) < 1e-3 else "moving")
+        if end.x1 > s["length"]:
+            state = "passed the length"
+        elif end.contact and np.hypot(end.v1, end.v3) < 1e-3:
+            state = "at rest"
+        elif end.contact:
+            # e.g. zeta_t = 0 from a rule's fallback: an undamped tangential spring never settles.
+            state = f"in contact ({end.phase}), still moving with zeta_t = {end.zeta_t_impact:.4g}"
+        else:
+            state = "in flight"
         runout.append((h.rule.iloc[0], float(end.x1), int(end.n_impacts), float(end.time), state))
         ctx.say(f"  {h.rule.iloc[0]}: run-out {end.x1:.3f} m along the slope after {int(end.n_impacts)} impacts, "
                 f"t = {end.time:.3f} s ({state}); E_dissipated = {end.E_dissipated:.2f} J")
