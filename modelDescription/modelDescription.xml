@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="PointMassImpact" guid="{bde53e24-be1f-82a5-e2d1-e4fb72500f37}" description="Impact of a point mass on a rough plane: normal and tangential spring-dashpots with a friction cap (Nishimura, tangential damping for point-mass rockfall analysis)" author="PointMassImpact developers" version="0.1.0" generationTool="PointMassImpact 0.1.0 (Rust)" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="PointMassImpact" guid="{6a0ce268-7d97-637b-b3ed-fbf41e9003d1}" description="Impact of a point mass on a rough plane: normal and tangential spring-dashpots with a friction cap (Nishimura, tangential damping for point-mass rockfall analysis)" author="PointMassImpact developers" version="0.1.0" generationTool="PointMassImpact 0.1.0 (Rust)" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="PointMassImpact" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -52,6 +52,12 @@
         <Item name="force" value="2" description="contact ends when the normal force reaches zero; never tensile"/>
       </Enumeration>
     </SimpleType>
+    <SimpleType name="NormalDamping">
+      <Enumeration>
+        <Item name="restitution" value="1" description="eta_n such that the impact achieves R_en under the separation rule in use"/>
+        <Item name="eq1" value="2" description="eta_n from eq. (1) whatever the separation rule, as DEM codes derive it"/>
+      </Enumeration>
+    </SimpleType>
     <SimpleType name="Integrator">
       <Enumeration>
         <Item name="exact" value="1" description="closed-form phases, events located to machine precision"/>
@@ -76,7 +82,7 @@
     <ScalarVariable name="k_t" valueReference="3" description="tangential spring stiffness (N/m), &gt; 0" causality="parameter" variability="fixed">
       <Real unit="N/m" min="0" start="1000000"/>
     </ScalarVariable>
-    <ScalarVariable name="R_en" valueReference="4" description="normal restitution coefficient, in (0, 1]; fixes zeta_n by eq. (1)" causality="parameter" variability="fixed">
+    <ScalarVariable name="R_en" valueReference="4" description="normal restitution coefficient, in (0, 1] (under separation = force with normal_damping = restitution: (0.135335, 1]); the restitution the impact achieves" causality="parameter" variability="fixed">
       <Real unit="1" min="0" max="1" start="0.02837544174570507"/>
     </ScalarVariable>
     <ScalarVariable name="zeta_t" valueReference="5" description="tangential damping ratio, in [0, 1) (rule given; preferred root for the target rules)" causality="parameter" variability="fixed">
@@ -99,6 +105,9 @@
     </ScalarVariable>
     <ScalarVariable name="separation" valueReference="11" description="when a contact ends" causality="parameter" variability="fixed">
       <Enumeration declaredType="Separation" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="normal_damping" valueReference="69" description="how eta_n follows from R_en (differs under separation = force only)" causality="parameter" variability="fixed">
+      <Enumeration declaredType="NormalDamping" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="integrator" valueReference="12" description="time integrator" causality="parameter" variability="fixed">
       <Enumeration declaredType="Integrator" start="1"/>
@@ -175,7 +184,7 @@
     <ScalarVariable name="phase" valueReference="56" description="flight, stick, slip or at_cap (stick with the spring held at the friction cap)" causality="output" variability="discrete" initial="calculated">
       <String/>
     </ScalarVariable>
-    <ScalarVariable name="zeta_n" valueReference="60" description="normal damping ratio from R_en, eq. (1)/(15)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="zeta_n" valueReference="60" description="normal damping ratio from R_en: eq. (1)/(15), or the force-zero restitution inverted (separation = force, normal_damping = restitution)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
     <ScalarVariable name="zeta_t_used" valueReference="61" description="tangential damping ratio chosen by the rule at initialization" causality="calculatedParameter" variability="fixed" initial="calculated">
@@ -187,16 +196,16 @@
     <ScalarVariable name="eta_t" valueReference="63" description="tangential damping coefficient zeta_t_used * 2 sqrt(m k_t)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="N.s/m"/>
     </ScalarVariable>
-    <ScalarVariable name="t_c" valueReference="64" description="contact time pi/omega_dn, eq. (12)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="t_c" valueReference="64" description="contact time of an impact without gravity: pi/omega_dn (eq. 12) under overlap, omega_dn t_f/omega_dn at the force-zero end" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="s"/>
     </ScalarVariable>
-    <ScalarVariable name="w" valueReference="65" description="frequency ratio omega_dt/omega_dn" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="w" valueReference="65" description="frequency ratio w = omega_dt t_c/pi (omega_dt/omega_dn under overlap)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
-    <ScalarVariable name="R_et_stick" valueReference="66" description="sticking tangential ratio of eq. (19)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="R_et_stick" valueReference="66" description="sticking tangential ratio of eq. (19) at the end of contact in use" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
-    <ScalarVariable name="f_22" valueReference="67" description="f(zeta_n, zeta_t) of eq. (22)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="f_22" valueReference="67" description="f(zeta_n, zeta_t) of eq. (22) with w = omega_dt t_c/pi" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
     <ScalarVariable name="region" valueReference="68" description="region of w: 1-4 for (a)-(d) of eq. (21), 5 for w &gt;= 2" causality="calculatedParameter" variability="fixed" initial="calculated">
@@ -205,11 +214,10 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="14"/>
       <Unknown index="15"/>
       <Unknown index="16"/>
       <Unknown index="17"/>
-      <Unknown index="20"/>
+      <Unknown index="18"/>
       <Unknown index="21"/>
       <Unknown index="22"/>
       <Unknown index="23"/>
@@ -226,9 +234,9 @@
       <Unknown index="34"/>
       <Unknown index="35"/>
       <Unknown index="36"/>
+      <Unknown index="37"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="20"/>
       <Unknown index="21"/>
       <Unknown index="22"/>
       <Unknown index="23"/>
@@ -254,6 +262,7 @@
       <Unknown index="43"/>
       <Unknown index="44"/>
       <Unknown index="45"/>
+      <Unknown index="46"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -5,6 +5,7 @@
 mod common;
 use approx::assert_relative_eq;
 use common::*;
+use point_mass_impact::model::params::FORCE_ZERO_RESTITUTION_FLOOR;
 use point_mass_impact::model::*;
 
 fn random_params(rng: &mut Rng) -> Parameters {
@@ -27,6 +28,27 @@ fn random_params(rng: &mut Rng) -> Parameters {
         separation: rng.pick(&[Separation::Overlap, Separation::Force]),
         ..Parameters::default()
     }
+    .with_reachable_normal_damping()
+}
+
+trait ReachableNormalDamping {
+    fn with_reachable_normal_damping(self) -> Self;
+}
+
+impl ReachableNormalDamping for Parameters {
+    /// Under `force`, `R_en` is achieved where it can be (above exp(-2)); below, `eta_n`
+    /// comes from eq. (1) (the DEM codes' way), so both are exercised without new draws.
+    fn with_reachable_normal_damping(self) -> Self {
+        let normal_damping = if self.normal_restitution > FORCE_ZERO_RESTITUTION_FLOOR {
+            NormalDamping::Restitution
+        } else {
+            NormalDamping::Eq1
+        };
+        Parameters {
+            normal_damping,
+            ..self
+        }
+    }
 }
 
 /// As `random_params`, out to the edges of the allowed ranges: R_en down to 1e-6
@@ -39,6 +61,7 @@ fn extreme_params(rng: &mut Rng) -> Parameters {
         tangential_stiffness: p.normal_stiffness * 10f64.powf(rng.uniform(-3.0, 3.0)),
         ..p
     }
+    .with_reachable_normal_damping()
 }
 
 fn random_start(rng: &mut Rng) -> ([f64; 2], [f64; 2]) {
@@ -544,6 +567,8 @@ fn force_separation_is_not_refused_by_a_rounding_residue() {
         friction_angle: 0.9266254162614989,
         gravity: 9.81,
         separation: Separation::Force,
+        // The case as the stress run found it (eta_n from eq. 1).
+        normal_damping: NormalDamping::Eq1,
         ..Parameters::default()
     };
     let mut m =

@@ -55,6 +55,12 @@ fn stepping_allocates_nothing() {
         base,
         Parameters {
             separation: Separation::Force,
+            normal_damping: NormalDamping::Eq1,
+            ..base
+        },
+        Parameters {
+            separation: Separation::Force,
+            normal_restitution: 0.5,
             ..base
         },
         Parameters {

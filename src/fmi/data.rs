@@ -122,18 +122,20 @@ impl Default for InstanceData {
 fn derive(model: &ContactModel) -> Derived {
     let p = model.parameters();
     let ratio = p.stiffness_ratio();
-    let zn = model.normal_damping_ratio();
+    // Eqs. (19)-(22) for the end of contact in use (w = omega_dt t_c / pi): the paper's
+    // values at the overlap end, their force-zero counterparts otherwise.
+    let end = model.normal_contact();
     let zt = model.tangential_oscillator().damping_ratio;
-    let w = formulas::frequency_ratio(ratio, zn, zt);
+    let w = formulas::frequency_ratio_for(ratio, end, zt);
     Derived {
-        normal_zeta: zn,
+        normal_zeta: end.zeta,
         tangential_zeta: zt,
         normal_damping: model.normal_oscillator().damping,
         tangential_damping: model.tangential_oscillator().damping,
         contact_time: model.contact_time(),
         frequency_ratio: w,
-        sticking_ratio: formulas::sticking_tangential_ratio(ratio, zn, zt),
-        table_function: formulas::table_function(ratio, zn, zt),
+        sticking_ratio: formulas::sticking_tangential_ratio_for(ratio, end, zt),
+        table_function: formulas::table_function_for(ratio, end, zt),
         region: Region::of(w) as i32,
     }
 }

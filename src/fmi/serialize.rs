@@ -7,15 +7,18 @@
 use super::data::{Derived, FsmState, InstanceData};
 use crate::model::state::{ImpactRecord, Touchdown};
 use crate::model::{
-    ContactModel, Integrator, Parameters, Phase, Separation, State, TangentialDamping,
+    ContactModel, Integrator, NormalDamping, Parameters, Phase, Separation, State,
+    TangentialDamping,
 };
 
 pub const MAGIC: [u8; 8] = *b"PMIFMUS\0";
-pub const VERSION: u32 = 1;
+/// 2: with `normal_damping`.
+pub const VERSION: u32 = 2;
 
 const HEADER: usize = 16;
 const F64_FIELDS: usize = 10 + 10 + 6 + 9 + 3 + 28;
-const I32_FIELDS: usize = 3 + 3 + 4;
+/// Two parameter blocks of four enumerations each, then four more.
+const I32_FIELDS: usize = 4 + 4 + 4;
 const U8_FIELDS: usize = 4;
 const PAYLOAD: usize = F64_FIELDS * 8 + I32_FIELDS * 4 + U8_FIELDS;
 /// The size of every serialized state.
@@ -67,6 +70,7 @@ impl Writer<'_> {
         self.i32(p.tangential_damping.code());
         self.i32(p.separation.code());
         self.i32(p.integrator.code());
+        self.i32(p.normal_damping.code());
     }
 }
 
@@ -110,6 +114,8 @@ impl Reader<'_> {
             TangentialDamping::from_code(a).ok_or(format!("tangential_damping code {a}"))?;
         p.separation = Separation::from_code(b).ok_or(format!("separation code {b}"))?;
         p.integrator = Integrator::from_code(c).ok_or(format!("integrator code {c}"))?;
+        let d = self.i32();
+        p.normal_damping = NormalDamping::from_code(d).ok_or(format!("normal_damping code {d}"))?;
         Ok(p)
     }
 }

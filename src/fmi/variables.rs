@@ -2,7 +2,7 @@
 //! the GUID: a variable exists exactly where it has a row here.
 
 use super::data::InstanceData;
-use crate::model::{Integrator, Phase, Separation, TangentialDamping};
+use crate::model::{Integrator, NormalDamping, Phase, Separation, TangentialDamping};
 use std::f64::consts::FRAC_PI_2;
 use std::ffi::CStr;
 
@@ -187,6 +187,16 @@ const TANGENTIAL_DAMPING_ITEMS: &[(&str, &str)] = &[
     (
         "rigid_body_per_impact",
         "at each touch-down, target the rigid-body R_et of eq. (7), clamped at 0",
+    ),
+];
+const NORMAL_DAMPING_ITEMS: &[(&str, &str)] = &[
+    (
+        "restitution",
+        "eta_n such that the impact achieves R_en under the separation rule in use",
+    ),
+    (
+        "eq1",
+        "eta_n from eq. (1) whatever the separation rule, as DEM codes derive it",
     ),
 ];
 const SEPARATION_ITEMS: &[(&str, &str)] = &[
@@ -378,7 +388,7 @@ pub static VARIABLES: &[Variable] = &[
             max: 1.0,
             max_open: false
         },
-        "normal restitution coefficient, in (0, 1]; fixes zeta_n by eq. (1)",
+        "normal restitution coefficient, in (0, 1] (under separation = force with normal_damping = restitution: (0.135335, 1]); the restitution the impact achieves",
         normal_restitution
     ),
     real_param!(
@@ -459,6 +469,15 @@ pub static VARIABLES: &[Variable] = &[
         "when a contact ends",
         separation,
         Separation
+    ),
+    enum_param!(
+        "normal_damping",
+        69,
+        "NormalDamping",
+        NORMAL_DAMPING_ITEMS,
+        "how eta_n follows from R_en (differs under separation = force only)",
+        normal_damping,
+        NormalDamping
     ),
     enum_param!(
         "integrator",
@@ -721,7 +740,7 @@ pub static VARIABLES: &[Variable] = &[
         "zeta_n",
         60,
         Some("1"),
-        "normal damping ratio from R_en, eq. (1)/(15)",
+        "normal damping ratio from R_en: eq. (1)/(15), or the force-zero restitution inverted (separation = force, normal_damping = restitution)",
         Access::Real {
             get: |d| d.derived.normal_zeta,
             set: None
@@ -761,7 +780,7 @@ pub static VARIABLES: &[Variable] = &[
         "t_c",
         64,
         Some("s"),
-        "contact time pi/omega_dn, eq. (12)",
+        "contact time of an impact without gravity: pi/omega_dn (eq. 12) under overlap, omega_dn t_f/omega_dn at the force-zero end",
         Access::Real {
             get: |d| d.derived.contact_time,
             set: None
@@ -771,7 +790,7 @@ pub static VARIABLES: &[Variable] = &[
         "w",
         65,
         Some("1"),
-        "frequency ratio omega_dt/omega_dn",
+        "frequency ratio w = omega_dt t_c/pi (omega_dt/omega_dn under overlap)",
         Access::Real {
             get: |d| d.derived.frequency_ratio,
             set: None
@@ -781,7 +800,7 @@ pub static VARIABLES: &[Variable] = &[
         "R_et_stick",
         66,
         Some("1"),
-        "sticking tangential ratio of eq. (19)",
+        "sticking tangential ratio of eq. (19) at the end of contact in use",
         Access::Real {
             get: |d| d.derived.sticking_ratio,
             set: None
@@ -791,7 +810,7 @@ pub static VARIABLES: &[Variable] = &[
         "f_22",
         67,
         Some("1"),
-        "f(zeta_n, zeta_t) of eq. (22)",
+        "f(zeta_n, zeta_t) of eq. (22) with w = omega_dt t_c/pi",
         Access::Real {
             get: |d| d.derived.table_function,
             set: None

@@ -2,9 +2,9 @@
 //! that both integrators share (touch-down, stick/slip choice, separation records).
 
 use super::damping::{self, PerImpactChoice, UnreachableTarget};
-use super::formulas::{self, Oscillator};
+use super::formulas::{self, NormalContact, Oscillator};
 use super::motion::Dynamics;
-use super::params::{Integrator, ParameterError, Parameters, TangentialDamping};
+use super::params::{Integrator, ParameterError, Parameters, Separation, TangentialDamping};
 use super::signal::Signal;
 use super::state::{ImpactRecord, Phase, State, Touchdown};
 use std::fmt;
@@ -144,7 +144,11 @@ impl ContactModel {
                 return Err(ModelError::NonFiniteStart { name, value });
             }
         }
-        let normal_zeta = formulas::damping_ratio_from_restitution(params.normal_restitution);
+        let normal_zeta = normal_damping_ratio(&params)?;
+        let end = NormalContact {
+            zeta: normal_zeta,
+            separation: params.separation,
+        };
         let ratio = params.stiffness_ratio();
         let zeta_t = match params.tangential_damping {
             TangentialDamping::Given | TangentialDamping::RigidBodyPerImpact => {
@@ -152,7 +156,7 @@ impl ContactModel {
             }
             TangentialDamping::EqualToNormal => normal_zeta,
             TangentialDamping::TargetRet => damping::solve_for_target(
-                normal_zeta,
+                end,
                 ratio,
                 params.target_tangential_ratio,
                 params.tangential_damping_ratio,
@@ -171,6 +175,8 @@ impl ContactModel {
             separation: params.separation,
             gravity: [g1, g3],
         };
+        // The explicit default step is a fiftieth of half the damped normal period (t_c/50
+        // at the overlap end), whatever the separation rule.
         let t_c = formulas::contact_time(&normal);
         let explicit_step = if params.explicit_step > 0.0 {
             params.explicit_step
@@ -240,6 +246,14 @@ impl ContactModel {
         self.normal_zeta
     }
 
+    /// The normal damping ratio with the end of contact in use.
+    pub fn normal_contact(&self) -> NormalContact {
+        NormalContact {
+            zeta: self.normal_zeta,
+            separation: self.params.separation,
+        }
+    }
+
     pub fn normal_oscillator(&self) -> &Oscillator {
         &self.dynamics.normal
     }
@@ -248,9 +262,15 @@ impl ContactModel {
         &self.dynamics.tangential
     }
 
-    /// Eq. (12).
+    /// The contact time of an impact without gravity under the separation rule in use:
+    /// eq. (12) at the overlap end, `omega_dn t_f / omega_dn` at the force-zero end.
     pub fn contact_time(&self) -> f64 {
-        formulas::contact_time(&self.dynamics.normal)
+        match self.params.separation {
+            Separation::Overlap => formulas::contact_time(&self.dynamics.normal),
+            Separation::Force => {
+                self.normal_contact().angle() / self.dynamics.normal.damped_frequency
+            }
+        }
     }
 
     /// The explicit integrator's step in use (s).
@@ -366,7 +386,7 @@ impl ContactModel {
                 .atan2(-velocity[1])
                 .min(std::f64::consts::FRAC_PI_2);
             let choice = damping::per_impact_choice(
-                self.normal_zeta,
+                self.normal_contact(),
                 self.params.stiffness_ratio(),
                 self.dynamics.friction,
                 self.params.normal_restitution,
@@ -485,4 +505,23 @@ fn heading_strength(f: &Signal) -> f64 {
     let jet = f.jet(0.0);
     // Lower-order violations are stronger; ties broken by magnitude of the first derivative.
     -1.0 - jet.value[1].abs() / (1.0 + jet.scale[1])
+}
+
+/// `zeta_n` from `R_en`: eq. (1)/(15), or under `separation = force` with
+/// `normal_damping = restitution` the force-zero restitution inverted, so that the impact
+/// achieves `R_en` under the rule in use.
+pub fn normal_damping_ratio(params: &Parameters) -> Result<f64, ModelError> {
+    if params.force_restitution() {
+        formulas::damping_ratio_from_force_zero_restitution(params.normal_restitution).ok_or(
+            ModelError::Parameter(ParameterError {
+                name: "R_en",
+                value: params.normal_restitution,
+                range: "(0.135335, 1] with separation = force and normal_damping = restitution",
+            }),
+        )
+    } else {
+        Ok(formulas::damping_ratio_from_restitution(
+            params.normal_restitution,
+        ))
+    }
 }

@@ -2,7 +2,10 @@
 //! roots of eq. (19) for a target `R_et`, the reachable `R_et` range, and the map of
 //! where the sticking take-off is not a backward rebound.
 
-use super::formulas::{damping_ratio_from_restitution, frequency_ratio, sticking_tangential_ratio};
+use super::formulas::{
+    NormalContact, damping_ratio_from_restitution, frequency_ratio_for, sticking_tangential_ratio,
+    sticking_tangential_ratio_for,
+};
 use std::f64::consts::FRAC_PI_2;
 use std::fmt;
 
@@ -48,20 +51,20 @@ const LAST_ANGLE: f64 = FRAC_PI_2 - 1e-6;
 /// The residual `R_et(zeta_t) - target`, parametrised by `zeta_t = sin(theta)` so that a
 /// uniform grid in `theta` is uniform enough in `w` (dw/dtheta is bounded by `w(0)`).
 struct Residual {
-    normal_zeta: f64,
+    normal: NormalContact,
     stiffness_ratio: f64,
     target: f64,
 }
 
 impl Residual {
     fn at(&self, theta: f64) -> f64 {
-        sticking_tangential_ratio(self.stiffness_ratio, self.normal_zeta, theta.sin()) - self.target
+        sticking_tangential_ratio_for(self.stiffness_ratio, self.normal, theta.sin()) - self.target
     }
 
     /// Grid size: at least 2000 points and 50 per unit of `w`, so no oscillation of the
     /// bracket (period 2 in `w`) falls between two points.
     fn grid_size(&self) -> usize {
-        let w_max = frequency_ratio(self.stiffness_ratio, self.normal_zeta, 0.0);
+        let w_max = frequency_ratio_for(self.stiffness_ratio, self.normal, 0.0);
         ((LAST_ANGLE * w_max * 50.0).ceil() as usize).clamp(2000, 400_000)
     }
 
@@ -116,13 +119,13 @@ impl Residual {
 /// sign changes on a fine grid refined by bisection, plus touching (double) roots found
 /// by a golden-section search of the residual's local extrema.
 pub fn for_each_root(
-    normal_zeta: f64,
+    normal: impl Into<NormalContact>,
     stiffness_ratio: f64,
     target: f64,
     mut visit: impl FnMut(f64),
 ) {
     let r = Residual {
-        normal_zeta,
+        normal: normal.into(),
         stiffness_ratio,
         target,
     };
@@ -160,9 +163,9 @@ pub fn for_each_root(
 
 /// Eq. (19)'s range over `zeta_t` in [0, 1) at one `k_t/k_n` (the upper end of the
 /// interval is the limit at `zeta_t -> 1`).
-pub fn reachable_range(normal_zeta: f64, stiffness_ratio: f64) -> ReachableRange {
+pub fn reachable_range(normal: impl Into<NormalContact>, stiffness_ratio: f64) -> ReachableRange {
     let r = Residual {
-        normal_zeta,
+        normal: normal.into(),
         stiffness_ratio,
         target: 0.0,
     };
@@ -202,7 +205,12 @@ pub fn reachable_range(normal_zeta: f64, stiffness_ratio: f64) -> ReachableRange
 /// target is reachable, searched on 40 points a decade. The lattice is walked outward from
 /// `stiffness_ratio` in order of distance (the lower point first on a tie), so the search
 /// stops at the first reachable point: a refusal costs a few range scans, not 321.
-pub fn suggest_stiffness_ratio(normal_zeta: f64, stiffness_ratio: f64, target: f64) -> Option<f64> {
+pub fn suggest_stiffness_ratio(
+    normal: impl Into<NormalContact>,
+    stiffness_ratio: f64,
+    target: f64,
+) -> Option<f64> {
+    let normal = normal.into();
     const LAST: i32 = 320;
     let lattice = |i: i32| 10f64.powf(-4.0 + i as f64 / 40.0);
     let distance = |i: i32| {
@@ -213,7 +221,7 @@ pub fn suggest_stiffness_ratio(normal_zeta: f64, stiffness_ratio: f64, target: f
         }
     };
     let reachable = |i: i32| {
-        let range = reachable_range(normal_zeta, lattice(i));
+        let range = reachable_range(normal, lattice(i));
         target >= range.min && target <= range.max
     };
     let split = ((stiffness_ratio.log10() + 4.0) * 40.0).floor();
@@ -241,34 +249,29 @@ pub fn suggest_stiffness_ratio(normal_zeta: f64, stiffness_ratio: f64, target: f
 /// Rule `TargetRet`: the root of eq. (19) nearest to `preferred_zeta`, or an error with
 /// the reachable range and a `k_t/k_n` that would reach the target.
 pub fn solve_for_target(
-    normal_zeta: f64,
+    normal: impl Into<NormalContact>,
     stiffness_ratio: f64,
     target: f64,
     preferred_zeta: f64,
 ) -> Result<f64, UnreachableTarget> {
-    nearest_root(normal_zeta, stiffness_ratio, target, preferred_zeta).ok_or_else(|| {
-        UnreachableTarget {
-            target,
-            stiffness_ratio,
-            range: reachable_range(normal_zeta, stiffness_ratio),
-            suggested_stiffness_ratio: suggest_stiffness_ratio(
-                normal_zeta,
-                stiffness_ratio,
-                target,
-            ),
-        }
+    let normal = normal.into();
+    nearest_root(normal, stiffness_ratio, target, preferred_zeta).ok_or_else(|| UnreachableTarget {
+        target,
+        stiffness_ratio,
+        range: reachable_range(normal, stiffness_ratio),
+        suggested_stiffness_ratio: suggest_stiffness_ratio(normal, stiffness_ratio, target),
     })
 }
 
 /// The root nearest to `preferred_zeta`, if any (allocates nothing).
 pub fn nearest_root(
-    normal_zeta: f64,
+    normal: impl Into<NormalContact>,
     stiffness_ratio: f64,
     target: f64,
     preferred_zeta: f64,
 ) -> Option<f64> {
     let mut best: Option<f64> = None;
-    for_each_root(normal_zeta, stiffness_ratio, target, |z| {
+    for_each_root(normal, stiffness_ratio, target, |z| {
         if best.is_none_or(|b| (z - preferred_zeta).abs() < (b - preferred_zeta).abs()) {
             best = Some(z);
         }
@@ -292,24 +295,25 @@ pub struct PerImpactChoice {
 
 /// Rule `RigidBodyPerImpact` for an impact of incidence angle `alpha_1` (from the normal).
 pub fn per_impact_choice(
-    normal_zeta: f64,
+    normal: impl Into<NormalContact>,
     stiffness_ratio: f64,
     mu: f64,
     normal_restitution: f64,
     incidence_angle: f64,
     preferred_zeta: f64,
 ) -> PerImpactChoice {
+    let normal = normal.into();
     let target = super::formulas::RigidBodyCase::classify(mu, normal_restitution, incidence_angle)
         .physical_ratio();
-    match nearest_root(normal_zeta, stiffness_ratio, target, preferred_zeta) {
+    match nearest_root(normal, stiffness_ratio, target, preferred_zeta) {
         Some(zeta) => PerImpactChoice {
             target,
             zeta,
-            achieved: sticking_tangential_ratio(stiffness_ratio, normal_zeta, zeta),
+            achieved: sticking_tangential_ratio_for(stiffness_ratio, normal, zeta),
             fallback: None,
         },
         None => {
-            let range = reachable_range(normal_zeta, stiffness_ratio);
+            let range = reachable_range(normal, stiffness_ratio);
             let (achieved, zeta) = if target > range.max {
                 (range.max, range.zeta_at_max)
             } else {

@@ -1,6 +1,7 @@
 //! The paper's closed-form results (MODEL.md §2-§5), each as a pure function.
 //! Equation numbers refer to Nishimura's paper as restated in MODEL.md.
 
+use super::params::Separation;
 use std::f64::consts::PI;
 
 /// A linear one-DOF damped oscillator `m y'' + eta y' + k y = 0` (eqs. 8-11, 16-17).
@@ -53,6 +54,119 @@ pub fn normal_damping_coefficient(mass: f64, normal_stiffness: f64, restitution:
     l.abs() * 2.0 * (mass * normal_stiffness).sqrt() / (PI * PI + l * l).sqrt()
 }
 
+/// How a sticking impact's normal contact ends: the normal damping ratio and the
+/// separation rule fix `omega_dn t_c`, the phase at which the mass takes off, and with it
+/// eqs. (19)-(22). A bare `zeta_n` means the paper's overlap end.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NormalContact {
+    pub zeta: f64,
+    pub separation: Separation,
+}
+
+impl NormalContact {
+    pub fn overlap(zeta: f64) -> Self {
+        NormalContact {
+            zeta,
+            separation: Separation::Overlap,
+        }
+    }
+
+    pub fn force(zeta: f64) -> Self {
+        NormalContact {
+            zeta,
+            separation: Separation::Force,
+        }
+    }
+
+    /// `omega_dn t_c`: pi at the overlap end (eq. 12); the force-zero angle otherwise.
+    pub fn angle(&self) -> f64 {
+        match self.separation {
+            Separation::Overlap => PI,
+            Separation::Force => force_zero_angle(self.zeta),
+        }
+    }
+
+    /// The restitution this end of contact gives (eq. 15, or its force-zero form).
+    pub fn restitution(&self) -> f64 {
+        match self.separation {
+            Separation::Overlap => restitution_from_damping_ratio(self.zeta),
+            Separation::Force => force_zero_restitution(self.zeta),
+        }
+    }
+}
+
+impl From<f64> for NormalContact {
+    fn from(zeta: f64) -> Self {
+        NormalContact::overlap(zeta)
+    }
+}
+
+/// `omega_dn t_f` at which the normal force `k_n x3 + eta_n x3'` of eq. (10)'s motion
+/// returns to zero: `tan(omega_dn t_f) = -2 zeta sqrt(1 - zeta^2) / (1 - 2 zeta^2)` on
+/// (pi/2, pi] for `zeta < 1/sqrt(2)` and on (0, pi/2] above (Schwager and Poeschel 2007).
+pub fn force_zero_angle(normal_zeta: f64) -> f64 {
+    let z = normal_zeta;
+    PI - (2.0 * z * (1.0 - z * z).sqrt()).atan2(1.0 - 2.0 * z * z)
+}
+
+/// The restitution of the linear spring-dashpot whose contact ends at zero force:
+/// `R = exp(-zeta omega_dn t_f / sqrt(1 - zeta^2))`. Falls from 1 at `zeta = 0` to `exp(-2)`
+/// as `zeta -> 1`.
+pub fn force_zero_restitution(normal_zeta: f64) -> f64 {
+    let z = normal_zeta;
+    (-z * force_zero_angle(z) / (1.0 - z * z).sqrt()).exp()
+}
+
+/// `force_zero_restitution` inverted: the `zeta_n` in [0, 1) whose force-zero contact
+/// restitutes `R`, or `None` when `R <= exp(-2)` (or is not in (0, 1]). Bisection on the
+/// increasing `zeta omega_dn t_f / sqrt(1 - zeta^2) = -ln R`, to the last bit.
+pub fn damping_ratio_from_force_zero_restitution(restitution: f64) -> Option<f64> {
+    let target = -restitution.ln();
+    if !(target.is_finite() && (0.0..2.0).contains(&target)) {
+        return None;
+    }
+    let decrement = |z: f64| z * force_zero_angle(z) / (1.0 - z * z).sqrt();
+    let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        if decrement(mid) < target {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let best = if (decrement(lo) - target).abs() <= (decrement(hi) - target).abs() {
+        lo
+    } else {
+        hi
+    };
+    Some(best.min(1.0 - f64::EPSILON))
+}
+
+/// The part of the normal impulse the spring does not carry, over `m v_n,i`: under the
+/// force end of contact `eta_n |x3(t_f)| / (m v_n,i) = 2 zeta/sqrt(1 - zeta^2) R sin(omega_dn t_f)`
+/// (the dashpot's impulse, `eta_n` times the penetration left at take-off); 0 at the
+/// overlap end, where `x3 = 0` at take-off.
+pub fn dashpot_impulse_share(normal: NormalContact) -> f64 {
+    match normal.separation {
+        Separation::Overlap => 0.0,
+        Separation::Force => {
+            let z = normal.zeta;
+            2.0 * z / (1.0 - z * z).sqrt() * force_zero_restitution(z) * force_zero_angle(z).sin()
+        }
+    }
+}
+
+/// R_et of an impact that slides through the whole contact. The cap acts on the spring
+/// force, whose impulse is the normal impulse `m v_n,i (1 + R_en)` less the dashpot's:
+/// `R_et = 1 - mu (1 + R_en - dashpot_impulse_share) cot(alpha_1)`; eq. (7) at the overlap end.
+pub fn full_sliding_tangential_ratio(mu: f64, normal: NormalContact, incidence_angle: f64) -> f64 {
+    1.0 - mu * (1.0 + normal.restitution() - dashpot_impulse_share(normal)) / incidence_angle.tan()
+}
+
 /// Eq. (12): contact time `t_c = pi / omega_dn`.
 pub fn contact_time(normal: &Oscillator) -> f64 {
     PI / normal.damped_frequency
@@ -83,14 +197,44 @@ pub fn tangential_velocity(tangential: &Oscillator, incoming_speed: f64, t: f64)
 }
 
 /// `w = omega_dt / omega_dn = sqrt(k_t/k_n) sqrt((1 - zeta_t^2)/(1 - zeta_n^2))` (§5).
+/// For another end of contact, `w = omega_dt t_c / pi`, so that eqs. (19)-(22) keep their
+/// form (`frequency_ratio_for`).
 pub fn frequency_ratio(stiffness_ratio: f64, normal_zeta: f64, tangential_zeta: f64) -> f64 {
+    frequency_ratio_for(
+        stiffness_ratio,
+        NormalContact::overlap(normal_zeta),
+        tangential_zeta,
+    )
+}
+
+/// `w = omega_dt t_c / pi` for the end of contact `normal` (times `angle / pi`, exactly 1
+/// at the overlap end, so the paper's values are unchanged to the bit).
+pub fn frequency_ratio_for(
+    stiffness_ratio: f64,
+    normal: NormalContact,
+    tangential_zeta: f64,
+) -> f64 {
     stiffness_ratio.sqrt()
-        * ((1.0 - tangential_zeta * tangential_zeta) / (1.0 - normal_zeta * normal_zeta)).sqrt()
+        * ((1.0 - tangential_zeta * tangential_zeta) / (1.0 - normal.zeta * normal.zeta)).sqrt()
+        * (normal.angle() / PI)
 }
 
 /// The bracket of eqs. (19)-(20): `cos(pi w) - (beta_t/omega_dt) sin(pi w)`.
 pub fn rebound_bracket(stiffness_ratio: f64, normal_zeta: f64, tangential_zeta: f64) -> f64 {
-    let w = frequency_ratio(stiffness_ratio, normal_zeta, tangential_zeta);
+    rebound_bracket_for(
+        stiffness_ratio,
+        NormalContact::overlap(normal_zeta),
+        tangential_zeta,
+    )
+}
+
+/// The bracket with `w = omega_dt t_c / pi` for the end of contact `normal`.
+pub fn rebound_bracket_for(
+    stiffness_ratio: f64,
+    normal: NormalContact,
+    tangential_zeta: f64,
+) -> f64 {
+    let w = frequency_ratio_for(stiffness_ratio, normal, tangential_zeta);
     let beta_over_wd = tangential_zeta / (1.0 - tangential_zeta * tangential_zeta).sqrt();
     (PI * w).cos() - beta_over_wd * (PI * w).sin()
 }
@@ -102,10 +246,25 @@ pub fn sticking_tangential_ratio(
     normal_zeta: f64,
     tangential_zeta: f64,
 ) -> f64 {
+    sticking_tangential_ratio_for(
+        stiffness_ratio,
+        NormalContact::overlap(normal_zeta),
+        tangential_zeta,
+    )
+}
+
+/// Eq. (19) for the end of contact `normal`: the tangential oscillator's velocity ratio at
+/// `t_c`, `exp(-beta_t t_c) [cos(pi w) - (beta_t/omega_dt) sin(pi w)]`, `w = omega_dt t_c / pi`.
+pub fn sticking_tangential_ratio_for(
+    stiffness_ratio: f64,
+    normal: NormalContact,
+    tangential_zeta: f64,
+) -> f64 {
     // beta_t / omega_dn = zeta_t sqrt(k_t/k_n) / sqrt(1 - zeta_n^2): no m or k_n needed.
     let beta_t_over_wdn =
-        tangential_zeta * stiffness_ratio.sqrt() / (1.0 - normal_zeta * normal_zeta).sqrt();
-    (-beta_t_over_wdn * PI).exp() * rebound_bracket(stiffness_ratio, normal_zeta, tangential_zeta)
+        tangential_zeta * stiffness_ratio.sqrt() / (1.0 - normal.zeta * normal.zeta).sqrt();
+    (-beta_t_over_wdn * normal.angle()).exp()
+        * rebound_bracket_for(stiffness_ratio, normal, tangential_zeta)
 }
 
 /// Eq. (19), second form: `R_en^((zeta_t/zeta_n) sqrt(k_t/k_n))` times the same bracket.
@@ -122,7 +281,20 @@ pub fn sticking_tangential_ratio_from_restitution(
 
 /// Eq. (22): `f = sqrt((1 - zeta_t^2)/zeta_t^2) - tan(pi w)`; Table 1 lists it for `k_t = k_n`.
 pub fn table_function(stiffness_ratio: f64, normal_zeta: f64, tangential_zeta: f64) -> f64 {
-    let w = frequency_ratio(stiffness_ratio, normal_zeta, tangential_zeta);
+    table_function_for(
+        stiffness_ratio,
+        NormalContact::overlap(normal_zeta),
+        tangential_zeta,
+    )
+}
+
+/// Eq. (22) with `w = omega_dt t_c / pi` for the end of contact `normal`.
+pub fn table_function_for(
+    stiffness_ratio: f64,
+    normal: NormalContact,
+    tangential_zeta: f64,
+) -> f64 {
+    let w = frequency_ratio_for(stiffness_ratio, normal, tangential_zeta);
     ((1.0 - tangential_zeta * tangential_zeta) / (tangential_zeta * tangential_zeta)).sqrt()
         - (PI * w).tan()
 }
@@ -160,7 +332,20 @@ impl Region {
         normal_zeta: f64,
         tangential_zeta: f64,
     ) -> bool {
-        let w = frequency_ratio(stiffness_ratio, normal_zeta, tangential_zeta);
+        Self::predicts_forward_takeoff_for(
+            stiffness_ratio,
+            NormalContact::overlap(normal_zeta),
+            tangential_zeta,
+        )
+    }
+
+    /// Eq. (21) with `w = omega_dt t_c / pi` for the end of contact `normal`.
+    pub fn predicts_forward_takeoff_for(
+        stiffness_ratio: f64,
+        normal: NormalContact,
+        tangential_zeta: f64,
+    ) -> bool {
+        let w = frequency_ratio_for(stiffness_ratio, normal, tangential_zeta);
         let f = |w: f64| {
             ((1.0 - tangential_zeta * tangential_zeta) / (tangential_zeta * tangential_zeta)).sqrt()
                 - (PI * w).tan()

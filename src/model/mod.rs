@@ -16,5 +16,7 @@ pub mod signal;
 pub mod state;
 
 pub use contact::{ContactForces, ContactModel, Event, ModelError, StepError};
-pub use params::{Integrator, ParameterError, Parameters, Separation, TangentialDamping};
+pub use params::{
+    Integrator, NormalDamping, ParameterError, Parameters, Separation, TangentialDamping,
+};
 pub use state::{ImpactRecord, Phase, State};

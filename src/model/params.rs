@@ -27,6 +27,17 @@ pub enum Separation {
     Force = 2,
 }
 
+/// How the normal damping `eta_n` follows from `R_en`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NormalDamping {
+    /// `R_en` is the restitution the impact achieves under the separation rule in use:
+    /// eq. (1) under `Overlap`, the force-zero restitution inverted under `Force`.
+    Restitution = 1,
+    /// `eta_n` from eq. (1) whatever the separation rule, as DEM codes derive it (Yade's
+    /// ViscElMat, LIGGGHTS); under `Force` the achieved restitution is then larger than `R_en`.
+    Eq1 = 2,
+}
+
 /// Which time integrator advances the state.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Integrator {
@@ -56,6 +67,7 @@ int_enum!(
     RigidBodyPerImpact
 );
 int_enum!(Separation, Overlap, Force);
+int_enum!(NormalDamping, Restitution, Eq1);
 int_enum!(Integrator, Exact, CentralDifference);
 
 /// Physical and numerical parameters. Frame: `x1` along the plane (downhill when the
@@ -85,6 +97,8 @@ pub struct Parameters {
     pub slope: f64,
     /// Separation criterion.
     pub separation: Separation,
+    /// How `eta_n` follows from `R_en` (matters under `Separation::Force` only).
+    pub normal_damping: NormalDamping,
     /// Time integrator.
     pub integrator: Integrator,
     /// Step of the explicit integrator (s); 0 means `t_c / 50`.
@@ -107,6 +121,7 @@ impl Default for Parameters {
             gravity: 0.0,
             slope: 0.0,
             separation: Separation::Overlap,
+            normal_damping: NormalDamping::Restitution,
             integrator: Integrator::Exact,
             explicit_step: 0.0,
         }
@@ -135,6 +150,14 @@ impl fmt::Display for ParameterError {
 }
 
 impl std::error::Error for ParameterError {}
+
+/// `exp(-2)`: the force-zero restitution's limit as `zeta_n -> 1` (critical damping);
+/// every `zeta_n` in [0, 1) gives more (the closed-form phases are underdamped only).
+pub const FORCE_ZERO_RESTITUTION_FLOOR: f64 = 0.135_335_283_236_612_7;
+
+const FORCE_ZERO_RANGE: &str = "(0.135335, 1] with separation = force and normal_damping = restitution \
+     (a linear spring-dashpot whose contact ends at zero force restitutes at least exp(-2) while \
+     zeta_n < 1); use normal_damping = eq1 or separation = overlap for a smaller R_en";
 
 /// One row of the parameter range table: name, accessor, test, range text.
 type RangeCheck = (
@@ -201,7 +224,19 @@ impl Parameters {
                 return Err(ParameterError { name, value, range });
             }
         }
+        if self.force_restitution() && self.normal_restitution <= FORCE_ZERO_RESTITUTION_FLOOR {
+            return Err(ParameterError {
+                name: "R_en",
+                value: self.normal_restitution,
+                range: FORCE_ZERO_RANGE,
+            });
+        }
         Ok(())
+    }
+
+    /// Whether `R_en` is to be achieved with the force-zero end of contact.
+    pub fn force_restitution(&self) -> bool {
+        self.separation == Separation::Force && self.normal_damping == NormalDamping::Restitution
     }
 
     /// Friction coefficient `mu = tan(phi)`; infinite at `phi = pi/2` (no sliding).
