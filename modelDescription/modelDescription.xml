@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="PointMassImpact" guid="{6a0ce268-7d97-637b-b3ed-fbf41e9003d1}" description="Impact of a point mass on a rough plane: normal and tangential spring-dashpots with a friction cap (Nishimura, tangential damping for point-mass rockfall analysis)" author="PointMassImpact developers" version="0.1.0" generationTool="PointMassImpact 0.1.0 (Rust)" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="PointMassImpact" guid="{a8dd7bcb-0e46-6f45-b067-f834da302d14}" description="Impact of a point mass on a rough plane: normal and tangential spring-dashpots with a friction cap (Nishimura, tangential damping for point-mass rockfall analysis)" author="PointMassImpact developers" version="0.1.0" generationTool="PointMassImpact 0.1.0 (Rust)" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="PointMassImpact" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -112,7 +112,7 @@
     <ScalarVariable name="integrator" valueReference="12" description="time integrator" causality="parameter" variability="fixed">
       <Enumeration declaredType="Integrator" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="dt_explicit" valueReference="13" description="step of the central-difference integrator; 0 means t_c/50" causality="parameter" variability="fixed">
+    <ScalarVariable name="dt_explicit" valueReference="13" description="step of the central-difference integrator; 0 means pi/(50 omega_dn) (t_c/50 at the overlap end)" causality="parameter" variability="fixed">
       <Real unit="s" min="0" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="x1" valueReference="20" description="position along the plane (downhill)" causality="output" variability="continuous" initial="exact">

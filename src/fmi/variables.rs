@@ -498,7 +498,7 @@ pub static VARIABLES: &[Variable] = &[
             max: f64::INFINITY,
             max_open: true
         },
-        "step of the central-difference integrator; 0 means t_c/50",
+        "step of the central-difference integrator; 0 means pi/(50 omega_dn) (t_c/50 at the overlap end)",
         explicit_step
     ),
     start_state!(

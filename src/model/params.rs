@@ -211,7 +211,7 @@ const RANGE_CHECKS: [RangeCheck; 10] = [
         "dt_explicit",
         |p| p.explicit_step,
         |v| v >= 0.0,
-        "[0, inf) s (0 = t_c/50)",
+        "[0, inf) s (0 = pi/(50 omega_dn))",
     ),
 ];
 

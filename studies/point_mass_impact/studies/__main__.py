@@ -23,12 +23,14 @@ def parser():
     p.add_argument("--quiet", action="store_true", help="no summary, no progress bar")
     s = p.add_argument_group("study options (each study uses those that apply)")
     s.add_argument("--R-en", dest="R_en", type=float,
-                   help="normal restitution (default 0.028375, the paper's Fig. 6, for incidence and design-chart; 0.3 for rockfall)")
+                   help="normal restitution (default 0.028375, the paper's Fig. 6, for incidence and design-chart; 0.3 under --separation force and for rockfall)")
     s.add_argument("--k-ratio", dest="k_ratio", type=float, help="k_t/k_n (default 0.1 for incidence and rockfall, 1 elsewhere)")
     s.add_argument("--phi-deg", dest="phi_deg", type=float, help="friction angle in deg (default 30; 35 for rockfall)")
     s.add_argument("--zeta-t", dest="zeta_t", type=float, help="zeta_t of rule 'given' (default 0.15)")
     s.add_argument("--target", type=float, help="R_et target of rule 'target_R_et' (default 0)")
     s.add_argument("--separation", choices=["overlap", "force"], help="end of contact (default overlap, the paper's)")
+    s.add_argument("--normal-damping", dest="normal_damping", choices=["restitution", "eq1"],
+                   help="eta_n: R_en achieved under the separation in use (default), or eq. (1) as DEM codes derive it")
     s.add_argument("--rules", help="comma-separated rules (incidence, rockfall, monte-carlo)")
     s.add_argument("--cases", type=int, help="monte-carlo: impacts per rule (default 20000)")
     s.add_argument("--seed", type=int, help="monte-carlo: random seed (default 1)")

@@ -74,13 +74,24 @@ def make_context(name, out=None, fmu=None, workers=None, scheduler=None, quiet=F
     return Context(name, folder, resolve_fmu(fmu), workers, scheduler, quiet, options)
 
 
+#: R_en of the sweeps under separation = force unless --R-en says otherwise: the Fig. 6
+#: value (0.028) is below what a force-zero contact can restitute (exp(-2) = 0.135).
+FORCE_RESTITUTION = 0.3
+
+
 def separation(ctx):
     return ctx.option("separation", "overlap")
 
 
+def default_restitution(ctx):
+    """--R-en, else the paper's Fig. 6 value (overlap) or FORCE_RESTITUTION (force)."""
+    return ctx.option("R_en", FORCE_RESTITUTION if separation(ctx) == "force" else FIG6_RESTITUTION)
+
+
 def common_case(ctx, **extra):
     """The FMU parameters every sweep shares (k_t from --k-ratio with k_n = 1e6 N/m)."""
-    case = {"k_n": 1e6, "k_t": 1e6 * ctx.option("k_ratio", 1.0), "separation": separation(ctx)}
+    case = {"k_n": 1e6, "k_t": 1e6 * ctx.option("k_ratio", 1.0), "separation": separation(ctx),
+            "normal_damping": ctx.option("normal_damping", "restitution")}
     case.update(extra)
     return case
 
@@ -102,4 +113,4 @@ def rebound_word(r_et):
 
 
 __all__ = ["Context", "make_context", "plt", "np", "pd", "FIG6_RESTITUTION", "RULES", "BACKWARD", "PAPER_SPEED", "separation",
-           "common_case", "rebound_word", "rules"]
+           "common_case", "rebound_word", "rules", "default_restitution"]

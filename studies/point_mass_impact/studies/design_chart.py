@@ -2,12 +2,13 @@
 off forward (R_et >= 0), with contours of R_et, the R_et = 0 boundary refined by bisection
 through the FMU, and the common DEM choices marked."""
 
-from ._common import BACKWARD, FIG6_RESTITUTION, PAPER_SPEED, np, pd, plt, rebound_word
+from ._common import BACKWARD, PAPER_SPEED, default_restitution, np, pd, plt, rebound_word, separation
 
 
 def stick_cases(ctx, r_en, k_ratio, zeta_t):
     return pd.DataFrame({"R_en": r_en, "k_n": 1e6, "k_t": 1e6 * np.asarray(k_ratio, float), "zeta_t": np.asarray(zeta_t, float),
-                         "phi": np.pi / 2, "v_i": PAPER_SPEED, "alpha_1_deg": 30.0, "separation": ctx.option("separation", "overlap")})
+                         "phi": np.pi / 2, "v_i": PAPER_SPEED, "alpha_1_deg": 30.0, "separation": separation(ctx),
+                         "normal_damping": ctx.option("normal_damping", "restitution")})
 
 
 def boundary(ctx, r_en, k_axis, z_axis, ret, iterations=40):
@@ -31,7 +32,7 @@ def boundary(ctx, r_en, k_axis, z_axis, ret, iterations=40):
 
 
 def run(ctx):
-    r_en = ctx.option("R_en", FIG6_RESTITUTION)
+    r_en = default_restitution(ctx)
     n = int(ctx.option("resolution", 80))
     k_axis = np.geomspace(0.02, 4.0, n)
     z_axis = np.linspace(0.0, 0.98, n)

@@ -16,7 +16,9 @@ CASES = [
 
 def case_values(ctx, zeta_n, zeta_t, k_ratio):
     return {"R_en": float(restitution_from_normal_damping_ratio(zeta_n)), "zeta_t": zeta_t, "k_n": 1e6, "k_t": 1e6 * k_ratio,
-            "v_i": PAPER_SPEED, "alpha_1_deg": 30.0, "separation": ctx.option("separation", "overlap")}
+            "v_i": PAPER_SPEED, "alpha_1_deg": 30.0, "separation": ctx.option("separation", "overlap"),
+            # zeta_n as in the paper's figures, under either end of contact (eta_n by eq. 1).
+            "normal_damping": "eq1"}
 
 
 def contact_history(ctx, values, contact_time, samples=400):

@@ -2,7 +2,7 @@
 rigid-body law of eq. (7): the point-mass form of the Chung and Ooi oblique-impact test."""
 
 from ..reference import rigid_body_tangential_ratio
-from ._common import BACKWARD, FIG6_RESTITUTION, PAPER_SPEED, common_case, np, pd, plt, rules
+from ._common import BACKWARD, PAPER_SPEED, common_case, default_restitution, np, pd, plt, rules
 
 
 #: k_t/k_n of the sweep unless --k-ratio says otherwise: Fig. 7's ratio. With k_t = k_n and
@@ -15,7 +15,7 @@ def run(ctx):
     ctx.options.setdefault("k_ratio", None)
     if ctx.options["k_ratio"] is None:
         ctx.options["k_ratio"] = DEFAULT_K_RATIO
-    r_en = ctx.option("R_en", FIG6_RESTITUTION)
+    r_en = default_restitution(ctx)
     phi = np.radians(ctx.option("phi_deg", 30.0))
     angles = np.arange(1.0, 90.0, float(ctx.option("step_deg", 1.0)))
     rows = []

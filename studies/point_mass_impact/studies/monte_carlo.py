@@ -42,7 +42,8 @@ def cases(ctx):
         frames.append(pd.DataFrame({"tangential_damping": rule, "R_en": drawn["R_en"], "k_n": 1e6, "k_t": 1e6 * drawn["k_ratio"],
                                     "zeta_t": drawn["zeta_t"], "R_et_target": float(ctx.option("target", 0.0)),
                                     "phi": np.radians(drawn["phi_deg"]), "v_i": drawn["v_i"], "alpha_1_deg": drawn["alpha_deg"],
-                                    "separation": ctx.option("separation", "overlap")}))
+                                    "separation": ctx.option("separation", "overlap"),
+                                    "normal_damping": ctx.option("normal_damping", "restitution")}))
     return pd.concat(frames, ignore_index=True)
 
 

@@ -21,7 +21,7 @@ def run_rule(ctx, rule, s):
     values = {"m": s["mass"], "k_n": s["k_n"], "k_t": s["k_n"] * s["k_ratio"], "R_en": s["R_en"], "phi": s["phi"], "g": 9.81,
               "theta": s["slope"], "tangential_damping": rule, "zeta_t": ctx.option("zeta_t", 0.15),
               "R_et_target": ctx.option("target", 0.0), "x1": 0.0, "x3": s["height"], "v1": 0.0, "v3": 0.0,
-              "separation": ctx.option("separation", "overlap")}
+              "separation": ctx.option("separation", "overlap"), "normal_damping": ctx.option("normal_damping", "restitution")}
     still = {"since": None}
 
     def stop(row):

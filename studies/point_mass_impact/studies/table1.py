@@ -11,9 +11,13 @@ REGION_NAMES = {1: "(a)", 2: "(b)", 3: "(c)", 4: "(d)", 5: "w>=2"}
 
 
 def cases(ctx, zeta_n, zeta_t):
+    """The grid's cells as FMU cases. R_en is set by eq. (15) and eta_n follows eq. (1)
+    (normal_damping = eq1), so zeta_n is the grid's under either end of contact; under
+    separation = force the contact then ends at zero force (and restitutes more)."""
     zn, zt = np.meshgrid(np.asarray(zeta_n, float), np.asarray(zeta_t, float), indexing="ij")
     return pd.DataFrame({"R_en": restitution_from_normal_damping_ratio(zn.ravel()), "zeta_t": zt.ravel(), "k_n": 1e6, "k_t": 1e6,
-                         "phi": np.pi / 2, "v_i": PAPER_SPEED, "alpha_1_deg": 30.0, "separation": ctx.option("separation", "overlap")}), zn.ravel()
+                         "phi": np.pi / 2, "v_i": PAPER_SPEED, "alpha_1_deg": 30.0, "separation": ctx.option("separation", "overlap"),
+                         "normal_damping": "eq1"}), zn.ravel()
 
 
 def simulate(ctx, zeta_n, zeta_t):
