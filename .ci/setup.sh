@@ -1,5 +1,8 @@
 # Sourced by .ci/demo and .ci/run: a Python venv with the pinned packages and the study
 # package (studies/, editable), then the release library and target/fmu/PointMassImpact.fmu.
+# The shipped library is built against glibc 2.17 (the manylinux2014 floor) with
+# cargo-zigbuild and zig from the venv; where they cannot be had, the plain build is
+# packaged instead (it needs the build machine's glibc) and a warning says so.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
@@ -14,4 +17,10 @@ if [ ! -x "$VENV/bin/python" ] || [ "$stamp" != "$(cat "$VENV/.requirements" 2>/
 fi
 echo "== building the FMU"
 cargo build --release --locked --quiet
-target/release/package_fmu
+GLIBC_TARGET=x86_64-unknown-linux-gnu.2.17
+if [ -x "$VENV/bin/cargo-zigbuild" ] && PATH="$VENV/bin:$PATH" cargo zigbuild --release --locked --quiet --lib --target "$GLIBC_TARGET"; then
+    target/release/package_fmu --library target/x86_64-unknown-linux-gnu/release/libpoint_mass_impact.so
+else
+    echo "warning: cargo-zigbuild unavailable: packaging the plain build (needs this machine's glibc)" >&2
+    target/release/package_fmu
+fi

@@ -55,6 +55,21 @@ def test_only_fmi2_symbols_are_exported(fmu, tmp_path):
     assert symbols == sorted("fmi2" + n for n in common + cosim)
 
 
+def test_the_shipped_library_loads_on_glibc_2_17(fmu, tmp_path):
+    """Built against the manylinux2014 floor (cargo-zigbuild): no symbol version above
+    GLIBC_2.17, so the FMU loads on RHEL/CentOS 7 and 8 and Ubuntu 20.04."""
+    import re
+    import zipfile
+
+    with zipfile.ZipFile(fmu) as z:
+        z.extract("binaries/linux64/PointMassImpact.so", tmp_path)
+    so = tmp_path / "binaries" / "linux64" / "PointMassImpact.so"
+    out = subprocess.run(["objdump", "-T", str(so)], capture_output=True, text=True, check=True).stdout
+    versions = sorted({tuple(int(x) for x in v.split(".")) for v in re.findall(r"GLIBC_([0-9.]+)", out)})
+    assert versions, out
+    assert versions[-1] <= (2, 17), f"needs GLIBC_{'.'.join(map(str, versions[-1]))}: packaged without cargo-zigbuild? (.ci/setup.sh)"
+
+
 def test_model_description_interface(fmu):
     md = read_model_description(fmu)
     assert md.fmiVersion == "2.0"

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="PointMassImpact" guid="{a8dd7bcb-0e46-6f45-b067-f834da302d14}" description="Impact of a point mass on a rough plane: normal and tangential spring-dashpots with a friction cap (Nishimura, tangential damping for point-mass rockfall analysis)" author="PointMassImpact developers" version="0.1.0" generationTool="PointMassImpact 0.1.0 (Rust)" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="PointMassImpact" guid="{08eee2aa-5983-9572-cfac-f1e020fe17d4}" description="Impact of a point mass on a rough plane: normal and tangential spring-dashpots with a friction cap (Nishimura, tangential damping for point-mass rockfall analysis)" author="PointMassImpact developers" version="0.1.0" generationTool="PointMassImpact 0.1.0 (Rust)" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="PointMassImpact" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -205,7 +205,7 @@
     <ScalarVariable name="R_et_stick" valueReference="66" description="sticking tangential ratio of eq. (19) at the end of contact in use" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
-    <ScalarVariable name="f_22" valueReference="67" description="f(zeta_n, zeta_t) of eq. (22) with w = omega_dt t_c/pi" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="f_22" valueReference="67" description="f(zeta_n, zeta_t) of eq. (22) with w = omega_dt t_c/pi; its limit +inf at zeta_t = 0 is given as the largest double" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
     <ScalarVariable name="region" valueReference="68" description="region of w: 1-4 for (a)-(d) of eq. (21), 5 for w &gt;= 2" causality="calculatedParameter" variability="fixed" initial="calculated">

@@ -818,3 +818,71 @@ fn a_step_with_too_many_events_is_discarded() {
     );
     unsafe { fmi2FreeFMUstate(f.c, &mut s) };
 }
+
+/// Regression (call-sequence fuzzing): in initialization mode, fmi2GetReal rebuilt the
+/// model before checking the references, so a call refused for an unknown reference
+/// had already changed the instance.
+#[test]
+fn a_refused_get_in_initialization_mode_changes_nothing() {
+    let f = Fmu::new("get-refused");
+    assert_eq!(unsafe { fmi2EnterInitializationMode(f.c) }, OK);
+    assert_eq!(f.set(4, 0.5), OK); // R_en: the model is now to be rebuilt
+    let data =
+        |f: &Fmu| unsafe { (*(f.c as *const point_mass_impact::fmi::instance::Instance)).data };
+    let before = data(&f);
+    assert!(before.stale);
+    let vrs = [4u32, 9999];
+    let mut out = [7.0f64; 2];
+    assert_eq!(
+        unsafe { fmi2GetReal(f.c, vrs.as_ptr(), 2, out.as_mut_ptr()) },
+        ERROR
+    );
+    let after = data(&f);
+    assert!(after.stale, "the model was rebuilt by a refused call");
+    assert_eq!(after.params, before.params);
+    assert_eq!(out, [7.0, 7.0]);
+    let m = messages_for("get-refused");
+    assert!(m.iter().any(|l| l.message.contains("9999")), "{m:?}");
+}
+
+/// Regression (call-sequence fuzzing): start values whose energy overflows (v1 = 1e298
+/// m/s) gave E_dissipated = NaN after a step; a step that overflows gave infinities.
+#[test]
+fn overflowing_starts_and_steps_are_refused() {
+    let f = Fmu::new("overflow");
+    assert_eq!(unsafe { fmi2EnterInitializationMode(f.c) }, OK);
+    assert_eq!(f.set(22, 1e298), OK); // v1, finite and in range
+    assert_eq!(unsafe { fmi2ExitInitializationMode(f.c) }, ERROR);
+    let m = messages_for("overflow");
+    assert!(
+        m.iter()
+            .any(|l| l.message.contains("mechanical energy") && l.message.contains("too large")),
+        "{m:?}"
+    );
+
+    let g = Fmu::initialized("overflow-step");
+    assert_eq!(g.set(30, 1e300), OK); // F1_ext on the default 1 kg mass
+    assert_eq!(g.step(0.0, 1e10), DISCARD);
+    let m = messages_for("overflow-step");
+    assert!(m.iter().any(|l| l.message.contains("overflowed")), "{m:?}");
+    // The state is the one before the step, and every output is finite.
+    for vr in 1..=70u32 {
+        let (s, v) = g.get(vr);
+        if s == OK {
+            assert!(v.is_finite(), "vr {vr} = {v}");
+        }
+    }
+}
+
+/// Regression (libFuzzer): zeta_t = 0, or a subnormal, gave f_22 = +inf; the limit is
+/// reported as the largest double so that every output is finite.
+#[test]
+fn f22_is_finite_at_zeta_t_zero() {
+    for zt in [0.0, 5.562684646268003e-309] {
+        let f = Fmu::new("f22");
+        assert_eq!(f.set(5, zt), OK);
+        assert_eq!(unsafe { fmi2EnterInitializationMode(f.c) }, OK);
+        assert_eq!(unsafe { fmi2ExitInitializationMode(f.c) }, OK);
+        assert_eq!(f.get(67), (OK, f64::MAX), "zeta_t = {zt}");
+    }
+}

@@ -148,3 +148,13 @@ fn table_is_consistent() {
         );
     }
 }
+
+/// fmi2Instantiate compares with the GUID read at compile time from the committed file;
+/// it must be the table's.
+#[test]
+fn the_compile_time_guid_is_the_tables() {
+    assert_eq!(
+        point_mass_impact::fmi::description::COMMITTED_GUID,
+        point_mass_impact::fmi::description::guid()
+    );
+}

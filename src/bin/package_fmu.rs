@@ -3,6 +3,8 @@
 //! (or `cargo run --release --bin package_fmu`, which builds the library first).
 //! `package_fmu --model-description` writes `modelDescription/modelDescription.xml`
 //! instead, the committed copy that a test compares with the table.
+//! `package_fmu --library PATH` packages that library instead of the one beside the
+//! executable (the set-up script passes the glibc-2.17 build of cargo-zigbuild).
 
 use point_mass_impact::fmi::{description, package};
 use std::path::PathBuf;
@@ -19,13 +21,29 @@ fn main() -> ExitCode {
         println!("{}", path.display());
         return ExitCode::SUCCESS;
     }
-    // The library sits beside this executable in the same profile directory.
-    let exe = std::env::current_exe().expect("the executable's path");
-    let library = exe.with_file_name("libpoint_mass_impact.so");
+    let args: Vec<String> = std::env::args().collect();
+    let given = args
+        .iter()
+        .position(|a| a == "--library")
+        .and_then(|i| args.get(i + 1));
+    // By default the library sits beside this executable in the same profile directory.
+    let library = match given {
+        Some(path) => PathBuf::from(path),
+        None => std::env::current_exe()
+            .expect("the executable's path")
+            .with_file_name("libpoint_mass_impact.so"),
+    };
     if !library.exists() {
         eprintln!(
             "package_fmu: {} not found; build it first with `cargo build --release`",
             library.display()
+        );
+        return ExitCode::FAILURE;
+    }
+    if description::guid() != description::COMMITTED_GUID {
+        eprintln!(
+            "package_fmu: the variable table changed since modelDescription/modelDescription.xml was written; \
+             run `package_fmu --model-description`, rebuild, then package"
         );
         return ExitCode::FAILURE;
     }

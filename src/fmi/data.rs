@@ -135,7 +135,9 @@ fn derive(model: &ContactModel) -> Derived {
         contact_time: model.contact_time(),
         frequency_ratio: w,
         sticking_ratio: formulas::sticking_tangential_ratio_for(ratio, end, zt),
-        table_function: formulas::table_function_for(ratio, end, zt),
+        // f -> +inf as zeta_t -> 0 (omega_dt/beta_t unbounded): reported as the largest
+        // double, so that every output stays finite.
+        table_function: formulas::table_function_for(ratio, end, zt).min(f64::MAX),
         region: Region::of(w) as i32,
     }
 }

@@ -37,6 +37,38 @@ fn fnv1a_128(bytes: &[u8]) -> u128 {
     h
 }
 
+/// The GUID of the committed `modelDescription/modelDescription.xml`, read at compile
+/// time, so that fmi2Instantiate compares with a constant instead of hashing the table
+/// (53 us a call). `package_fmu` refuses to package when it differs from `guid()`, and a
+/// test keeps the committed file equal to the generated one.
+pub const COMMITTED_GUID: &str =
+    guid_attribute(include_str!("../../modelDescription/modelDescription.xml"));
+
+const fn guid_attribute(xml: &str) -> &str {
+    let (b, key) = (xml.as_bytes(), b" guid=\"");
+    let mut i = 0;
+    while i + key.len() < b.len() {
+        let mut j = 0;
+        while j < key.len() && b[i + j] == key[j] {
+            j += 1;
+        }
+        if j == key.len() {
+            let (_, rest) = b.split_at(i + key.len());
+            let mut end = 0;
+            while end < rest.len() && rest[end] != b'"' {
+                end += 1;
+            }
+            let (value, _) = rest.split_at(end);
+            return match std::str::from_utf8(value) {
+                Ok(v) => v,
+                Err(_) => panic!("the guid attribute is not UTF-8"),
+            };
+        }
+        i += 1;
+    }
+    panic!("modelDescription.xml has no guid attribute")
+}
+
 /// The GUID: a hash of the model name, version, log categories and the variable table.
 pub fn guid() -> String {
     let text = format!(

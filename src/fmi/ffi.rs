@@ -7,7 +7,7 @@
 
 #![allow(non_snake_case)]
 
-use super::description::{MODEL_NAME, guid};
+use super::description::{COMMITTED_GUID, MODEL_NAME};
 use super::error::{FmiError, Status};
 use super::instance::{Instance, Logger, Snapshot, mask};
 use super::serialize;
@@ -203,7 +203,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
                 ),
             );
         }
-        let expected = guid();
+        let expected = COMMITTED_GUID;
         match unsafe { string(fmu_guid, "fmi2Instantiate", "fmuGUID") } {
             Ok(g) if g.to_bytes() == expected.as_bytes() => {}
             Ok(g) => {
@@ -772,7 +772,7 @@ mod tests {
     #[test]
     fn a_panic_becomes_fmi2_fatal() {
         let cb = testing::callbacks(record, std::ptr::null_mut());
-        let g = CString::new(guid()).unwrap();
+        let g = CString::new(crate::fmi::description::guid()).unwrap();
         let c = unsafe {
             fmi2Instantiate(
                 c"panics".as_ptr(),

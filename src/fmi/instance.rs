@@ -410,12 +410,13 @@ impl Instance {
         read: impl Fn(&Variable, &InstanceData) -> T,
     ) -> Result<(), FmiError> {
         self.check_state(function, mask::GET)?;
-        if matches!(self.data.fsm, InitializationMode) {
-            self.refresh(function)?;
-        }
-        // Two passes, so that an unknown reference leaves the output untouched.
+        // Every reference first: an unknown one leaves the output and the instance (its
+        // model not yet rebuilt) untouched.
         for &vr in vrs {
             Self::lookup(function, base, vr)?;
+        }
+        if matches!(self.data.fsm, InitializationMode) {
+            self.refresh(function)?;
         }
         for (slot, &vr) in out.iter_mut().zip(vrs) {
             *slot = read(Self::lookup(function, base, vr)?, &self.data);

@@ -810,7 +810,7 @@ pub static VARIABLES: &[Variable] = &[
         "f_22",
         67,
         Some("1"),
-        "f(zeta_n, zeta_t) of eq. (22) with w = omega_dt t_c/pi",
+        "f(zeta_n, zeta_t) of eq. (22) with w = omega_dt t_c/pi; its limit +inf at zeta_t = 0 is given as the largest double",
         Access::Real {
             get: |d| d.derived.table_function,
             set: None

@@ -50,6 +50,10 @@ pub enum ModelError {
         name: &'static str,
         value: f64,
     },
+    /// The start state's mechanical energy overflows (speeds or heights too large).
+    StartEnergyOverflow {
+        energy: f64,
+    },
 }
 
 impl fmt::Display for ModelError {
@@ -60,6 +64,10 @@ impl fmt::Display for ModelError {
             ModelError::NonFiniteStart { name, value } => {
                 write!(f, "start value {name} = {value} is not finite")
             }
+            ModelError::StartEnergyOverflow { energy } => write!(
+                f,
+                "the start state's mechanical energy is {energy} J: x1, x3, v1, v3 are too large for m, k_n, k_t and g"
+            ),
         }
     }
 }
@@ -76,6 +84,8 @@ pub enum StepError {
     /// More events inside one step than `MAX_EVENTS_PER_STEP`, or a run of
     /// zero-length events (a degenerate contact the model cannot resolve).
     EventStorm { time: f64, events: usize },
+    /// The state or the energy overflowed to infinity or NaN.
+    Overflow { time: f64 },
 }
 
 impl fmt::Display for StepError {
@@ -85,6 +95,10 @@ impl fmt::Display for StepError {
             StepError::BadForce(v) => {
                 write!(f, "external force ({}, {}) must be finite", v[0], v[1])
             }
+            StepError::Overflow { time } => write!(
+                f,
+                "the state or its energy overflowed the floating-point range by t = {time} (forces or speeds too large for the mass)"
+            ),
             StepError::EventStorm { time, events } => {
                 write!(
                     f,
@@ -205,6 +219,11 @@ impl ContactModel {
             },
         };
         model.state.initial_energy = model.energy();
+        if !model.state.initial_energy.is_finite() {
+            return Err(ModelError::StartEnergyOverflow {
+                energy: model.state.initial_energy,
+            });
+        }
         // Settle the phase at t = 0 (a start on or inside the plane begins a contact).
         if model.params.integrator == Integrator::Exact {
             model.settle(&mut |_| {});
@@ -302,15 +321,27 @@ impl ContactModel {
         self.state.external_force = force;
         match self.params.integrator {
             Integrator::Exact => {
-                if super::exact::fast_step(self, h, force) {
-                    return Ok(());
+                if !super::exact::fast_step(self, h, force) {
+                    super::exact::advance(self, h, force, sink)?;
                 }
-                super::exact::advance(self, h, force, sink)
             }
-            Integrator::CentralDifference => {
-                super::explicit::advance(self, h, force, sink);
-                Ok(())
-            }
+            Integrator::CentralDifference => super::explicit::advance(self, h, force, sink),
+        }
+        self.check_finite()
+    }
+
+    /// A step whose state or energy left the floating-point range (a huge force on a
+    /// tiny mass, say) is refused rather than handed on as infinities.
+    fn check_finite(&self) -> Result<(), StepError> {
+        let s = &self.state;
+        let finite = s.position.iter().chain(&s.velocity).all(|v| v.is_finite())
+            && s.spring_elongation.is_finite()
+            && s.external_work.is_finite()
+            && self.energy().is_finite();
+        if finite {
+            Ok(())
+        } else {
+            Err(StepError::Overflow { time: s.time })
         }
     }
 
