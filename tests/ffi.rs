@@ -886,3 +886,65 @@ fn f22_is_finite_at_zeta_t_zero() {
         assert_eq!(f.get(67), (OK, f64::MAX), "zeta_t = {zt}");
     }
 }
+
+/// Serialized blobs of every length from 0 to the real length + 16, each in a buffer of
+/// exactly that length (so that valgrind, which runs these tests in CI, sees any read
+/// past it): only the real length is accepted, and only the intact blob.
+#[test]
+fn blobs_of_every_length_are_refused_or_accepted_without_overreading() {
+    let f = Fmu::initialized("blob-lengths");
+    assert_eq!(f.step(0.0, 1e-3), OK);
+    let mut state = null_mut();
+    assert_eq!(unsafe { fmi2GetFMUstate(f.c, &mut state) }, OK);
+    let mut size = 0usize;
+    assert_eq!(
+        unsafe { fmi2SerializedFMUstateSize(f.c, state, &mut size) },
+        OK
+    );
+    let mut blob = vec![0u8; size];
+    assert_eq!(
+        unsafe { fmi2SerializeFMUstate(f.c, state, blob.as_mut_ptr(), size) },
+        OK
+    );
+    for len in 0..=size + 16 {
+        let mut exact: Vec<u8> = Vec::with_capacity(len);
+        exact.extend((0..len).map(|i| blob.get(i).copied().unwrap_or(0xA5)));
+        assert_eq!(exact.capacity(), len);
+        let mut restored = null_mut();
+        let status = unsafe { fmi2DeSerializeFMUstate(f.c, exact.as_ptr(), len, &mut restored) };
+        if len == size {
+            assert_eq!(status, OK);
+            assert_eq!(unsafe { fmi2FreeFMUstate(f.c, &mut restored) }, OK);
+        } else {
+            assert_eq!(status, ERROR, "length {len}");
+            assert!(restored.is_null());
+            // A refused blob leaves the instance in error; a reset brings it back.
+            assert_eq!(unsafe { fmi2Reset(f.c) }, OK);
+            assert_eq!(unsafe { fmi2EnterInitializationMode(f.c) }, OK);
+            assert_eq!(unsafe { fmi2ExitInitializationMode(f.c) }, OK);
+        }
+    }
+    assert_eq!(unsafe { fmi2FreeFMUstate(f.c, &mut state) }, OK);
+}
+
+/// Regression (libFuzzer): with integrator = central_difference and a tiny dt_explicit,
+/// one long fmi2DoStep asked for ~1e300 explicit steps and never returned (a float loop
+/// counter stops growing at 2^53). Now it is discarded at once, state kept, and says why.
+#[test]
+fn an_explicit_step_count_beyond_the_cap_is_discarded_at_once() {
+    let f = Fmu::new("explicit-cap");
+    assert_eq!(unsafe { fmi2SetInteger(f.c, &12, 1, &2) }, OK); // central_difference
+    assert_eq!(f.set(13, 5e-324), OK); // dt_explicit, in its range [0, inf)
+    assert_eq!(unsafe { fmi2EnterInitializationMode(f.c) }, OK);
+    assert_eq!(unsafe { fmi2ExitInitializationMode(f.c) }, OK);
+    let start = std::time::Instant::now();
+    assert_eq!(f.step(0.0, 10.0), DISCARD);
+    assert!(start.elapsed().as_secs_f64() < 1.0);
+    let m = messages_for("explicit-cap");
+    assert!(
+        m.iter()
+            .any(|l| l.message.contains("dt_explicit") && l.message.contains("1e7")),
+        "{m:?}"
+    );
+    assert_eq!(f.get(22).1, 5.0); // v1 as it started: 10 m/s at 30 deg
+}

@@ -86,6 +86,8 @@ pub enum StepError {
     EventStorm { time: f64, events: usize },
     /// The state or the energy overflowed to infinity or NaN.
     Overflow { time: f64 },
+    /// The explicit integrator would need more than `MAX_STEPS_PER_ADVANCE` steps.
+    TooManyExplicitSteps { steps: f64, dt: f64 },
 }
 
 impl fmt::Display for StepError {
@@ -95,6 +97,16 @@ impl fmt::Display for StepError {
             StepError::BadForce(v) => {
                 write!(f, "external force ({}, {}) must be finite", v[0], v[1])
             }
+            StepError::TooManyExplicitSteps { steps, dt } => write!(
+                f,
+                "the central-difference integrator would take {} steps of dt_explicit = {dt:e} s, more than {:e} in one step; take shorter communication steps or a larger dt_explicit",
+                if steps.is_finite() {
+                    format!("{steps:e}")
+                } else {
+                    "beyond 1e308".into()
+                },
+                super::explicit::MAX_STEPS_PER_ADVANCE
+            ),
             StepError::Overflow { time } => write!(
                 f,
                 "the state or its energy overflowed the floating-point range by t = {time} (forces or speeds too large for the mass)"
@@ -325,7 +337,17 @@ impl ContactModel {
                     super::exact::advance(self, h, force, sink)?;
                 }
             }
-            Integrator::CentralDifference => super::explicit::advance(self, h, force, sink),
+            Integrator::CentralDifference => {
+                // A tiny dt_explicit against a long step would keep the host busy for ever.
+                let steps = (h / self.explicit_step).ceil();
+                if steps > super::explicit::MAX_STEPS_PER_ADVANCE {
+                    return Err(StepError::TooManyExplicitSteps {
+                        steps,
+                        dt: self.explicit_step,
+                    });
+                }
+                super::explicit::advance(self, h, force, sink)
+            }
         }
         self.check_finite()
     }

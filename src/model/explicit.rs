@@ -6,6 +6,10 @@
 use super::contact::{ContactModel, Event};
 use super::state::Phase;
 
+/// The most explicit steps one `advance` takes (about half a second of work); a longer
+/// request is refused by `ContactModel::advance` before any step is taken.
+pub const MAX_STEPS_PER_ADVANCE: f64 = 1e7;
+
 /// Advances by `h` in steps of the model's explicit step; the last step is shortened so
 /// that the step ends exactly at `t + h`.
 #[inline(never)]
