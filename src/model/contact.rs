@@ -146,6 +146,9 @@ impl ContactForces {
 pub struct ContactModel {
     params: Parameters,
     normal_zeta: f64,
+    /// Positions, speeds and elongations below this keep every energy term finite:
+    /// `sqrt(f64::MAX / (8 max(m, k_n, k_t, m g, 1)))`.
+    finite_limit: f64,
     pub(crate) dynamics: Dynamics,
     explicit_step: f64,
     pub(crate) state: State,
@@ -209,9 +212,19 @@ impl ContactModel {
         } else {
             t_c / 50.0
         };
+        let scale = [
+            params.mass,
+            params.normal_stiffness,
+            params.tangential_stiffness,
+            params.mass * params.gravity,
+            1.0,
+        ]
+        .into_iter()
+        .fold(0.0, f64::max);
         let mut model = ContactModel {
             params,
             normal_zeta,
+            finite_limit: (f64::MAX / (8.0 * scale)).sqrt(),
             dynamics,
             explicit_step,
             state: State {
@@ -356,6 +369,18 @@ impl ContactModel {
     /// tiny mass, say) is refused rather than handed on as infinities.
     fn check_finite(&self) -> Result<(), StepError> {
         let s = &self.state;
+        // Below `finite_limit` every term of the energy is finite (six comparisons, NaN
+        // failing them); only near the floating-point limits is the energy computed.
+        let l = self.finite_limit;
+        if s.position[0].abs() < l
+            && s.position[1].abs() < l
+            && s.velocity[0].abs() < l
+            && s.velocity[1].abs() < l
+            && s.spring_elongation.abs() < l
+            && s.external_work.abs() < f64::MAX / 8.0
+        {
+            return Ok(());
+        }
         let finite = s.position.iter().chain(&s.velocity).all(|v| v.is_finite())
             && s.spring_elongation.is_finite()
             && s.external_work.is_finite()

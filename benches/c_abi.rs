@@ -1,0 +1,296 @@
+//! The C-ABI driver: loads an FMU's binary with dlopen and calls its exported fmi2*
+//! functions exactly as a master does (instantiate, set start values, initialize, then a
+//! loop of fmi2DoStep and fmi2GetReal of four outputs), timing the loop.
+//!
+//!     cargo bench --bench c_abi -- [--fmu PATH] [--anchor BouncingBall.fmu] [--runs 21] [--steps 3000]
+//!
+//! Prints ns per fmi2DoStep (median of the runs, with min and max) for each scenario of
+//! PointMassImpact at H = 1e-3 and 1e-4 s (exact and central-difference), and, with
+//! --anchor, for the Reference FMUs' BouncingBall (FMI 2.0, Release, built locally from
+//! a fetched copy; never committed), with every figure also as a ratio to the anchor.
+
+use std::ffi::{CString, c_char, c_int, c_void};
+use std::io::Read;
+use std::time::Instant;
+
+type C = *mut c_void;
+type Instantiate = unsafe extern "C" fn(
+    *const c_char,
+    c_int,
+    *const c_char,
+    *const c_char,
+    *const Callbacks,
+    c_int,
+    c_int,
+) -> C;
+type Unary = unsafe extern "C" fn(C) -> c_int;
+type Setup = unsafe extern "C" fn(C, c_int, f64, f64, c_int, f64) -> c_int;
+type DoStep = unsafe extern "C" fn(C, f64, f64, c_int) -> c_int;
+type GetReal = unsafe extern "C" fn(C, *const u32, usize, *mut f64) -> c_int;
+type SetReal = unsafe extern "C" fn(C, *const u32, usize, *const f64) -> c_int;
+type SetInteger = unsafe extern "C" fn(C, *const u32, usize, *const c_int) -> c_int;
+type Free = unsafe extern "C" fn(C);
+
+#[repr(C)]
+struct Callbacks {
+    logger: extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char),
+    allocate: unsafe extern "C" fn(usize, usize) -> *mut c_void,
+    free: unsafe extern "C" fn(*mut c_void),
+    step_finished: *const c_void,
+    env: *mut c_void,
+}
+
+/// A logger that ignores its (variadic) arguments: on x86-64 System V a variadic call
+/// to a function that reads none of them is well defined.
+extern "C" fn quiet(
+    _: *mut c_void,
+    _: *const c_char,
+    _: c_int,
+    _: *const c_char,
+    _: *const c_char,
+) {
+}
+
+struct Fmu {
+    guid: CString,
+    _dir: std::path::PathBuf,
+    instantiate: Instantiate,
+    setup: Setup,
+    enter: Unary,
+    exit: Unary,
+    do_step: DoStep,
+    get_real: GetReal,
+    set_real: SetReal,
+    set_integer: SetInteger,
+    free: Free,
+}
+
+fn attribute(xml: &str, name: &str) -> String {
+    let key = format!(" {name}=\"");
+    let at = xml
+        .find(&key)
+        .unwrap_or_else(|| panic!("no {name} in modelDescription.xml"))
+        + key.len();
+    xml[at..at + xml[at..].find('"').unwrap()].to_string()
+}
+
+fn load(path: &str) -> Fmu {
+    let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    let mut zip = zip::ZipArchive::new(file).expect("an FMU is a zip archive");
+    let mut xml = String::new();
+    zip.by_name("modelDescription.xml")
+        .expect("modelDescription.xml")
+        .read_to_string(&mut xml)
+        .unwrap();
+    let cosim = &xml[xml.find("<CoSimulation").expect("a co-simulation FMU")..];
+    let id = attribute(cosim, "modelIdentifier");
+    let dir = std::env::temp_dir().join(format!("c_abi_{}_{}", id, std::process::id()));
+    zip.extract(&dir).unwrap();
+    let so = CString::new(
+        dir.join(format!("binaries/linux64/{id}.so"))
+            .to_str()
+            .unwrap(),
+    )
+    .unwrap();
+    let lib = unsafe { libc::dlopen(so.as_ptr(), libc::RTLD_NOW | libc::RTLD_LOCAL) };
+    assert!(!lib.is_null(), "dlopen {so:?} failed");
+    let sym = |name: &str| {
+        let n = CString::new(name).unwrap();
+        let f = unsafe { libc::dlsym(lib, n.as_ptr()) };
+        assert!(!f.is_null(), "{name} missing");
+        f
+    };
+    unsafe {
+        Fmu {
+            guid: CString::new(attribute(&xml, "guid")).unwrap(),
+            _dir: dir,
+            instantiate: std::mem::transmute::<*mut c_void, Instantiate>(sym("fmi2Instantiate")),
+            setup: std::mem::transmute::<*mut c_void, Setup>(sym("fmi2SetupExperiment")),
+            enter: std::mem::transmute::<*mut c_void, Unary>(sym("fmi2EnterInitializationMode")),
+            exit: std::mem::transmute::<*mut c_void, Unary>(sym("fmi2ExitInitializationMode")),
+            do_step: std::mem::transmute::<*mut c_void, DoStep>(sym("fmi2DoStep")),
+            get_real: std::mem::transmute::<*mut c_void, GetReal>(sym("fmi2GetReal")),
+            set_real: std::mem::transmute::<*mut c_void, SetReal>(sym("fmi2SetReal")),
+            set_integer: std::mem::transmute::<*mut c_void, SetInteger>(sym("fmi2SetInteger")),
+            free: std::mem::transmute::<*mut c_void, Free>(sym("fmi2FreeInstance")),
+        }
+    }
+}
+
+struct Scenario {
+    name: &'static str,
+    reals: Vec<(u32, f64)>,
+    ints: Vec<(u32, c_int)>,
+    outputs: [u32; 4],
+}
+
+/// One run: a fresh instance, `steps` steps of `h`; returns ns per step of the loop.
+fn run(fmu: &Fmu, s: &Scenario, h: f64, steps: usize) -> f64 {
+    let cb = Callbacks {
+        logger: quiet,
+        allocate: libc::calloc,
+        free: libc::free,
+        step_finished: std::ptr::null(),
+        env: std::ptr::null_mut(),
+    };
+    let mut out = [0.0f64; 4];
+    unsafe {
+        let c = (fmu.instantiate)(
+            c"bench".as_ptr(),
+            1,
+            fmu.guid.as_ptr(),
+            c"file:///tmp".as_ptr(),
+            &cb,
+            0,
+            0,
+        );
+        assert!(!c.is_null(), "instantiate {}", s.name);
+        for &(vr, v) in &s.reals {
+            assert_eq!((fmu.set_real)(c, &vr, 1, &v), 0, "{} vr {vr}", s.name);
+        }
+        for &(vr, v) in &s.ints {
+            assert_eq!((fmu.set_integer)(c, &vr, 1, &v), 0, "{} vr {vr}", s.name);
+        }
+        assert_eq!((fmu.setup)(c, 0, 0.0, 0.0, 0, 0.0), 0);
+        assert_eq!((fmu.enter)(c), 0);
+        assert_eq!((fmu.exit)(c), 0, "{}", s.name);
+        let start = Instant::now();
+        for k in 0..steps {
+            let status = (fmu.do_step)(c, k as f64 * h, h, 1);
+            assert_eq!(status, 0, "{} step {k}", s.name);
+            (fmu.get_real)(c, s.outputs.as_ptr(), 4, out.as_mut_ptr());
+        }
+        let ns = start.elapsed().as_nanos() as f64 / steps as f64;
+        std::hint::black_box(out);
+        (fmu.free)(c);
+        ns
+    }
+}
+
+fn scenarios(integrator: c_int) -> Vec<Scenario> {
+    let (m, kn, g) = (10.0, 1e6, 9.81);
+    let base = |extra: &[(u32, f64)]| {
+        let mut v = vec![
+            (1, m),
+            (2, kn),
+            (3, 3e5),
+            (4, 0.5),
+            (5, 0.3),
+            (8, 0.6),
+            (9, g),
+            (20, 0.0),
+            (22, 0.0),
+            (23, 0.0),
+        ];
+        v.extend_from_slice(extra);
+        v
+    };
+    let rest = |theta_deg: f64| -m * g * f64::to_radians(theta_deg).cos() / kn;
+    let out = [20, 21, 22, 23];
+    let ints = vec![(12, integrator)];
+    vec![
+        Scenario {
+            name: "free flight (x3 = 100 m, falling)",
+            reals: base(&[(21, 100.0)]),
+            ints: ints.clone(),
+            outputs: out,
+        },
+        Scenario {
+            name: "resting on a level plane",
+            reals: base(&[(21, rest(0.0))]),
+            ints: ints.clone(),
+            outputs: out,
+        },
+        Scenario {
+            name: "settling on a 20 deg slope",
+            reals: base(&[(10, 20f64.to_radians()), (21, rest(20.0))]),
+            ints: ints.clone(),
+            outputs: out,
+        },
+        Scenario {
+            name: "steady slide down a 40 deg slope",
+            reals: base(&[(10, 40f64.to_radians()), (21, rest(40.0)), (22, 1.0)]),
+            ints: ints.clone(),
+            outputs: out,
+        },
+        Scenario {
+            name: "R_en = 0.9 ball dropped from 1 m",
+            reals: base(&[(4, 0.9), (21, 1.0)]),
+            ints: ints.clone(),
+            outputs: out,
+        },
+        Scenario {
+            name: "R_en = 0.5 ball dropped from 1 m, comes to rest",
+            reals: base(&[(21, 1.0)]),
+            ints: ints.clone(),
+            outputs: out,
+        },
+        Scenario {
+            name: "1 m above a 10 deg slope, v1 = 2 m/s",
+            reals: base(&[(10, 10f64.to_radians()), (21, 1.0), (22, 2.0)]),
+            ints,
+            outputs: out,
+        },
+    ]
+}
+
+fn stats(mut v: Vec<f64>) -> (f64, f64, f64) {
+    v.sort_by(f64::total_cmp);
+    (v[v.len() / 2], v[0], v[v.len() - 1])
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let arg = |name: &str| {
+        args.iter()
+            .position(|a| a == name)
+            .and_then(|i| args.get(i + 1))
+            .cloned()
+    };
+    let fmu_path = arg("--fmu").unwrap_or_else(|| {
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/target/fmu/PointMassImpact.fmu"
+        )
+        .into()
+    });
+    let runs: usize = arg("--runs").map_or(21, |v| v.parse().unwrap());
+    let steps: usize = arg("--steps").map_or(3000, |v| v.parse().unwrap());
+    let ours = load(&fmu_path);
+    let anchor = arg("--anchor").map(|p| load(&p));
+    println!(
+        "C-ABI driver: {steps} steps a run, median of {runs} runs (min..max); ns per fmi2DoStep + fmi2GetReal of 4 values"
+    );
+    let mut base = [f64::NAN; 2];
+    if let Some(bb) = &anchor {
+        // BouncingBall's defaults (h = 1 m, e = 0.7); read h, v and two more of its reals.
+        let s = Scenario {
+            name: "Reference FMUs BouncingBall (anchor)",
+            reals: vec![],
+            ints: vec![],
+            outputs: [1, 3, 1, 3],
+        };
+        print!("| {} |", s.name);
+        for (j, h) in [1e-3, 1e-4].into_iter().enumerate() {
+            let (med, lo, hi) = stats((0..runs).map(|_| run(bb, &s, h, steps)).collect());
+            base[j] = med;
+            print!(" {med:.1} ({lo:.1}..{hi:.1}) |");
+        }
+        println!();
+    }
+    for (label, integrator) in [("exact", 1), ("central_difference at t_c/50", 2)] {
+        println!("| scenario ({label}) | H = 1e-3 s | H = 1e-4 s |\n|---|---:|---:|");
+        for s in scenarios(integrator) {
+            print!("| {} |", s.name);
+            for (j, h) in [1e-3, 1e-4].into_iter().enumerate() {
+                let (med, lo, hi) = stats((0..runs).map(|_| run(&ours, &s, h, steps)).collect());
+                if base[j].is_nan() {
+                    print!(" {med:.1} ({lo:.1}..{hi:.1}) |");
+                } else {
+                    print!(" {med:.1} ({lo:.1}..{hi:.1}), {:.2}x |", med / base[j]);
+                }
+            }
+            println!();
+        }
+    }
+}
