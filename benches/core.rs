@@ -144,12 +144,114 @@ fn main() {
         "one 1 ms fmi2DoStep of free flight through the C ABI",
         fmi_step,
     );
+    scenario_table(baseline);
     println!();
     println!(
         "R_et of the Fig. 6 impact: exact {exact_ret:.6}, central difference at t_c/50 {explicit_ret:.6} (error {:.2e}, {:.1} %)",
         (explicit_ret - exact_ret).abs(),
         100.0 * (explicit_ret - exact_ret).abs() / exact_ret.abs()
     );
+}
+
+/// The scenarios of the C-ABI driver (benches/c_abi.rs) on the core, each started from
+/// its given state (not settled first): ns per step over whole runs of 3000 steps.
+fn scenario_table(baseline: f64) {
+    let (m, kn, g) = (10.0, 1e6, 9.81);
+    let base = Parameters {
+        mass: m,
+        normal_stiffness: kn,
+        tangential_stiffness: 3e5,
+        normal_restitution: 0.5,
+        tangential_damping_ratio: 0.3,
+        friction_angle: 0.6,
+        gravity: g,
+        ..Parameters::default()
+    };
+    let rest = |theta: f64| -m * g * f64::to_radians(theta).cos() / kn;
+    let slope = |deg: f64| Parameters {
+        slope: f64::to_radians(deg),
+        ..base
+    };
+    let cases: [(&str, Parameters, [f64; 2], [f64; 2]); 7] = [
+        (
+            "free flight (x3 = 100 m, falling)",
+            base,
+            [0.0, 100.0],
+            [0.0, 0.0],
+        ),
+        (
+            "resting on a level plane",
+            base,
+            [0.0, rest(0.0)],
+            [0.0, 0.0],
+        ),
+        (
+            "settling on a 20 deg slope",
+            slope(20.0),
+            [0.0, rest(20.0)],
+            [0.0, 0.0],
+        ),
+        (
+            "steady slide down a 40 deg slope",
+            slope(40.0),
+            [0.0, rest(40.0)],
+            [1.0, 0.0],
+        ),
+        (
+            "R_en = 0.9 ball dropped from 1 m",
+            Parameters {
+                normal_restitution: 0.9,
+                ..base
+            },
+            [0.0, 1.0],
+            [0.0, 0.0],
+        ),
+        (
+            "R_en = 0.5 ball dropped from 1 m, comes to rest",
+            base,
+            [0.0, 1.0],
+            [0.0, 0.0],
+        ),
+        (
+            "1 m above a 10 deg slope, v1 = 2 m/s",
+            slope(10.0),
+            [0.0, 1.0],
+            [2.0, 0.0],
+        ),
+    ];
+    println!();
+    println!(
+        "Scenarios from their given states (ns per step over runs of 3000 steps; ratio to the baseline):"
+    );
+    println!(
+        "| scenario | exact, H = 1e-3 s | exact, H = 1e-4 s | central difference, H = 1e-3 s | central difference, H = 1e-4 s |"
+    );
+    println!("|---|---:|---:|---:|---:|");
+    for (name, params, x, v) in cases {
+        print!("| {name} |");
+        for integrator in [Integrator::Exact, Integrator::CentralDifference] {
+            let start = ContactModel::new(
+                Parameters {
+                    integrator,
+                    ..params
+                },
+                x,
+                v,
+            )
+            .unwrap();
+            for h in [1e-3, 1e-4] {
+                let ns = time_per_call(|| {
+                    let mut model = black_box(start);
+                    for _ in 0..3000 {
+                        model.advance(h, [0.0, 0.0], &mut |_| {}).unwrap();
+                    }
+                    black_box(&model);
+                }) / 3000.0;
+                print!(" {ns:.1} ({:.2}) |", ns / baseline);
+            }
+        }
+        println!();
+    }
 }
 
 fn fmi_do_step_time() -> f64 {
