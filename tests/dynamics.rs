@@ -591,3 +591,100 @@ fn force_separation_is_not_refused_by_a_rounding_residue() {
         assert!(r.normal_ratio > 0.0);
     }
 }
+
+/// The sticking fast path (`exact::stick_step`, proved event-free by the oscillators'
+/// amplitude bounds) gives the state of the general path (closed form plus root
+/// isolation) to rounding, 1e-12 relative, on random sticking states with forces; and
+/// it is taken in most of them, declined where an event could occur.
+#[test]
+fn the_sticking_fast_path_equals_the_general_path() {
+    let mut rng = Rng(0x5717c);
+    let (mut taken, mut declined) = (0, 0);
+    for _ in 0..3000 {
+        let p = random_params(&mut rng);
+        let (m, kn) = (p.mass, p.normal_stiffness);
+        let load = m * p.gravity * p.slope.cos() + rng.uniform(0.0, 50.0);
+        // Around the static equilibrium, with a deviation from tiny to large.
+        let scale = 10f64.powf(rng.uniform(-9.0, -1.0));
+        let x3 = -load / kn * (1.0 + scale * rng.uniform(-1.0, 1.0));
+        let v = [
+            rng.uniform(-1.0, 1.0) * scale,
+            rng.uniform(-1.0, 1.0) * scale,
+        ];
+        let Ok(mut model) = ContactModel::new(p, [0.0, x3.min(-1e-12)], v) else {
+            continue;
+        };
+        if model.state().phase != Phase::Stick {
+            continue;
+        }
+        let force = [rng.uniform(-0.2, 0.2) * load, rng.uniform(-0.2, 0.2) * load];
+        for _ in 0..5 {
+            let h = 10f64.powf(rng.uniform(-5.0, -2.0));
+            let mut general = model;
+            point_mass_impact::model::exact::advance(&mut general, h, force, &mut |_| {}).unwrap();
+            let mut fast = model;
+            if point_mass_impact::model::exact::fast_step(&mut fast, h, force) {
+                taken += 1;
+                let (a, b, s0) = (fast.state(), general.state(), model.state());
+                // Rounding acts on the terms of the closed form (equilibrium, deviation,
+                // amplitude), not on their possibly small sum: that is the scale.
+                let (g1, g3) = p.gravity_components();
+                let (wn, wt) = (
+                    model.normal_oscillator().natural_frequency,
+                    model.tangential_oscillator().natural_frequency,
+                );
+                let (x3_eq, s_eq) = (
+                    (g3 + force[1] / m) / (wn * wn),
+                    (g1 + force[0] / m) / (wt * wt),
+                );
+                let sx = x3_eq.abs() + (s0.position[1] - x3_eq).abs() + s0.velocity[1].abs() / wn;
+                let ss =
+                    s_eq.abs() + (s0.spring_elongation - s_eq).abs() + s0.velocity[0].abs() / wt;
+                let close = |x: f64, y: f64, scale: f64| (x - y).abs() <= 1e-12 * scale;
+                assert!(
+                    close(a.position[1], b.position[1], sx),
+                    "x3 {} vs {}",
+                    a.position[1],
+                    b.position[1]
+                );
+                assert!(
+                    close(a.velocity[1], b.velocity[1], sx * wn),
+                    "v3 {} vs {}",
+                    a.velocity[1],
+                    b.velocity[1]
+                );
+                assert!(
+                    close(a.spring_elongation, b.spring_elongation, ss),
+                    "s {} vs {}",
+                    a.spring_elongation,
+                    b.spring_elongation
+                );
+                assert!(
+                    close(a.velocity[0], b.velocity[0], ss * wt),
+                    "v1 {} vs {}",
+                    a.velocity[0],
+                    b.velocity[0]
+                );
+                assert!(
+                    close(a.position[0], b.position[0], ss + s0.position[0].abs()),
+                    "x1 {} vs {}",
+                    a.position[0],
+                    b.position[0]
+                );
+                assert_eq!(a.phase, b.phase);
+                assert_eq!(a.time, b.time);
+            } else {
+                declined += 1;
+            }
+            model = general;
+            if model.state().phase != Phase::Stick {
+                break;
+            }
+        }
+    }
+    println!("fast path taken {taken} times, declined {declined}");
+    assert!(
+        taken > 3000 && declined > 100,
+        "taken {taken}, declined {declined}"
+    );
+}

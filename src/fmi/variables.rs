@@ -142,7 +142,7 @@ pub struct Variable {
 }
 
 impl Variable {
-    pub fn base_type(&self) -> BaseType {
+    pub const fn base_type(&self) -> BaseType {
         match self.access {
             Access::Real { .. } => BaseType::Real,
             Access::Integer { .. } | Access::Enumeration { .. } => BaseType::Integer,
@@ -353,7 +353,10 @@ macro_rules! enum_param {
 
 /// Every variable, in the order of `ModelVariables` (their 1-based index is their
 /// position here).
-pub static VARIABLES: &[Variable] = &[
+pub static VARIABLES: &[Variable] = TABLE;
+
+/// The table itself (a constant, so that `INDEX` can be built from it at compile time).
+const TABLE: &[Variable] = &[
     real_param!(
         "m",
         1,
@@ -827,11 +830,32 @@ pub static VARIABLES: &[Variable] = &[
     ),
 ];
 
+/// Value references are below this (checked when `INDEX` is built).
+const MAX_VR: usize = 128;
+
+/// Position in the table of each (base type, value reference), `u8::MAX` for none: built
+/// at compile time, so that a get or set finds a variable in one load.
+static INDEX: [[u8; MAX_VR]; 4] = {
+    let mut index = [[u8::MAX; MAX_VR]; 4];
+    let mut i = 0;
+    while i < TABLE.len() {
+        let v = &TABLE[i];
+        assert!((v.vr as usize) < MAX_VR && i < u8::MAX as usize);
+        let slot = &mut index[v.base_type() as usize][v.vr as usize];
+        assert!(
+            *slot == u8::MAX,
+            "value references are unique within a base type"
+        );
+        *slot = i as u8;
+        i += 1;
+    }
+    index
+};
+
 /// The variable of a value reference of a base type.
 pub fn find(base: BaseType, vr: u32) -> Option<&'static Variable> {
-    VARIABLES
-        .iter()
-        .find(|v| v.vr == vr && v.base_type() == base)
+    let i = *INDEX[base as usize].get(vr as usize)?;
+    VARIABLES.get(i as usize)
 }
 
 /// The variable of a value reference of any type (for messages).

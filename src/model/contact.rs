@@ -146,6 +146,9 @@ impl ContactForces {
 pub struct ContactModel {
     params: Parameters,
     normal_zeta: f64,
+    /// The cached sticking maps of `exact::stick_step` (per instance; cleared when an
+    /// oscillator changes).
+    pub(crate) stick_propagator: super::exact::StickPropagator,
     /// Positions, speeds and elongations below this keep every energy term finite:
     /// `sqrt(f64::MAX / (8 max(m, k_n, k_t, m g, 1)))`.
     finite_limit: f64,
@@ -225,6 +228,7 @@ impl ContactModel {
             params,
             normal_zeta,
             finite_limit: (f64::MAX / (8.0 * scale)).sqrt(),
+            stick_propagator: super::exact::StickPropagator::default(),
             dynamics,
             explicit_step,
             state: State {
@@ -327,6 +331,7 @@ impl ContactModel {
         if self.dynamics.tangential.damping_ratio != zeta {
             self.dynamics.tangential =
                 Oscillator::new(self.params.mass, self.params.tangential_stiffness, zeta);
+            self.stick_propagator = super::exact::StickPropagator::default();
         }
     }
 

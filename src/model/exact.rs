@@ -38,7 +38,108 @@ fn kind_index(kind: EventKind) -> usize {
 /// `true` when the whole step was taken.
 #[inline]
 pub fn fast_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
-    free_flight(model, h, force) || at_rest(model, h, force)
+    free_flight(model, h, force) || at_rest(model, h, force) || stick_step(model, h, force)
+}
+
+/// The 2x2 map of a damped oscillator's (deviation, rate) over `h`:
+/// `y(h) = e^{-bh} [y0 (cos wh + b sin(wh)/w) + v0 sin(wh)/w]`,
+/// `v(h) = e^{-bh} [-y0 w0^2 sin(wh)/w + v0 (cos wh - b sin(wh)/w)]`.
+pub fn oscillator_map(osc: &super::formulas::Oscillator, h: f64) -> [f64; 4] {
+    let (b, w, w0) = (osc.decay_rate, osc.damped_frequency, osc.natural_frequency);
+    let e = (-b * h).exp();
+    let (sin, cos) = (w * h).sin_cos();
+    let es = e * sin / w;
+    [e * cos + b * es, es, -w0 * w0 * es, e * cos - b * es]
+}
+
+/// The maps of both oscillators for the last step size used in stick (NaN: none yet).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StickPropagator {
+    pub h: f64,
+    pub normal: [f64; 4],
+    pub tangential: [f64; 4],
+}
+
+impl Default for StickPropagator {
+    fn default() -> Self {
+        StickPropagator {
+            h: f64::NAN,
+            normal: [0.0; 4],
+            tangential: [0.0; 4],
+        }
+    }
+}
+
+/// A sticking step that no event can interrupt, proved from the closed form: each
+/// oscillator's deviation from its equilibrium stays within its amplitude
+/// `R = sqrt(y0^2 + ((v0 + b y0)/w)^2)` (its rate within `w0 R`) for every t >= 0, so
+/// the depth stays above `-(x3_eq + R_n)`, the normal force above
+/// `k_n (-(x3_eq + R_n)) - eta_n w0_n R_n`, and the spring force below
+/// `k_t (|s_eq| + R_t)`. With the contact and the cap held by those bounds, with a
+/// relative margin of 1e-9, the step is the closed form itself: a 2x2 map per
+/// oscillator, cached for the step size. `true` when the step was taken.
+#[inline]
+fn stick_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
+    let d = &model.dynamics;
+    let s = &model.state;
+    if s.phase != Phase::Stick {
+        return false;
+    }
+    let (n, t) = (&d.normal, &d.tangential);
+    let a = d.acceleration(force);
+    let x3_eq = a[1] / (n.natural_frequency * n.natural_frequency);
+    let s_eq = a[0] / (t.natural_frequency * t.natural_frequency);
+    let (y, vy) = (s.position[1] - x3_eq, s.velocity[1]);
+    let (u, vu) = (s.spring_elongation - s_eq, s.velocity[0]);
+    let amplitude = |y: f64, v: f64, o: &super::formulas::Oscillator| {
+        let q = (v + o.decay_rate * y) / o.damped_frequency;
+        (y * y + q * q).sqrt()
+    };
+    let (r_n, r_t) = (amplitude(y, vy, n), amplitude(u, vu, t));
+    const MARGIN: f64 = 1e-9;
+    let depth_min = -(x3_eq + r_n);
+    let held = match d.separation {
+        super::params::Separation::Overlap => depth_min > MARGIN * (x3_eq.abs() + r_n),
+        super::params::Separation::Force => {
+            let push = d.normal_stiffness * depth_min;
+            let pull = n.damping * n.natural_frequency * r_n;
+            push - pull > MARGIN * (d.normal_stiffness * (x3_eq.abs() + r_n) + pull)
+        }
+    };
+    // phi = 90 deg: no cap, no slip event (as in the general path).
+    let capped = d.friction.is_finite();
+    let under_cap = !capped || {
+        let spring = d.tangential_stiffness * (s_eq.abs() + r_t);
+        let cap = d.friction * d.normal_stiffness * depth_min;
+        cap - spring > MARGIN * (cap.abs() + spring)
+    };
+    if !(held && under_cap && depth_min.is_finite() && r_t.is_finite()) {
+        return false;
+    }
+    if model.stick_propagator.h != h {
+        model.stick_propagator = StickPropagator {
+            h,
+            normal: oscillator_map(&model.dynamics.normal, h),
+            tangential: oscillator_map(&model.dynamics.tangential, h),
+        };
+    }
+    let (pn, pt) = (
+        model.stick_propagator.normal,
+        model.stick_propagator.tangential,
+    );
+    let s = &mut model.state;
+    let x3 = x3_eq + (pn[0] * y + pn[1] * vy);
+    let v3 = pn[2] * y + pn[3] * vy;
+    let spring = s_eq + (pt[0] * u + pt[1] * vu);
+    let v1 = pt[2] * u + pt[3] * vu;
+    // As the general path does: x1 is its offset from the spring plus the spring.
+    let x1 = (s.position[0] - s.spring_elongation) + spring;
+    s.external_work += force[0] * (x1 - s.position[0]) + force[1] * (x3 - s.position[1]);
+    s.position = [x1, x3];
+    s.velocity = [v1, v3];
+    s.spring_elongation = spring;
+    s.time += h;
+    true
 }
 
 /// Advances `model` by `h >= 0` (0: only the events due at this instant).
