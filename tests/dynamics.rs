@@ -688,3 +688,109 @@ fn the_sticking_fast_path_equals_the_general_path() {
         "taken {taken}, declined {declined}"
     );
 }
+
+/// The slipping fast path (`exact::slip_step`) gives the general path's state to
+/// rounding on random slides (slopes steeper and shallower than the friction angle,
+/// with forces), and is declined where the slide may stop or the contact end.
+#[test]
+fn the_slipping_fast_path_equals_the_general_path() {
+    use point_mass_impact::model::exact;
+    let mut rng = Rng(0x511d);
+    let (mut taken, mut declined) = (0, 0);
+    for _ in 0..1500 {
+        let slope = rng.uniform(0.1, 1.2);
+        let p = Parameters {
+            gravity: 9.81,
+            slope,
+            friction_angle: rng.uniform(0.05, 1.3),
+            ..random_params(&mut rng)
+        };
+        let (m, kn) = (p.mass, p.normal_stiffness);
+        let x3 = -m * 9.81 * slope.cos() / kn;
+        let Ok(mut model) = ContactModel::new(p, [0.0, x3], [rng.uniform(0.1, 5.0), 0.0]) else {
+            continue;
+        };
+        let force = [rng.uniform(-1.0, 1.0) * m, rng.uniform(-1.0, 1.0) * m];
+        for _ in 0..40 {
+            if model.state().phase == Phase::Slip {
+                break;
+            }
+            exact::advance(&mut model, 1e-4, force, &mut |_| {}).unwrap();
+        }
+        for _ in 0..5 {
+            if model.state().phase != Phase::Slip {
+                break;
+            }
+            let h = 10f64.powf(rng.uniform(-5.0, -2.5));
+            let mut general = model;
+            exact::advance(&mut general, h, force, &mut |_| {}).unwrap();
+            let mut fast = model;
+            if exact::fast_step(&mut fast, h, force) {
+                taken += 1;
+                let (a, b, s0) = (fast.state(), general.state(), model.state());
+                let wn = model.normal_oscillator().natural_frequency;
+                let sx = s0.position[1].abs() + s0.velocity[1].abs() / wn;
+                let sv = s0.velocity[0].abs() + h * (9.81 + force[0].abs() / m) + sx * wn;
+                let close = |x: f64, y: f64, scale: f64| (x - y).abs() <= 1e-12 * scale;
+                assert!(
+                    close(a.position[1], b.position[1], sx),
+                    "x3 {} vs {}",
+                    a.position[1],
+                    b.position[1]
+                );
+                assert!(
+                    close(a.velocity[1], b.velocity[1], sx * wn),
+                    "v3 {} vs {}",
+                    a.velocity[1],
+                    b.velocity[1]
+                );
+                assert!(
+                    close(a.velocity[0], b.velocity[0], sv),
+                    "v1 {} vs {}",
+                    a.velocity[0],
+                    b.velocity[0]
+                );
+                assert!(
+                    close(a.position[0], b.position[0], s0.position[0].abs() + sv * h),
+                    "x1 {} vs {}",
+                    a.position[0],
+                    b.position[0]
+                );
+                assert!(close(
+                    a.spring_elongation,
+                    b.spring_elongation,
+                    a.spring_elongation.abs().max(1e-300)
+                ));
+                assert_eq!((a.phase, a.time), (b.phase, b.time));
+            } else {
+                declined += 1;
+            }
+            model = general;
+        }
+    }
+    println!("slip fast path taken {taken} times, declined {declined}");
+    assert!(
+        taken > 1000 && declined > 0,
+        "taken {taken}, declined {declined}"
+    );
+    // A slow slide on a shallow slope (5 mm/s, mu = 0.31 > tan 0.1) stops within about
+    // 2.5 ms: a 10 ms step must be declined, and the general path ends it sticking.
+    let p = Parameters {
+        gravity: 9.81,
+        slope: 0.1,
+        friction_angle: 0.3,
+        ..Parameters::default()
+    };
+    let mut model = ContactModel::new(p, [0.0, -9.81 * 0.1f64.cos() / 1e6], [0.005, 0.0]).unwrap();
+    for _ in 0..100_000 {
+        if model.state().phase == Phase::Slip {
+            break;
+        }
+        exact::advance(&mut model, 1e-6, [0.0; 2], &mut |_| {}).unwrap();
+    }
+    assert_eq!(model.state().phase, Phase::Slip, "the slide slips");
+    let mut fast = model;
+    assert!(!exact::fast_step(&mut fast, 1e-2, [0.0; 2]));
+    model.advance(1e-2, [0.0; 2], &mut |_| {}).unwrap();
+    assert_eq!(model.state().phase, Phase::Stick);
+}

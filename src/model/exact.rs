@@ -38,7 +38,109 @@ fn kind_index(kind: EventKind) -> usize {
 /// `true` when the whole step was taken.
 #[inline]
 pub fn fast_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
-    free_flight(model, h, force) || at_rest(model, h, force) || stick_step(model, h, force)
+    free_flight(model, h, force)
+        || at_rest(model, h, force)
+        || stick_step(model, h, force)
+        || slip_step(model, h, force)
+}
+
+/// Whether the contact surely lasts through any time ahead, from the normal oscillator's
+/// amplitude bound (see `stick_step`): the smallest depth, or `None` if it may end.
+#[inline]
+fn contact_held(d: &super::motion::Dynamics, x3_eq: f64, r_n: f64) -> Option<f64> {
+    const MARGIN: f64 = 1e-9;
+    let n = &d.normal;
+    let depth_min = -(x3_eq + r_n);
+    let held = match d.separation {
+        super::params::Separation::Overlap => depth_min > MARGIN * (x3_eq.abs() + r_n),
+        super::params::Separation::Force => {
+            let push = d.normal_stiffness * depth_min;
+            let pull = n.damping * n.natural_frequency * r_n;
+            push - pull > MARGIN * (d.normal_stiffness * (x3_eq.abs() + r_n) + pull)
+        }
+    };
+    (held && depth_min.is_finite()).then_some(depth_min)
+}
+
+/// An oscillator's amplitude bound: `|y(t)| <= R` for every t >= 0 (and `|y'| <= w0 R`).
+#[inline]
+fn amplitude(y: f64, v: f64, o: &super::formulas::Oscillator) -> f64 {
+    let q = (v + o.decay_rate * y) / o.damped_frequency;
+    (y * y + q * q).sqrt()
+}
+
+/// Both oscillators' maps for `h`, from the per-instance cache (computed when `h` changes).
+#[inline]
+fn cached_maps(model: &mut ContactModel, h: f64) -> ([f64; 4], [f64; 4]) {
+    if model.stick_propagator.h != h {
+        model.stick_propagator = StickPropagator {
+            h,
+            normal: oscillator_map(&model.dynamics.normal, h),
+            tangential: oscillator_map(&model.dynamics.tangential, h),
+        };
+    }
+    (
+        model.stick_propagator.normal,
+        model.stick_propagator.tangential,
+    )
+}
+
+/// A slipping step that no event can interrupt. In slip the spring sits on the cap and
+/// `v1(t) = v1 + a1 t + q int_0^t x3`, `q = sign mu k_n / m`; the phase ends when
+/// `sign v1 + (mu k_n / k_t) x3'` reaches 0. With the normal deviation within its
+/// amplitude `R_n` (its rate within `w0 R_n`), that function stays above
+/// `sign v1 + h min(0, sign a1 + sign q x3_eq - |q| R_n) - (mu k_n / k_t) w0 R_n`; when
+/// that is positive (margin 1e-9) and the contact is held, the step is the closed form:
+/// the normal map, and the integrals of its deviation from the oscillator's equation,
+/// `int y = -((v_h - v_0) + 2 b (y_h - y_0)) / w0^2` and
+/// `int int y = -((y_h - y_0) - v_0 h + 2 b (int y - y_0 h)) / w0^2`.
+#[inline]
+fn slip_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
+    let d = &model.dynamics;
+    let s = &model.state;
+    if s.phase != Phase::Slip || !d.friction.is_finite() {
+        return false;
+    }
+    let n = &d.normal;
+    let a = d.acceleration(force);
+    let w0 = n.natural_frequency;
+    let x3_eq = a[1] / (w0 * w0);
+    let (y0, v0) = (s.position[1] - x3_eq, s.velocity[1]);
+    let r_n = amplitude(y0, v0, n);
+    if contact_held(d, x3_eq, r_n).is_none() {
+        return false;
+    }
+    let sign = s.slip_direction;
+    let q = sign * d.friction * d.normal_stiffness / d.mass;
+    let ratio = ratio(d);
+    let drift = sign * a[0] + sign * q * x3_eq - q.abs() * r_n;
+    let g_min = sign * s.velocity[0] + h * drift.min(0.0) - ratio * w0 * r_n;
+    let scale = s.velocity[0].abs()
+        + h * (a[0].abs() + (q * x3_eq).abs() + q.abs() * r_n)
+        + ratio * w0 * r_n;
+    if !(g_min > 1e-9 * scale && g_min.is_finite()) {
+        return false;
+    }
+    let (pn, _) = cached_maps(model, h);
+    let beta = model.dynamics.normal.decay_rate;
+    let s = &mut model.state;
+    let y_h = pn[0] * y0 + pn[1] * v0;
+    let v_h = pn[2] * y0 + pn[3] * v0;
+    let w2 = w0 * w0;
+    let int_y = -((v_h - v0) + 2.0 * beta * (y_h - y0)) / w2;
+    let int_int_y = -((y_h - y0) - v0 * h + 2.0 * beta * (int_y - y0 * h)) / w2;
+    let x3 = x3_eq + y_h;
+    let v1 = s.velocity[0] + a[0] * h + q * (x3_eq * h + int_y);
+    let x1 = s.position[0]
+        + s.velocity[0] * h
+        + 0.5 * a[0] * h * h
+        + q * (0.5 * x3_eq * h * h + int_int_y);
+    s.external_work += force[0] * (x1 - s.position[0]) + force[1] * (x3 - s.position[1]);
+    s.position = [x1, x3];
+    s.velocity = [v1, v_h];
+    s.spring_elongation = -sign * ratio * x3;
+    s.time += h;
+    true
 }
 
 /// The 2x2 map of a damped oscillator's (deviation, rate) over `h`:
@@ -91,42 +193,20 @@ fn stick_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     let s_eq = a[0] / (t.natural_frequency * t.natural_frequency);
     let (y, vy) = (s.position[1] - x3_eq, s.velocity[1]);
     let (u, vu) = (s.spring_elongation - s_eq, s.velocity[0]);
-    let amplitude = |y: f64, v: f64, o: &super::formulas::Oscillator| {
-        let q = (v + o.decay_rate * y) / o.damped_frequency;
-        (y * y + q * q).sqrt()
-    };
     let (r_n, r_t) = (amplitude(y, vy, n), amplitude(u, vu, t));
-    const MARGIN: f64 = 1e-9;
-    let depth_min = -(x3_eq + r_n);
-    let held = match d.separation {
-        super::params::Separation::Overlap => depth_min > MARGIN * (x3_eq.abs() + r_n),
-        super::params::Separation::Force => {
-            let push = d.normal_stiffness * depth_min;
-            let pull = n.damping * n.natural_frequency * r_n;
-            push - pull > MARGIN * (d.normal_stiffness * (x3_eq.abs() + r_n) + pull)
-        }
+    let Some(depth_min) = contact_held(d, x3_eq, r_n) else {
+        return false;
     };
     // phi = 90 deg: no cap, no slip event (as in the general path).
-    let capped = d.friction.is_finite();
-    let under_cap = !capped || {
+    let under_cap = !d.friction.is_finite() || {
         let spring = d.tangential_stiffness * (s_eq.abs() + r_t);
         let cap = d.friction * d.normal_stiffness * depth_min;
-        cap - spring > MARGIN * (cap.abs() + spring)
+        cap - spring > 1e-9 * (cap.abs() + spring)
     };
-    if !(held && under_cap && depth_min.is_finite() && r_t.is_finite()) {
+    if !(under_cap && r_t.is_finite()) {
         return false;
     }
-    if model.stick_propagator.h != h {
-        model.stick_propagator = StickPropagator {
-            h,
-            normal: oscillator_map(&model.dynamics.normal, h),
-            tangential: oscillator_map(&model.dynamics.tangential, h),
-        };
-    }
-    let (pn, pt) = (
-        model.stick_propagator.normal,
-        model.stick_propagator.tangential,
-    );
+    let (pn, pt) = cached_maps(model, h);
     let s = &mut model.state;
     let x3 = x3_eq + (pn[0] * y + pn[1] * vy);
     let v3 = pn[2] * y + pn[3] * vy;
