@@ -948,3 +948,30 @@ fn an_explicit_step_count_beyond_the_cap_is_discarded_at_once() {
     );
     assert_eq!(f.get(22).1, 5.0); // v1 as it started: 10 m/s at 30 deg
 }
+
+/// Regression (libFuzzer): k_n = 5.6e-309 is in its range (0, inf), but k_t/k_n overflows:
+/// w = inf and R_et_stick = NaN. Such combinations are refused at initialization.
+#[test]
+fn stiffness_combinations_outside_the_floating_point_range_are_refused() {
+    for (vr, value, what) in [
+        (2u32, 5.562684646268003e-309, "k_t/k_n"),
+        (3, 1e-300, "k_t/k_n"),
+        (1, 1e300, "k/m"),
+    ] {
+        let name = format!("stiffness-{vr}");
+        let f = Fmu::new(&name);
+        assert_eq!(f.set(vr, value), OK);
+        if vr == 1 {
+            assert_eq!(f.set(2, 1e-20), OK);
+            assert_eq!(f.set(3, 1e-20), OK);
+        }
+        assert_eq!(unsafe { fmi2EnterInitializationMode(f.c) }, OK);
+        assert_eq!(
+            unsafe { fmi2ExitInitializationMode(f.c) },
+            ERROR,
+            "vr {vr} = {value}"
+        );
+        let m = messages_for(&name);
+        assert!(m.iter().any(|l| l.message.contains(what)), "{m:?}");
+    }
+}

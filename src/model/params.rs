@@ -141,11 +141,21 @@ pub struct ParameterError {
 
 impl fmt::Display for ParameterError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "parameter {} = {} is out of range: allowed {}",
-            self.name, self.value, self.range
-        )
+        let v = self.value;
+        // Extreme values in scientific notation (1e-300 written out is 300 digits).
+        if v != 0.0 && v.is_finite() && !(1e-6..1e15).contains(&v.abs()) {
+            write!(
+                f,
+                "parameter {} = {v:e} is out of range: allowed {}",
+                self.name, self.range
+            )
+        } else {
+            write!(
+                f,
+                "parameter {} = {v} is out of range: allowed {}",
+                self.name, self.range
+            )
+        }
     }
 }
 
@@ -222,6 +232,29 @@ impl Parameters {
             let value = get(self);
             if !value.is_finite() || !ok(value) {
                 return Err(ParameterError { name, value, range });
+            }
+        }
+        // Combinations that each range allows but the closed forms cannot hold: a ratio
+        // or a frequency outside the floating-point range (k_n = 5e-324, say).
+        let ratio = self.stiffness_ratio();
+        if !(1e-9..=1e9).contains(&ratio) {
+            return Err(ParameterError {
+                name: "k_t",
+                value: self.tangential_stiffness,
+                range: "k_t/k_n in [1e-9, 1e9]",
+            });
+        }
+        for (name, value, stiffness) in [
+            ("k_n", self.normal_stiffness, self.normal_stiffness),
+            ("k_t", self.tangential_stiffness, self.tangential_stiffness),
+        ] {
+            let squared_frequency = stiffness / self.mass;
+            if !(squared_frequency.is_normal() && squared_frequency.sqrt().recip().is_normal()) {
+                return Err(ParameterError {
+                    name,
+                    value,
+                    range: "(0, inf) with k/m and sqrt(m/k) normal floating-point numbers (about 1e-300 < k/m < 1e300)",
+                });
             }
         }
         if self.force_restitution() && self.normal_restitution <= FORCE_ZERO_RESTITUTION_FLOOR {
