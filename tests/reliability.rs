@@ -243,6 +243,15 @@ fn cases() -> Vec<Case> {
                 unsafe { fmi2ExitInitializationMode(f.c) }
             },
         ),
+        (
+            "fmi2ExitInitializationMode",
+            "k_n = 5.6e-309 (each in range, k_t/k_n overflows)",
+            || {
+                let f = Fmu::in_init();
+                set_real(f.c, 2, 5.562684646268003e-309);
+                unsafe { fmi2ExitInitializationMode(f.c) }
+            },
+        ),
         ("fmi2Terminate", "in instantiated", || unsafe {
             fmi2Terminate(Fmu::new().c)
         }),
