@@ -5,63 +5,18 @@
 mod common;
 use approx::assert_relative_eq;
 use common::*;
-use point_mass_impact::model::params::FORCE_ZERO_RESTITUTION_FLOOR;
 use point_mass_impact::model::*;
-
-fn random_params(rng: &mut Rng) -> Parameters {
-    let kn = 10f64.powf(rng.uniform(4.0, 7.0));
-    Parameters {
-        mass: 10f64.powf(rng.uniform(-1.0, 2.0)),
-        normal_stiffness: kn,
-        tangential_stiffness: kn * 10f64.powf(rng.uniform(-1.5, 1.0)),
-        normal_restitution: rng.uniform(0.05, 0.95),
-        tangential_damping_ratio: rng.uniform(0.0, 0.9),
-        friction_angle: {
-            let u = rng.uniform(0.05, 1.4);
-            rng.pick(&[u, std::f64::consts::FRAC_PI_2])
-        },
-        gravity: rng.pick(&[0.0, 9.81]),
-        slope: {
-            let u = rng.uniform(-0.6, 0.6);
-            rng.pick(&[0.0, u])
-        },
-        separation: rng.pick(&[Separation::Overlap, Separation::Force]),
-        ..Parameters::default()
-    }
-    .with_reachable_normal_damping()
-}
-
-trait ReachableNormalDamping {
-    fn with_reachable_normal_damping(self) -> Self;
-}
-
-impl ReachableNormalDamping for Parameters {
-    /// Under `force`, `R_en` is achieved where it can be (above exp(-2)); below, `eta_n`
-    /// comes from eq. (1) (the DEM codes' way), so both are exercised without new draws.
-    fn with_reachable_normal_damping(self) -> Self {
-        let normal_damping = if self.normal_restitution > FORCE_ZERO_RESTITUTION_FLOOR {
-            NormalDamping::Restitution
-        } else {
-            NormalDamping::Eq1
-        };
-        Parameters {
-            normal_damping,
-            ..self
-        }
-    }
-}
 
 /// As `random_params`, out to the edges of the allowed ranges: R_en down to 1e-6
 /// (zeta_n near 1), zeta_t up to 0.9999, k_t/k_n from 1e-3 to 1e3.
 fn extreme_params(rng: &mut Rng) -> Parameters {
     let p = random_params(rng);
-    Parameters {
+    reachable_normal_damping(Parameters {
         normal_restitution: 10f64.powf(rng.uniform(-6.0, 0.0)),
         tangential_damping_ratio: rng.uniform(0.0, 0.9999),
         tangential_stiffness: p.normal_stiffness * 10f64.powf(rng.uniform(-3.0, 3.0)),
         ..p
-    }
-    .with_reachable_normal_damping()
+    })
 }
 
 fn random_start(rng: &mut Rng) -> ([f64; 2], [f64; 2]) {

@@ -17,40 +17,18 @@
 
 mod common;
 use common::*;
-use point_mass_impact::model::params::FORCE_ZERO_RESTITUTION_FLOOR;
 use point_mass_impact::model::*;
 
+/// `common::random_params` with any of the three rules that need no target.
 fn params(rng: &mut Rng) -> Parameters {
-    let kn = 10f64.powf(rng.uniform(4.0, 7.0));
-    let separation = rng.pick(&[Separation::Overlap, Separation::Force]);
-    let r_en = rng.uniform(0.05, 0.99);
+    let rule = rng.pick(&[
+        TangentialDamping::Given,
+        TangentialDamping::EqualToNormal,
+        TangentialDamping::RigidBodyPerImpact,
+    ]);
     Parameters {
-        mass: 10f64.powf(rng.uniform(-1.0, 2.0)),
-        normal_stiffness: kn,
-        tangential_stiffness: kn * 10f64.powf(rng.uniform(-1.5, 1.0)),
-        normal_restitution: r_en,
-        tangential_damping_ratio: rng.uniform(0.0, 0.9),
-        tangential_damping: rng.pick(&[
-            TangentialDamping::Given,
-            TangentialDamping::EqualToNormal,
-            TangentialDamping::RigidBodyPerImpact,
-        ]),
-        friction_angle: {
-            let u = rng.uniform(0.05, 1.4);
-            rng.pick(&[u, std::f64::consts::FRAC_PI_2])
-        },
-        gravity: rng.pick(&[0.0, 9.81]),
-        slope: {
-            let u = rng.uniform(-0.6, 0.6);
-            rng.pick(&[0.0, u])
-        },
-        separation,
-        normal_damping: if separation == Separation::Force && r_en <= FORCE_ZERO_RESTITUTION_FLOOR {
-            NormalDamping::Eq1
-        } else {
-            NormalDamping::Restitution
-        },
-        ..Parameters::default()
+        tangential_damping: rule,
+        ..random_params(rng)
     }
 }
 

@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 use point_mass_impact::model::formulas::restitution_from_damping_ratio;
+use point_mass_impact::model::params::FORCE_ZERO_RESTITUTION_FLOOR;
 use point_mass_impact::model::*;
 
 /// SplitMix64: a small seeded generator, so random cases are repeatable.
@@ -58,4 +59,44 @@ pub fn impact(params: Parameters, velocity: [f64; 2]) -> (ImpactRecord, Vec<Even
 /// Relative difference with an absolute floor.
 pub fn rel(a: f64, b: f64, floor: f64) -> f64 {
     (a - b).abs() / b.abs().max(floor)
+}
+
+/// Random parameters over the ordinary ranges: mass, stiffnesses, restitution, zeta_t,
+/// friction (or none), gravity (or none), slope (or level), both separation rules.
+/// Under `force`, `R_en` is achieved where it can be (above exp(-2)); below it `eta_n`
+/// comes from eq. (1) (the DEM codes' way), so both are exercised without more draws.
+pub fn random_params(rng: &mut Rng) -> Parameters {
+    let kn = 10f64.powf(rng.uniform(4.0, 7.0));
+    let p = Parameters {
+        mass: 10f64.powf(rng.uniform(-1.0, 2.0)),
+        normal_stiffness: kn,
+        tangential_stiffness: kn * 10f64.powf(rng.uniform(-1.5, 1.0)),
+        normal_restitution: rng.uniform(0.05, 0.95),
+        tangential_damping_ratio: rng.uniform(0.0, 0.9),
+        friction_angle: {
+            let u = rng.uniform(0.05, 1.4);
+            rng.pick(&[u, std::f64::consts::FRAC_PI_2])
+        },
+        gravity: rng.pick(&[0.0, 9.81]),
+        slope: {
+            let u = rng.uniform(-0.6, 0.6);
+            rng.pick(&[0.0, u])
+        },
+        separation: rng.pick(&[Separation::Overlap, Separation::Force]),
+        ..Parameters::default()
+    };
+    reachable_normal_damping(p)
+}
+
+/// `normal_damping = restitution` where `R_en` is reachable under `force`, else `eq1`.
+pub fn reachable_normal_damping(p: Parameters) -> Parameters {
+    let normal_damping = if p.normal_restitution > FORCE_ZERO_RESTITUTION_FLOOR {
+        NormalDamping::Restitution
+    } else {
+        NormalDamping::Eq1
+    };
+    Parameters {
+        normal_damping,
+        ..p
+    }
 }
