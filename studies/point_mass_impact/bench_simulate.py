@@ -37,15 +37,15 @@ def main(argv=None):
     bounce = {"g": 9.81, "R_en": 0.7, "x3": 1.0, "v1": 0.0, "v3": 0.0}
     print(f"fmpy simulate_fmu, median of {args.runs} runs (s); ratio ours / anchor")
     print("| run | ours | anchor | ratio |\n|---|---:|---:|---:|")
-    for label, stop, dt in [("default experiment (0.01 s)", None, 1e-5), ("3 s bouncing, output every 1e-3 s", 3.0, 1e-3),
-                            ("3 s bouncing, output every 1e-5 s", 3.0, 1e-5)]:
-        kw = {"output_interval": dt, "step_size": dt}
-        if stop:
-            kw["stop_time"] = stop
+    # Both FMUs over the same interval and output grid (ours: its default experiment first).
+    for label, stop, dt, start in [("our default experiment (0.01 s, output every 1e-5 s)", 0.01, 1e-5, {}),
+                                   ("3 s bouncing, output every 1e-3 s", 3.0, 1e-3, bounce),
+                                   ("3 s bouncing, output every 1e-5 s", 3.0, 1e-5, bounce)]:
+        kw = {"output_interval": dt, "step_size": dt, "stop_time": stop}
         a = timed(args.runs, filename=anchor, output=["h", "v"], **kw)
-        o = timed(args.runs, filename=ours, output=["x3", "v3"], start_values=bounce if stop else {}, **kw)
+        o = timed(args.runs, filename=ours, output=["x3", "v3"], start_values=start, **kw)
         print(f"| {label}, two outputs | {o:.4f} | {a:.4f} | {o / a:.2f} |")
-        if stop and dt == 1e-3:
+        if stop == 3.0 and dt == 1e-3:
             every = timed(args.runs, filename=ours, start_values=bounce, **kw)
             reals = timed(args.runs, filename=ours, output=no_string, start_values=bounce, **kw)
             print(f"| {label}, ours with every output ({len(names)}) | {every:.4f} | {a:.4f} | {every / a:.2f} |")
