@@ -580,6 +580,14 @@ impl Run {
             2 => 10.0,
             _ => 10f64.powi(-(input.below(6) as i32)),
         };
+        // The central-difference integrator may take up to 10^7 steps in one call (its cap,
+        // tested on its own): keep fuzzed steps to 10^4 of them, so runs stay fast.
+        let d = data(c);
+        let h = if d.params.integrator == point_mass_impact::model::Integrator::CentralDifference {
+            h.min(1e4 * d.model.explicit_step())
+        } else {
+            h
+        };
         let s = unsafe { fmi2DoStep(c, point, h, input.u8() as c_int % 2) };
         self.check(k, "step", s, before, StepComplete);
         if s == OK {
