@@ -975,3 +975,24 @@ fn stiffness_combinations_outside_the_floating_point_range_are_refused() {
         assert!(m.iter().any(|l| l.message.contains(what)), "{m:?}");
     }
 }
+
+/// Regression (libFuzzer timeout): one fmi2DoStep of 1e300 s on a sticking contact whose
+/// step the fast path cannot prove event-free walked ~1e300 oscillations. It is now
+/// discarded at once (more than 1e7 periods), the state kept.
+#[test]
+fn a_contact_step_over_too_many_periods_is_discarded_at_once() {
+    let f = Fmu::new("periods");
+    assert_eq!(f.set(8, 0.3), OK); // phi: a cap the spring can reach
+    assert_eq!(f.set(5, 0.0), OK); // zeta_t = 0: the tangential spring never settles
+    assert_eq!(unsafe { fmi2EnterInitializationMode(f.c) }, OK);
+    assert_eq!(unsafe { fmi2ExitInitializationMode(f.c) }, OK);
+    assert_eq!(f.step(0.0, 1e-3), OK); // into the contact
+    let start = std::time::Instant::now();
+    assert_eq!(f.step(1e-3, 1e300), DISCARD);
+    assert!(start.elapsed().as_secs_f64() < 1.0);
+    let m = messages_for("periods");
+    assert!(
+        m.iter().any(|l| l.message.contains("oscillation periods")),
+        "{m:?}"
+    );
+}

@@ -86,6 +86,8 @@ pub enum StepError {
     EventStorm { time: f64, events: usize },
     /// The state or the energy overflowed to infinity or NaN.
     Overflow { time: f64 },
+    /// A contact step spanning more than `exact::MAX_PERIODS_PER_STEP` oscillations.
+    TooManyPeriods { periods: f64, time: f64 },
     /// The explicit integrator would need more than `MAX_STEPS_PER_ADVANCE` steps.
     TooManyExplicitSteps { steps: f64, dt: f64 },
 }
@@ -106,6 +108,11 @@ impl fmt::Display for StepError {
                     "beyond 1e308".into()
                 },
                 super::explicit::MAX_STEPS_PER_ADVANCE
+            ),
+            StepError::TooManyPeriods { periods, time } => write!(
+                f,
+                "the contact at t = {time} would span {periods:e} oscillation periods in this step, more than {:e}; take shorter communication steps",
+                super::exact::MAX_PERIODS_PER_STEP
             ),
             StepError::Overflow { time } => write!(
                 f,

@@ -18,6 +18,10 @@ use super::state::Phase;
 /// Events handled inside one call before the step is abandoned (about a second of work):
 /// a step that long is far too large for the motion, and the master can retry smaller.
 pub const MAX_EVENTS_PER_STEP: usize = 1_000_000;
+
+/// The most oscillation periods of a contact one step may span on the general path
+/// (10^7: 17 hours of contact at 1000 rad/s).
+pub const MAX_PERIODS_PER_STEP: f64 = 1e7;
 /// Phase changes at one instant before the step is abandoned.
 pub const MAX_ZERO_LENGTH_EVENTS: usize = 64;
 
@@ -237,6 +241,20 @@ pub fn advance(
     let mut refused = [false; KINDS];
     loop {
         let remaining = h - elapsed;
+        // Root isolation walks the oscillations: a contact over more than
+        // MAX_PERIODS_PER_STEP of them (say 1e300 s of an undamped spring) would keep
+        // the host busy for ever. Such a step is refused, the state kept by the caller.
+        if model.state.phase != Phase::Flight {
+            let d = &model.dynamics;
+            let fastest = d.normal.damped_frequency.max(d.tangential.damped_frequency);
+            let periods = remaining * fastest / std::f64::consts::TAU;
+            if !(periods <= MAX_PERIODS_PER_STEP) {
+                return Err(StepError::TooManyPeriods {
+                    periods,
+                    time: model.state.time,
+                });
+            }
+        }
         let pm = model.dynamics.phase_motion(&model.state, force);
         // A refused event is looked for again only from the next representable time on.
         let now = model.state.time;
