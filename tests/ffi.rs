@@ -976,23 +976,36 @@ fn stiffness_combinations_outside_the_floating_point_range_are_refused() {
     }
 }
 
-/// Regression (libFuzzer timeout): one fmi2DoStep of 1e300 s on a sticking contact whose
-/// step the fast path cannot prove event-free walked ~1e300 oscillations. It is now
-/// discarded at once (more than 1e7 periods), the state kept.
+/// Regression (libFuzzer timeout): one fmi2DoStep of 1e300 s on a contact that never
+/// ends and never slips, but that the fast path cannot prove so (pressed to twice its
+/// static depth; an undamped spring oscillating below the cap), made root isolation walk
+/// ~1e300 oscillations. With no event within 1e7 periods the step is discarded at once.
 #[test]
 fn a_contact_step_over_too_many_periods_is_discarded_at_once() {
     let f = Fmu::new("periods");
-    assert_eq!(f.set(8, 0.3), OK); // phi: a cap the spring can reach
-    assert_eq!(f.set(5, 0.0), OK); // zeta_t = 0: the tangential spring never settles
+    let x3 = -2.0 * 9.81 / 1e6;
+    for (vr, v) in [
+        (9u32, 9.81),
+        (21, x3),
+        (22, 1e-3),
+        (23, 0.0),
+        (5, 0.0),
+        (8, 0.3),
+    ] {
+        assert_eq!(f.set(vr, v), OK, "vr {vr}");
+    }
     assert_eq!(unsafe { fmi2EnterInitializationMode(f.c) }, OK);
     assert_eq!(unsafe { fmi2ExitInitializationMode(f.c) }, OK);
-    assert_eq!(f.step(0.0, 1e-3), OK); // into the contact
     let start = std::time::Instant::now();
-    assert_eq!(f.step(1e-3, 1e300), DISCARD);
-    assert!(start.elapsed().as_secs_f64() < 1.0);
+    assert_eq!(f.step(0.0, 1e300), DISCARD);
+    assert!(start.elapsed().as_secs_f64() < 5.0);
     let m = messages_for("periods");
     assert!(
         m.iter().any(|l| l.message.contains("oscillation periods")),
         "{m:?}"
     );
+    assert_eq!(f.get(21), (OK, x3), "the state is kept");
+    // A long step over an impact that ends is not refused: the ball flies on.
+    let g = Fmu::initialized("periods-impact");
+    assert_eq!(g.step(0.0, 1e300), OK);
 }

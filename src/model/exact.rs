@@ -241,20 +241,17 @@ pub fn advance(
     let mut refused = [false; KINDS];
     loop {
         let remaining = h - elapsed;
-        // Root isolation walks the oscillations: a contact over more than
-        // MAX_PERIODS_PER_STEP of them (say 1e300 s of an undamped spring) would keep
-        // the host busy for ever. Such a step is refused, the state kept by the caller.
-        if model.state.phase != Phase::Flight {
+        // Root isolation walks the oscillations: searching a contact over more than
+        // MAX_PERIODS_PER_STEP of them (say 1e300 s of an undamped spring) would keep the
+        // host busy for ever. The search goes that far at most; a contact with no event
+        // within it while more of the step remains is refused (the caller keeps the state).
+        let search = if model.state.phase == Phase::Flight {
+            remaining
+        } else {
             let d = &model.dynamics;
             let fastest = d.normal.damped_frequency.max(d.tangential.damped_frequency);
-            let periods = remaining * fastest / std::f64::consts::TAU;
-            if !(periods <= MAX_PERIODS_PER_STEP) {
-                return Err(StepError::TooManyPeriods {
-                    periods,
-                    time: model.state.time,
-                });
-            }
-        }
+            remaining.min(MAX_PERIODS_PER_STEP * std::f64::consts::TAU / fastest)
+        };
         let pm = model.dynamics.phase_motion(&model.state, force);
         // A refused event is looked for again only from the next representable time on.
         let now = model.state.time;
@@ -267,11 +264,11 @@ pub fn advance(
                 break;
             }
             let from = if is_refused {
-                next_tick.min(remaining)
+                next_tick.min(search)
             } else {
                 0.0
             };
-            let horizon = first.map_or(remaining, |(t, _)| t);
+            let horizon = first.map_or(search, |(t, _)| t);
             if let Some(t) = f.first_crossing(from, horizon) {
                 if first.is_none_or(|(best, _)| t < best) {
                     first = Some((t, *kind));
@@ -279,6 +276,14 @@ pub fn advance(
             }
         }
         let Some((t, kind)) = first else {
+            if search < remaining {
+                let d = &model.dynamics;
+                let fastest = d.normal.damped_frequency.max(d.tangential.damped_frequency);
+                return Err(StepError::TooManyPeriods {
+                    periods: remaining * fastest / std::f64::consts::TAU,
+                    time: model.state.time,
+                });
+            }
             apply(model, &pm, remaining, force);
             model.state.time = start + h;
             return Ok(());
