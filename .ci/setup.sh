@@ -1,5 +1,6 @@
 # Sourced by .ci/demo and .ci/run: a Python venv with the pinned packages and the study
-# package (studies/, editable), then the release library and target/fmu/PointMassImpact.fmu.
+# package (studies/, editable), then the release libraries and target/fmu/PointMassImpact.fmu
+# (FMI 2.0) and target/fmu/PointMassImpact-fmi3.fmu (FMI 3.0).
 # The shipped library is built against glibc 2.17 (the manylinux2014 floor) with
 # cargo-zigbuild and zig from the venv; where they cannot be had, the plain build is
 # packaged instead (it needs the build machine's glibc) and a warning says so.
@@ -15,12 +16,18 @@ if [ ! -x "$VENV/bin/python" ] || [ "$stamp" != "$(cat "$VENV/.requirements" 2>/
     "$VENV/bin/pip" install --quiet --disable-pip-version-check --no-deps -e studies
     printf '%s' "$stamp" > "$VENV/.requirements"
 fi
-echo "== building the FMU"
+echo "== building the FMUs (FMI 2.0 and FMI 3.0: one crate, built once per version)"
 cargo build --release --locked --quiet
+FMI3_DIR=target/fmi3
+cargo build --release --locked --quiet --lib --features fmi3 --target-dir "$FMI3_DIR"
 GLIBC_TARGET=x86_64-unknown-linux-gnu.2.17
-if [ -x "$VENV/bin/cargo-zigbuild" ] && PATH="$VENV/bin:$PATH" cargo zigbuild --release --locked --quiet --lib --target "$GLIBC_TARGET"; then
-    target/release/package_fmu --library target/x86_64-unknown-linux-gnu/release/libpoint_mass_impact.so
+if [ -x "$VENV/bin/cargo-zigbuild" ] \
+    && PATH="$VENV/bin:$PATH" cargo zigbuild --release --locked --quiet --lib --target "$GLIBC_TARGET" \
+    && PATH="$VENV/bin:$PATH" cargo zigbuild --release --locked --quiet --lib --features fmi3 --target-dir "$FMI3_DIR" --target "$GLIBC_TARGET"; then
+    target/release/package_fmu \
+        --library target/x86_64-unknown-linux-gnu/release/libpoint_mass_impact.so \
+        --fmi3-library "$FMI3_DIR/x86_64-unknown-linux-gnu/release/libpoint_mass_impact.so"
 else
-    echo "warning: cargo-zigbuild unavailable: packaging the plain build (needs this machine's glibc)" >&2
+    echo "warning: cargo-zigbuild unavailable: packaging the plain builds (they need this machine's glibc)" >&2
     target/release/package_fmu
 fi

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="PointMassImpact" guid="{08eee2aa-5983-9572-cfac-f1e020fe17d4}" description="Impact of a point mass on a rough plane: normal and tangential spring-dashpots with a friction cap (Nishimura, tangential damping for point-mass rockfall analysis)" author="PointMassImpact developers" version="0.1.0" generationTool="PointMassImpact 0.1.0 (Rust)" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="PointMassImpact" guid="{a3cc833d-eac3-ddc6-a52c-1cea0f2bd598}" description="Impact of a point mass on a rough plane: normal and tangential spring-dashpots with a friction cap (Nishimura, tangential damping for point-mass rockfall analysis)" author="PointMassImpact developers" version="0.1.0" generationTool="PointMassImpact 0.1.0 (Rust)" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="PointMassImpact" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -73,6 +73,9 @@
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="0.01" stepSize="0.0001"/>
   <ModelVariables>
+    <ScalarVariable name="time" valueReference="0" description="simulation time (s)" causality="independent" variability="continuous">
+      <Real unit="s"/>
+    </ScalarVariable>
     <ScalarVariable name="m" valueReference="1" description="mass of the point (kg), &gt; 0" causality="parameter" variability="fixed">
       <Real unit="kg" min="0" start="1"/>
     </ScalarVariable>
@@ -114,6 +117,9 @@
     </ScalarVariable>
     <ScalarVariable name="dt_explicit" valueReference="13" description="step of the central-difference integrator; 0 means pi/(50 omega_dn) (t_c/50 at the overlap end)" causality="parameter" variability="fixed">
       <Real unit="s" min="0" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="early_return_at_stick_slip" valueReference="14" description="FMI 3.0 early return (earlyReturnAllowed): also return from fmi3DoStep at stick/slip changes, not only at touch-downs and separations; no effect in FMI 2.0" causality="parameter" variability="fixed">
+      <Boolean start="false"/>
     </ScalarVariable>
     <ScalarVariable name="x1" valueReference="20" description="position along the plane (downhill)" causality="output" variability="continuous" initial="exact">
       <Real unit="m" start="0"/>
@@ -214,12 +220,10 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="15"/>
-      <Unknown index="16"/>
       <Unknown index="17"/>
       <Unknown index="18"/>
-      <Unknown index="21"/>
-      <Unknown index="22"/>
+      <Unknown index="19"/>
+      <Unknown index="20"/>
       <Unknown index="23"/>
       <Unknown index="24"/>
       <Unknown index="25"/>
@@ -235,10 +239,10 @@
       <Unknown index="35"/>
       <Unknown index="36"/>
       <Unknown index="37"/>
+      <Unknown index="38"/>
+      <Unknown index="39"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="21"/>
-      <Unknown index="22"/>
       <Unknown index="23"/>
       <Unknown index="24"/>
       <Unknown index="25"/>
@@ -263,6 +267,8 @@
       <Unknown index="44"/>
       <Unknown index="45"/>
       <Unknown index="46"/>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -75,7 +75,9 @@ fn table_is_consistent() {
         // The standard's combinations: parameters and inputs have no initial attribute,
         // calculated parameters are calculated, outputs exact or calculated.
         match v.causality {
-            Causality::Parameter | Causality::Input => assert_eq!(v.initial, None),
+            Causality::Parameter | Causality::Input | Causality::Independent => {
+                assert_eq!(v.initial, None)
+            }
             Causality::CalculatedParameter => assert_eq!(v.initial, Some(Initial::Calculated)),
             Causality::Output => assert!(v.initial.is_some()),
         }
@@ -156,5 +158,91 @@ fn the_compile_time_guid_is_the_tables() {
     assert_eq!(
         point_mass_impact::fmi::description::COMMITTED_GUID,
         point_mass_impact::fmi::description::guid()
+    );
+}
+
+/// The committed FMI 3.0 description is what the same table generates, with the same
+/// hash as its instantiationToken.
+#[test]
+fn committed_fmi3_xml_is_generated_from_the_same_table() {
+    use point_mass_impact::fmi::description3;
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/modelDescription/fmi3/modelDescription.xml"
+    );
+    let committed =
+        std::fs::read_to_string(path).expect("modelDescription/fmi3/modelDescription.xml");
+    assert!(
+        committed == description3::model_description_xml(),
+        "modelDescription/fmi3/modelDescription.xml is stale: regenerate it with `cargo run --bin package_fmu -- --model-description`"
+    );
+    assert_eq!(
+        point_mass_impact::fmi::description::COMMITTED_INSTANTIATION_TOKEN,
+        guid()
+    );
+    assert!(committed.contains(&format!("instantiationToken=\"{}\"", guid())));
+}
+
+/// Every variable of the table is one FMI 3.0 element of its type, with the same value
+/// reference, causality and start as in FMI 2.0; FMI 3.0 value references are unique
+/// over all types.
+#[test]
+fn fmi3_xml_names_every_variable_with_its_fmi3_type() {
+    use point_mass_impact::fmi::description3;
+    let xml = description3::model_description_xml();
+    let mut reader = quick_xml::Reader::from_str(&xml);
+    let mut seen = Vec::new();
+    let mut in_variables = false;
+    loop {
+        match reader.read_event().expect("well-formed XML") {
+            quick_xml::events::Event::Eof => break,
+            quick_xml::events::Event::Start(e) if e.name().as_ref() == b"ModelVariables" => {
+                in_variables = true
+            }
+            quick_xml::events::Event::End(e) if e.name().as_ref() == b"ModelVariables" => {
+                in_variables = false
+            }
+            quick_xml::events::Event::Empty(e) | quick_xml::events::Event::Start(e)
+                if in_variables =>
+            {
+                let tag = String::from_utf8(e.name().as_ref().to_vec()).unwrap();
+                if tag == "Start" {
+                    continue;
+                }
+                let attr = |k: &[u8]| {
+                    e.attributes()
+                        .map(|a| a.unwrap())
+                        .find(|a| a.key.as_ref() == k)
+                        .map(|a| String::from_utf8(a.value.to_vec()).unwrap())
+                };
+                seen.push((
+                    tag,
+                    attr(b"name").unwrap(),
+                    attr(b"valueReference").unwrap().parse::<u32>().unwrap(),
+                    attr(b"causality").unwrap(),
+                ));
+            }
+            _ => {}
+        }
+    }
+    assert_eq!(seen.len(), VARIABLES.len());
+    let mut vrs = HashSet::new();
+    for ((tag, name, vr, causality), v) in seen.iter().zip(VARIABLES) {
+        let expected = match v.access {
+            Access::Real { .. } => "Float64",
+            Access::Integer { .. } => "Int32",
+            Access::Enumeration { .. } => "Enumeration",
+            Access::Boolean { .. } => "Boolean",
+            Access::Str { .. } => "String",
+        };
+        assert_eq!(tag, expected, "{name}");
+        assert_eq!((name.as_str(), *vr), (v.name, v.vr));
+        assert_eq!(causality, v.causality_name());
+        assert!(vrs.insert(*vr), "value reference {vr} is used twice");
+    }
+    assert_eq!(
+        seen.iter().filter(|s| s.3 == "independent").count(),
+        1,
+        "exactly one independent variable (time)"
     );
 }

@@ -1,61 +1,101 @@
-//! Writes `target/fmu/PointMassImpact.fmu` from the release build of the library:
-//! `cargo build --release && target/release/package_fmu`
-//! (or `cargo run --release --bin package_fmu`, which builds the library first).
-//! `package_fmu --model-description` writes `modelDescription/modelDescription.xml`
-//! instead, the committed copy that a test compares with the table.
-//! `package_fmu --library PATH` packages that library instead of the one beside the
-//! executable (the set-up script passes the glibc-2.17 build of cargo-zigbuild).
+//! Writes `target/fmu/PointMassImpact.fmu` (FMI 2.0) and
+//! `target/fmu/PointMassImpact-fmi3.fmu` (FMI 3.0) from the release builds of the library:
+//!
+//! ```text
+//! cargo build --release
+//! cargo build --release --lib --features fmi3 --target-dir target/fmi3
+//! target/release/package_fmu
+//! ```
+//!
+//! The two builds are of the same crate; the `fmi3` feature only chooses which version's
+//! functions the library exports. `package_fmu --model-description` writes the committed
+//! copies `modelDescription/modelDescription.xml` and
+//! `modelDescription/fmi3/modelDescription.xml` instead (a test compares them with the
+//! table). `--library PATH` and `--fmi3-library PATH` package those libraries instead of
+//! the default ones (the set-up script passes the glibc-2.17 builds of cargo-zigbuild).
 
-use point_mass_impact::fmi::{description, package};
-use std::path::PathBuf;
+use point_mass_impact::fmi::package::Version;
+use point_mass_impact::fmi::{description, description3, package};
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+
+fn write(path: &Path, text: String) -> bool {
+    match std::fs::write(path, text) {
+        Ok(()) => {
+            println!("{}", path.display());
+            true
+        }
+        Err(e) => {
+            eprintln!("package_fmu: cannot write {}: {e}", path.display());
+            false
+        }
+    }
+}
 
 fn main() -> ExitCode {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    if std::env::args().any(|a| a == "--model-description") {
-        let path = root.join("modelDescription/modelDescription.xml");
-        if let Err(e) = std::fs::write(&path, description::model_description_xml()) {
-            eprintln!("package_fmu: cannot write {}: {e}", path.display());
+    let args: Vec<String> = std::env::args().collect();
+    if args.iter().any(|a| a == "--model-description") {
+        let fmi2 = root.join("modelDescription/modelDescription.xml");
+        let fmi3 = root.join("modelDescription/fmi3/modelDescription.xml");
+        let ok = write(&fmi2, description::model_description_xml())
+            && write(&fmi3, description3::model_description_xml());
+        return if ok {
+            ExitCode::SUCCESS
+        } else {
+            ExitCode::FAILURE
+        };
+    }
+    let given = |flag: &str| {
+        args.iter()
+            .position(|a| a == flag)
+            .and_then(|i| args.get(i + 1))
+            .map(PathBuf::from)
+    };
+    // By default the FMI 2.0 library sits beside this executable in the same profile
+    // directory, and the FMI 3.0 one in target/fmi3/release.
+    let library = given("--library").unwrap_or_else(|| {
+        std::env::current_exe()
+            .expect("the executable's path")
+            .with_file_name("libpoint_mass_impact.so")
+    });
+    let library3 = given("--fmi3-library")
+        .unwrap_or_else(|| root.join("target/fmi3/release/libpoint_mass_impact.so"));
+    for (path, build) in [
+        (&library, "cargo build --release"),
+        (
+            &library3,
+            "cargo build --release --lib --features fmi3 --target-dir target/fmi3",
+        ),
+    ] {
+        if !path.exists() {
+            eprintln!(
+                "package_fmu: {} not found; build it first with `{build}`",
+                path.display()
+            );
             return ExitCode::FAILURE;
         }
-        println!("{}", path.display());
-        return ExitCode::SUCCESS;
     }
-    let args: Vec<String> = std::env::args().collect();
-    let given = args
-        .iter()
-        .position(|a| a == "--library")
-        .and_then(|i| args.get(i + 1));
-    // By default the library sits beside this executable in the same profile directory.
-    let library = match given {
-        Some(path) => PathBuf::from(path),
-        None => std::env::current_exe()
-            .expect("the executable's path")
-            .with_file_name("libpoint_mass_impact.so"),
-    };
-    if !library.exists() {
+    let guid = description::guid();
+    if guid != description::COMMITTED_GUID || guid != description::COMMITTED_INSTANTIATION_TOKEN {
         eprintln!(
-            "package_fmu: {} not found; build it first with `cargo build --release`",
-            library.display()
-        );
-        return ExitCode::FAILURE;
-    }
-    if description::guid() != description::COMMITTED_GUID {
-        eprintln!(
-            "package_fmu: the variable table changed since modelDescription/modelDescription.xml was written; \
+            "package_fmu: the variable table changed since the committed model descriptions were written; \
              run `package_fmu --model-description`, rebuild, then package"
         );
         return ExitCode::FAILURE;
     }
-    let fmu = root.join("target/fmu/PointMassImpact.fmu");
-    match package::write_fmu(&library, &fmu) {
-        Ok(()) => {
-            println!("{}", fmu.display());
-            ExitCode::SUCCESS
-        }
-        Err(e) => {
-            eprintln!("package_fmu: cannot write {}: {e}", fmu.display());
-            ExitCode::FAILURE
+    for (lib, name, version) in [
+        (&library, "PointMassImpact.fmu", Version::Fmi2),
+        (&library3, "PointMassImpact-fmi3.fmu", Version::Fmi3),
+    ] {
+        let fmu = root.join("target/fmu").join(name);
+        match package::write_fmu_version(lib, &fmu, version) {
+            Ok(()) => println!("{}", fmu.display()),
+            Err(e) => {
+                eprintln!("package_fmu: cannot write {}: {e}", fmu.display());
+                return ExitCode::FAILURE;
+            }
         }
     }
+    ExitCode::SUCCESS
 }

@@ -5,7 +5,11 @@ use crate::model::formulas::{self, Region};
 use crate::model::{ContactModel, ModelError, Parameters, TangentialDamping};
 use std::f64::consts::FRAC_PI_6;
 
-/// The FMI 2.0 co-simulation states (the standard's state machine).
+/// The co-simulation states of the standards' state machines: FMI 2.0's, then those
+/// only FMI 3.0 has (its other states, configuration and clock modes, are never entered
+/// by this FMU). Instantiated, initialization mode, terminated, error and fatal are
+/// shared; FMI 3.0's step mode and step discarded are FMI 2.0's step complete and step
+/// failed under their FMI 3.0 names.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum FsmState {
     Instantiated = 1,
@@ -17,6 +21,10 @@ pub enum FsmState {
     Terminated = 64,
     Error = 128,
     Fatal = 256,
+    EventMode = 512,
+    StepMode = 1024,
+    StepDiscarded = 2048,
+    IntermediateUpdateMode = 4096,
 }
 
 impl FsmState {
@@ -31,11 +39,32 @@ impl FsmState {
             FsmState::Terminated => "terminated",
             FsmState::Error => "error",
             FsmState::Fatal => "fatal",
+            FsmState::EventMode => "event mode",
+            FsmState::StepMode => "step mode",
+            FsmState::StepDiscarded => "step discarded",
+            FsmState::IntermediateUpdateMode => "intermediate update mode",
         }
     }
 
-    /// Every state, in the standard's order.
-    pub const ALL: [FsmState; 9] = [
+    /// Every state, FMI 2.0's in the standard's order, then FMI 3.0's own.
+    pub const ALL: [FsmState; 13] = [
+        FsmState::Instantiated,
+        FsmState::InitializationMode,
+        FsmState::StepComplete,
+        FsmState::StepInProgress,
+        FsmState::StepFailed,
+        FsmState::StepCanceled,
+        FsmState::Terminated,
+        FsmState::Error,
+        FsmState::Fatal,
+        FsmState::EventMode,
+        FsmState::StepMode,
+        FsmState::StepDiscarded,
+        FsmState::IntermediateUpdateMode,
+    ];
+
+    /// The states an instance of each version can be in.
+    pub const FMI2: [FsmState; 9] = [
         FsmState::Instantiated,
         FsmState::InitializationMode,
         FsmState::StepComplete,
@@ -46,9 +75,46 @@ impl FsmState {
         FsmState::Error,
         FsmState::Fatal,
     ];
+    pub const FMI3: [FsmState; 9] = [
+        FsmState::Instantiated,
+        FsmState::InitializationMode,
+        FsmState::EventMode,
+        FsmState::StepMode,
+        FsmState::StepDiscarded,
+        FsmState::IntermediateUpdateMode,
+        FsmState::Terminated,
+        FsmState::Error,
+        FsmState::Fatal,
+    ];
 
     pub fn from_bits(bits: u32) -> Option<FsmState> {
         FsmState::ALL.into_iter().find(|s| *s as u32 == bits)
+    }
+
+    /// This state as an FMI 2.0 instance knows it (a state restored from the other
+    /// version: step mode is step complete, step discarded is step failed, and event
+    /// mode, between steps with nothing pending here, is step complete).
+    pub fn for_fmi2(self) -> FsmState {
+        match self {
+            FsmState::StepMode | FsmState::EventMode | FsmState::IntermediateUpdateMode => {
+                FsmState::StepComplete
+            }
+            FsmState::StepDiscarded => FsmState::StepFailed,
+            other => other,
+        }
+    }
+
+    /// This state as an FMI 3.0 instance knows it (step complete is step mode, where a
+    /// step may be taken; step failed is step discarded).
+    pub fn for_fmi3(self) -> FsmState {
+        match self {
+            FsmState::StepComplete | FsmState::StepInProgress | FsmState::StepCanceled => {
+                FsmState::StepMode
+            }
+            FsmState::StepFailed => FsmState::StepDiscarded,
+            FsmState::IntermediateUpdateMode => FsmState::StepMode,
+            other => other,
+        }
     }
 }
 
@@ -86,6 +152,12 @@ pub struct InstanceData {
     pub last_successful_time: f64,
     /// The status of the last `fmi2DoStep`.
     pub last_step_status: i32,
+    /// Parameter `early_return_at_stick_slip`: FMI 3.0 early return also at stick/slip
+    /// changes, not only at touch-downs and separations.
+    pub early_return_stick_slip: bool,
+    /// FMI 3.0: a step ended at an event that `fmi3UpdateDiscreteStates` has not yet
+    /// reported.
+    pub event_pending: bool,
 }
 
 /// The paper's impact: 10 m/s at 30 degrees from the normal, starting at (0, 0).
@@ -113,6 +185,8 @@ impl Default for InstanceData {
             stop_time: None,
             last_successful_time: 0.0,
             last_step_status: 0,
+            early_return_stick_slip: false,
+            event_pending: false,
         };
         data.derived = derive(&data.model);
         data

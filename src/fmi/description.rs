@@ -41,11 +41,21 @@ fn fnv1a_128(bytes: &[u8]) -> u128 {
 /// time, so that fmi2Instantiate compares with a constant instead of hashing the table
 /// (53 us a call). `package_fmu` refuses to package when it differs from `guid()`, and a
 /// test keeps the committed file equal to the generated one.
-pub const COMMITTED_GUID: &str =
-    guid_attribute(include_str!("../../modelDescription/modelDescription.xml"));
+pub const COMMITTED_GUID: &str = attribute(
+    include_str!("../../modelDescription/modelDescription.xml"),
+    b" guid=\"",
+);
 
-const fn guid_attribute(xml: &str) -> &str {
-    let (b, key) = (xml.as_bytes(), b" guid=\"");
+/// The FMI 3.0 `instantiationToken` of the committed
+/// `modelDescription/fmi3/modelDescription.xml`: the same table hash as the GUID.
+pub const COMMITTED_INSTANTIATION_TOKEN: &str = attribute(
+    include_str!("../../modelDescription/fmi3/modelDescription.xml"),
+    b" instantiationToken=\"",
+);
+
+/// The value of the first attribute `key` (` name="`) in `xml`, at compile time.
+const fn attribute<'a>(xml: &'a str, key: &[u8]) -> &'a str {
+    let b = xml.as_bytes();
     let mut i = 0;
     while i + key.len() < b.len() {
         let mut j = 0;
@@ -61,12 +71,12 @@ const fn guid_attribute(xml: &str) -> &str {
             let (value, _) = rest.split_at(end);
             return match std::str::from_utf8(value) {
                 Ok(v) => v,
-                Err(_) => panic!("the guid attribute is not UTF-8"),
+                Err(_) => panic!("the attribute is not UTF-8"),
             };
         }
         i += 1;
     }
-    panic!("modelDescription.xml has no guid attribute")
+    panic!("the model description lacks the attribute")
 }
 
 /// The GUID: a hash of the model name, version, log categories and the variable table.
@@ -151,13 +161,13 @@ struct CoSimulation {
 }
 
 #[derive(Serialize)]
-struct UnitDefinitions {
+pub(super) struct UnitDefinitions {
     #[serde(rename = "Unit")]
     units: Vec<Unit>,
 }
 
 #[derive(Serialize)]
-struct Unit {
+pub(super) struct Unit {
     #[serde(rename = "@name")]
     name: &'static str,
     #[serde(rename = "BaseUnit")]
@@ -167,7 +177,7 @@ struct Unit {
 }
 
 #[derive(Serialize, Default)]
-struct BaseUnit {
+pub(super) struct BaseUnit {
     #[serde(rename = "@kg", skip_serializing_if = "Option::is_none")]
     kg: Option<i32>,
     #[serde(rename = "@m", skip_serializing_if = "Option::is_none")]
@@ -179,7 +189,7 @@ struct BaseUnit {
 }
 
 #[derive(Serialize)]
-struct DisplayUnit {
+pub(super) struct DisplayUnit {
     #[serde(rename = "@name")]
     name: &'static str,
     #[serde(rename = "@factor")]
@@ -217,13 +227,13 @@ struct Item {
 }
 
 #[derive(Serialize)]
-struct LogCategories {
+pub(super) struct LogCategories {
     #[serde(rename = "Category")]
     categories: Vec<Category>,
 }
 
 #[derive(Serialize)]
-struct Category {
+pub(super) struct Category {
     #[serde(rename = "@name")]
     name: &'static str,
     #[serde(rename = "@description")]
@@ -231,7 +241,7 @@ struct Category {
 }
 
 #[derive(Serialize)]
-struct DefaultExperiment {
+pub(super) struct DefaultExperiment {
     #[serde(rename = "@startTime")]
     start: f64,
     #[serde(rename = "@stopTime")]
@@ -322,8 +332,8 @@ fn finite(v: f64) -> Option<f64> {
     v.is_finite().then_some(v)
 }
 
-fn build() -> ModelDescription {
-    let defaults = InstanceData::default();
+/// The unit definitions (the same in FMI 2.0 and 3.0).
+pub(super) fn units() -> UnitDefinitions {
     let unit = |name, base: BaseUnit| Unit {
         name,
         base,
@@ -416,6 +426,32 @@ fn build() -> ModelDescription {
             },
         ),
     ];
+    UnitDefinitions { units }
+}
+
+pub(super) fn log_categories() -> LogCategories {
+    LogCategories {
+        categories: LOG_CATEGORIES
+            .iter()
+            .map(|(name, description)| Category { name, description })
+            .collect(),
+    }
+}
+
+pub(super) fn default_experiment() -> DefaultExperiment {
+    DefaultExperiment {
+        start: 0.0,
+        stop: DEFAULT_STOP_TIME,
+        step: DEFAULT_STEP_SIZE,
+    }
+}
+
+pub(super) const DESCRIPTION: &str = "Impact of a point mass on a rough plane: normal and tangential spring-dashpots with a friction cap \
+                      (Nishimura, tangential damping for point-mass rockfall analysis)";
+pub(super) const AUTHOR: &str = "PointMassImpact developers";
+
+fn build() -> ModelDescription {
+    let defaults = InstanceData::default();
     let mut types = Vec::new();
     for v in VARIABLES {
         if let Access::Enumeration {
@@ -463,7 +499,7 @@ fn build() -> ModelDescription {
                     declared_type: type_name,
                     start: get(&defaults),
                 },
-                Access::Boolean { get } => TypeElement::Boolean {
+                Access::Boolean { get, .. } => TypeElement::Boolean {
                     start: with_start.then(|| get(&defaults)),
                 },
                 Access::Str { get } => TypeElement::String {
@@ -500,9 +536,8 @@ fn build() -> ModelDescription {
         fmi_version: "2.0",
         model_name: MODEL_NAME,
         guid: guid(),
-        description: "Impact of a point mass on a rough plane: normal and tangential spring-dashpots with a friction cap \
-                      (Nishimura, tangential damping for point-mass rockfall analysis)",
-        author: "PointMassImpact developers",
+        description: DESCRIPTION,
+        author: AUTHOR,
         version: MODEL_VERSION,
         generation_tool: format!("PointMassImpact {MODEL_VERSION} (Rust)"),
         naming: "flat",
@@ -520,19 +555,10 @@ fn build() -> ModelDescription {
             serialize_state: true,
             directional_derivative: false,
         },
-        units: UnitDefinitions { units },
+        units: units(),
         types: TypeDefinitions { types },
-        log_categories: LogCategories {
-            categories: LOG_CATEGORIES
-                .iter()
-                .map(|(name, description)| Category { name, description })
-                .collect(),
-        },
-        default_experiment: DefaultExperiment {
-            start: 0.0,
-            stop: DEFAULT_STOP_TIME,
-            step: DEFAULT_STEP_SIZE,
-        },
+        log_categories: log_categories(),
+        default_experiment: default_experiment(),
         variables: ModelVariables { variables },
         structure: ModelStructure {
             outputs: Unknowns {

@@ -1,7 +1,6 @@
 //! The one error type of the FMI layer; each variant knows its status and its message.
 
 use super::data::FsmState;
-use super::variables::BaseType;
 use std::fmt;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -26,7 +25,8 @@ pub enum FmiError {
     },
     UnknownReference {
         function: &'static str,
-        base: BaseType,
+        /// The type as the function's API names it.
+        type_name: &'static str,
         vr: u32,
     },
     NotFinite {
@@ -56,11 +56,18 @@ pub enum FmiError {
     },
     /// A step the model could not complete: fmi2Discard, the state as before the step.
     StepDiscarded {
+        function: &'static str,
         message: String,
     },
     NotProvided {
         function: &'static str,
         capability: &'static str,
+    },
+    /// A function of an interface type or feature this FMU does not have (FMI 3.0's
+    /// Model Exchange, Scheduled Execution, clocks, configuration mode).
+    NotApplicable {
+        function: &'static str,
+        reason: &'static str,
     },
     StatusUnavailable {
         function: &'static str,
@@ -95,11 +102,14 @@ impl fmt::Display for FmiError {
             FmiError::NotAllowed { function, state } => {
                 write!(f, "{function}: not allowed in state {}", state.name())
             }
-            FmiError::UnknownReference { function, base, vr } => {
+            FmiError::UnknownReference {
+                function,
+                type_name,
+                vr,
+            } => {
                 write!(
                     f,
-                    "{function}: unknown value reference {vr} for type {}",
-                    base.name()
+                    "{function}: unknown value reference {vr} for type {type_name}"
                 )
             }
             FmiError::NotFinite {
@@ -134,7 +144,7 @@ impl fmt::Display for FmiError {
             | FmiError::Model { function, message } => {
                 write!(f, "{function}: {message}")
             }
-            FmiError::StepDiscarded { message } => write!(f, "fmi2DoStep: {message}"),
+            FmiError::StepDiscarded { function, message } => write!(f, "{function}: {message}"),
             FmiError::NotProvided {
                 function,
                 capability,
@@ -143,6 +153,9 @@ impl fmt::Display for FmiError {
                     f,
                     "{function}: not provided (the model description declares {capability} = false)"
                 )
+            }
+            FmiError::NotApplicable { function, reason } => {
+                write!(f, "{function}: not applicable: {reason}")
             }
             FmiError::StatusUnavailable { function, kind } => {
                 write!(

@@ -11,7 +11,7 @@ use super::description::{COMMITTED_GUID, MODEL_NAME};
 use super::error::{FmiError, Status};
 use super::instance::{Instance, Logger, Snapshot, mask};
 use super::serialize;
-use super::variables::BaseType;
+use super::variables::{ApiType, BaseType};
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
@@ -31,7 +31,7 @@ pub struct CallbackFunctions {
 
 const FMI2_CO_SIMULATION: c_int = 1;
 
-fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
+pub(super) fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
     if let Some(s) = payload.downcast_ref::<&str>() {
         (*s).to_string()
     } else if let Some(s) = payload.downcast_ref::<String>() {
@@ -43,7 +43,7 @@ fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
 
 /// Runs `body` on the instance behind `c`: NULL gives fmi2Error, an error is logged and
 /// moves the state machine, a panic is caught and gives fmi2Fatal.
-fn call(
+pub(super) fn call(
     c: Component,
     function: &'static str,
     body: impl FnOnce(&mut Instance) -> Result<Status, FmiError>,
@@ -69,7 +69,7 @@ fn call(
 
 /// An input array: `n = 0` gives an empty slice whatever the pointer, NULL with `n > 0`
 /// an error.
-unsafe fn slice<'a, T>(
+pub(super) unsafe fn slice<'a, T>(
     p: *const T,
     n: usize,
     function: &'static str,
@@ -86,7 +86,7 @@ unsafe fn slice<'a, T>(
 }
 
 /// An output array, as `slice`.
-unsafe fn slice_mut<'a, T>(
+pub(super) unsafe fn slice_mut<'a, T>(
     p: *mut T,
     n: usize,
     function: &'static str,
@@ -103,7 +103,7 @@ unsafe fn slice_mut<'a, T>(
 }
 
 /// A single output value.
-unsafe fn out<'a, T>(
+pub(super) unsafe fn out<'a, T>(
     p: *mut T,
     function: &'static str,
     argument: &'static str,
@@ -113,7 +113,7 @@ unsafe fn out<'a, T>(
 }
 
 /// A C string argument.
-unsafe fn string<'a>(
+pub(super) unsafe fn string<'a>(
     p: *const c_char,
     function: &'static str,
     argument: &'static str,
@@ -125,23 +125,23 @@ unsafe fn string<'a>(
     Ok(unsafe { CStr::from_ptr(p) })
 }
 
-fn ok(_: ()) -> Status {
+pub(super) fn ok(_: ()) -> Status {
     Status::Ok
 }
 
-#[unsafe(no_mangle)]
+#[cfg_attr(not(feature = "fmi3"), unsafe(no_mangle))]
 pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
     c"default".as_ptr()
 }
 
-#[unsafe(no_mangle)]
+#[cfg_attr(not(feature = "fmi3"), unsafe(no_mangle))]
 pub extern "C" fn fmi2GetVersion() -> *const c_char {
     c"2.0".as_ptr()
 }
 
 /// # Safety
 /// `categories` points to `n` C strings (or `n = 0`); `c` comes from `fmi2Instantiate`.
-#[unsafe(no_mangle)]
+#[cfg_attr(not(feature = "fmi3"), unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi2SetDebugLogging(
     c: Component,
     logging_on: c_int,
@@ -161,7 +161,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
 
 /// # Safety
 /// Arguments as in the FMI 2.0 standard; `functions` points to a callbacks struct.
-#[unsafe(no_mangle)]
+#[cfg_attr(not(feature = "fmi3"), unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi2Instantiate(
     instance_name: *const c_char,
     fmu_type: c_int,
@@ -230,7 +230,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
 
 /// # Safety
 /// `c` comes from `fmi2Instantiate` and is not used afterwards.
-#[unsafe(no_mangle)]
+#[cfg_attr(not(feature = "fmi3"), unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi2FreeInstance(c: Component) {
     if c.is_null() {
         return;
@@ -243,7 +243,7 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: Component) {
 
 /// # Safety
 /// `c` comes from `fmi2Instantiate`.
-#[unsafe(no_mangle)]
+#[cfg_attr(not(feature = "fmi3"), unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi2SetupExperiment(
     c: Component,
     tolerance_defined: c_int,
@@ -264,7 +264,7 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
 
 /// # Safety
 /// `c` comes from `fmi2Instantiate`.
-#[unsafe(no_mangle)]
+#[cfg_attr(not(feature = "fmi3"), unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Component) -> Status_ {
     call(c, "fmi2EnterInitializationMode", |i| {
         i.enter_initialization_mode().map(ok)
@@ -273,7 +273,7 @@ pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Component) -> Status_ {
 
 /// # Safety
 /// `c` comes from `fmi2Instantiate`.
-#[unsafe(no_mangle)]
+#[cfg_attr(not(feature = "fmi3"), unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Component) -> Status_ {
     call(c, "fmi2ExitInitializationMode", |i| {
         i.exit_initialization_mode().map(ok)
@@ -282,14 +282,14 @@ pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Component) -> Status_ {
 
 /// # Safety
 /// `c` comes from `fmi2Instantiate`.
-#[unsafe(no_mangle)]
+#[cfg_attr(not(feature = "fmi3"), unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi2Terminate(c: Component) -> Status_ {
     call(c, "fmi2Terminate", |i| i.terminate().map(ok))
 }
 
 /// # Safety
 /// `c` comes from `fmi2Instantiate`.
-#[unsafe(no_mangle)]
+#[cfg_attr(not(feature = "fmi3"), unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi2Reset(c: Component) -> Status_ {
     call(c, "fmi2Reset", |i| i.reset().map(ok))
 }
@@ -298,7 +298,7 @@ macro_rules! getter {
     ($fname:ident, $name:literal, $t:ty, $method:ident) => {
         /// # Safety
         /// `vr` and `value` point to `nvr` elements; `c` comes from `fmi2Instantiate`.
-        #[unsafe(no_mangle)]
+        #[cfg_attr(not(feature = "fmi3"), unsafe(no_mangle))]
         pub unsafe extern "C" fn $fname(
             c: Component,
             vr: *const u32,
@@ -321,7 +321,7 @@ getter!(fmi2GetString, "fmi2GetString", *const c_char, get_string);
 
 /// # Safety
 /// `vr` and `value` point to `nvr` elements; `c` comes from `fmi2Instantiate`.
-#[unsafe(no_mangle)]
+#[cfg_attr(not(feature = "fmi3"), unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi2SetReal(
     c: Component,
     vr: *const u32,
@@ -338,7 +338,7 @@ pub unsafe extern "C" fn fmi2SetReal(
 
 /// # Safety
 /// `vr` and `value` point to `nvr` elements; `c` comes from `fmi2Instantiate`.
-#[unsafe(no_mangle)]
+#[cfg_attr(not(feature = "fmi3"), unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi2SetInteger(
     c: Component,
     vr: *const u32,
@@ -355,7 +355,7 @@ pub unsafe extern "C" fn fmi2SetInteger(
 
 /// # Safety
 /// `vr` and `value` point to `nvr` elements; `c` comes from `fmi2Instantiate`.
-#[unsafe(no_mangle)]
+#[cfg_attr(not(feature = "fmi3"), unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi2SetBoolean(
     c: Component,
     vr: *const u32,
@@ -365,14 +365,14 @@ pub unsafe extern "C" fn fmi2SetBoolean(
     const F: &str = "fmi2SetBoolean";
     call(c, F, |i| {
         let vrs = unsafe { slice(vr, nvr, F, "vr") }?;
-        unsafe { slice(value, nvr, F, "value") }?;
-        i.set_read_only(F, BaseType::Boolean, vrs).map(ok)
+        let values = unsafe { slice(value, nvr, F, "value") }?;
+        i.set_boolean(vrs, values).map(ok)
     })
 }
 
 /// # Safety
 /// `vr` and `value` point to `nvr` elements; `c` comes from `fmi2Instantiate`.
-#[unsafe(no_mangle)]
+#[cfg_attr(not(feature = "fmi3"), unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi2SetString(
     c: Component,
     vr: *const u32,
@@ -385,12 +385,13 @@ pub unsafe extern "C" fn fmi2SetString(
         for &p in unsafe { slice(value, nvr, F, "value") }? {
             unsafe { string(p, F, "value[i]") }?;
         }
-        i.set_read_only(F, BaseType::String, vrs).map(ok)
+        i.set_read_only(F, mask::SET, ApiType::fmi2(BaseType::String), vrs)
+            .map(ok)
     })
 }
 
 /// The snapshot behind an FMU state pointer, refusing NULL and foreign pointers.
-unsafe fn snapshot<'a>(
+pub(super) unsafe fn snapshot<'a>(
     state: FmuState,
     function: &'static str,
 ) -> Result<&'a mut Snapshot, FmiError> {
@@ -409,7 +410,7 @@ unsafe fn snapshot<'a>(
 }
 
 /// Stores `data` in `*slot`, reusing the snapshot there if there is one.
-unsafe fn store(
+pub(super) unsafe fn store(
     slot: &mut FmuState,
     data: super::data::InstanceData,
     function: &'static str,
@@ -424,7 +425,7 @@ unsafe fn store(
 
 /// # Safety
 /// `state` points to an `fmi2FMUstate` (NULL or one from this FMU).
-#[unsafe(no_mangle)]
+#[cfg_attr(not(feature = "fmi3"), unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: Component, state: *mut FmuState) -> Status_ {
     const F: &str = "fmi2GetFMUstate";
     call(c, F, |i| {
@@ -436,19 +437,20 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: Component, state: *mut FmuState) -> 
 
 /// # Safety
 /// `state` comes from this FMU.
-#[unsafe(no_mangle)]
+#[cfg_attr(not(feature = "fmi3"), unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: Component, state: FmuState) -> Status_ {
     const F: &str = "fmi2SetFMUstate";
     call(c, F, |i| {
         i.check_state(F, mask::FMU_STATE)?;
-        i.data = unsafe { snapshot(state, F) }?.data;
+        let data = unsafe { snapshot(state, F) }?.data;
+        i.adopt(data);
         Ok(Status::Ok)
     })
 }
 
 /// # Safety
 /// `state` points to an `fmi2FMUstate` (NULL or one from this FMU).
-#[unsafe(no_mangle)]
+#[cfg_attr(not(feature = "fmi3"), unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: Component, state: *mut FmuState) -> Status_ {
     const F: &str = "fmi2FreeFMUstate";
     call(c, F, |i| {
@@ -466,7 +468,7 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(c: Component, state: *mut FmuState) ->
 
 /// # Safety
 /// `state` comes from this FMU; `size` is writable.
-#[unsafe(no_mangle)]
+#[cfg_attr(not(feature = "fmi3"), unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     c: Component,
     state: FmuState,
@@ -483,7 +485,7 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
 
 /// # Safety
 /// `state` comes from this FMU; `bytes` has room for `size` bytes.
-#[unsafe(no_mangle)]
+#[cfg_attr(not(feature = "fmi3"), unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi2SerializeFMUstate(
     c: Component,
     state: FmuState,
@@ -511,7 +513,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
 
 /// # Safety
 /// `bytes` points to `size` bytes; `state` points to an `fmi2FMUstate`.
-#[unsafe(no_mangle)]
+#[cfg_attr(not(feature = "fmi3"), unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     c: Component,
     bytes: *const u8,
@@ -533,7 +535,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
 
 /// # Safety
 /// `c` comes from `fmi2Instantiate`.
-#[unsafe(no_mangle)]
+#[cfg_attr(not(feature = "fmi3"), unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     c: Component,
     _unknown: *const u32,
@@ -554,7 +556,7 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
 
 /// # Safety
 /// `c` comes from `fmi2Instantiate`.
-#[unsafe(no_mangle)]
+#[cfg_attr(not(feature = "fmi3"), unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     c: Component,
     _vr: *const u32,
@@ -573,7 +575,7 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
 
 /// # Safety
 /// `c` comes from `fmi2Instantiate`.
-#[unsafe(no_mangle)]
+#[cfg_attr(not(feature = "fmi3"), unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     c: Component,
     _vr: *const u32,
@@ -592,7 +594,7 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
 
 /// # Safety
 /// `c` comes from `fmi2Instantiate`.
-#[unsafe(no_mangle)]
+#[cfg_attr(not(feature = "fmi3"), unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi2DoStep(
     c: Component,
     current_communication_point: f64,
@@ -607,7 +609,7 @@ pub unsafe extern "C" fn fmi2DoStep(
 
 /// # Safety
 /// `c` comes from `fmi2Instantiate`.
-#[unsafe(no_mangle)]
+#[cfg_attr(not(feature = "fmi3"), unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi2CancelStep(c: Component) -> Status_ {
     // Steps are never asynchronous, so there is never a step in progress to cancel.
     call(c, "fmi2CancelStep", |i| {
@@ -621,7 +623,7 @@ const TERMINATED: c_int = 3;
 
 /// # Safety
 /// `value` is writable; `c` comes from `fmi2Instantiate`.
-#[unsafe(no_mangle)]
+#[cfg_attr(not(feature = "fmi3"), unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi2GetStatus(c: Component, kind: c_int, value: *mut c_int) -> Status_ {
     const F: &str = "fmi2GetStatus";
     call(c, F, |i| {
@@ -637,7 +639,7 @@ pub unsafe extern "C" fn fmi2GetStatus(c: Component, kind: c_int, value: *mut c_
 
 /// # Safety
 /// `value` is writable; `c` comes from `fmi2Instantiate`.
-#[unsafe(no_mangle)]
+#[cfg_attr(not(feature = "fmi3"), unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi2GetRealStatus(c: Component, kind: c_int, value: *mut f64) -> Status_ {
     const F: &str = "fmi2GetRealStatus";
     call(c, F, |i| {
@@ -653,7 +655,7 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: Component, kind: c_int, value: *mu
 
 /// # Safety
 /// `value` is writable; `c` comes from `fmi2Instantiate`.
-#[unsafe(no_mangle)]
+#[cfg_attr(not(feature = "fmi3"), unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi2GetIntegerStatus(
     c: Component,
     kind: c_int,
@@ -669,7 +671,7 @@ pub unsafe extern "C" fn fmi2GetIntegerStatus(
 
 /// # Safety
 /// `value` is writable; `c` comes from `fmi2Instantiate`.
-#[unsafe(no_mangle)]
+#[cfg_attr(not(feature = "fmi3"), unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi2GetBooleanStatus(
     c: Component,
     kind: c_int,
@@ -690,7 +692,7 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
 
 /// # Safety
 /// `value` is writable; `c` comes from `fmi2Instantiate`.
-#[unsafe(no_mangle)]
+#[cfg_attr(not(feature = "fmi3"), unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi2GetStringStatus(
     c: Component,
     kind: c_int,

@@ -11,8 +11,8 @@
 use super::data::{FsmState, InstanceData};
 use super::description::LOG_CATEGORIES;
 use super::error::{FmiError, Status};
-use super::variables::{self, Access, BaseType, Variable};
-use crate::model::Event;
+use super::variables::{self, Access, ApiType, BaseType, Variable};
+use crate::model::{Event, StopAt};
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
 use std::io::Write;
 
@@ -60,6 +60,81 @@ pub mod mask {
     pub const GET_STATUS: u32 = m(&[StepComplete, StepInProgress, StepFailed, Terminated]);
 }
 
+/// FMI 3.0's masks (co-simulation, over the states this FMU can be in).
+pub mod mask3 {
+    use super::FsmState::*;
+    const fn m(states: &[super::FsmState]) -> u32 {
+        let mut bits = 0;
+        let mut i = 0;
+        while i < states.len() {
+            bits |= states[i] as u32;
+            i += 1;
+        }
+        bits
+    }
+    /// Every state of an FMI 3.0 instance but fatal.
+    pub const ANY: u32 = m(&[
+        Instantiated,
+        InitializationMode,
+        EventMode,
+        StepMode,
+        StepDiscarded,
+        IntermediateUpdateMode,
+        Terminated,
+        Error,
+    ]);
+    /// Not inside a call of intermediateUpdate (the step is under way).
+    const BETWEEN_CALLS: u32 = ANY & !(IntermediateUpdateMode as u32);
+    pub const SET_DEBUG_LOGGING: u32 = ANY;
+    pub const ENTER_INITIALIZATION_MODE: u32 = m(&[Instantiated]);
+    pub const EXIT_INITIALIZATION_MODE: u32 = m(&[InitializationMode]);
+    pub const ENTER_EVENT_MODE: u32 = m(&[StepMode]);
+    pub const TERMINATE: u32 = m(&[EventMode, StepMode, StepDiscarded]);
+    pub const RESET: u32 = BETWEEN_CALLS;
+    /// From initialization on (values are computed at initialization), and not inside
+    /// intermediateUpdate (which this FMU calls with intermediateVariableGetAllowed false).
+    pub const GET: u32 = BETWEEN_CALLS & !(Instantiated as u32);
+    pub const SET: u32 = m(&[Instantiated, InitializationMode, EventMode, StepMode]);
+    pub const FMU_STATE: u32 = BETWEEN_CALLS;
+    pub const UPDATE_DISCRETE_STATES: u32 = m(&[EventMode]);
+    pub const ENTER_STEP_MODE: u32 = m(&[EventMode]);
+    pub const DO_STEP: u32 = m(&[StepMode]);
+    /// Functions of other interface types or capabilities: every live state, so that
+    /// the refusal names the missing capability rather than the state.
+    pub const NOT_PROVIDED: u32 = ANY;
+}
+
+/// The FMI version an instance was made through.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Api {
+    Fmi2,
+    Fmi3,
+}
+
+/// The `logMessage` callback of FMI 3.0 (not variadic: the message is plain text).
+pub type LogMessage3 = unsafe extern "C" fn(*mut c_void, c_int, *const c_char, *const c_char);
+
+/// FMI 3.0's `intermediateUpdate` callback; `fmi3Boolean` is C's `bool`, passed and
+/// pointed to here as a byte.
+pub type IntermediateUpdate3 =
+    unsafe extern "C" fn(*mut c_void, f64, u8, u8, u8, u8, *mut u8, *mut f64);
+
+/// Where messages go: FMI 2.0's printf-style logger or FMI 3.0's `logMessage` (which the
+/// master may leave NULL).
+#[derive(Clone, Copy)]
+pub enum LogSink {
+    Fmi2(Logger),
+    Fmi3(Option<LogMessage3>),
+}
+
+/// What an FMI 3.0 master chose at instantiation.
+#[derive(Clone, Copy, Default)]
+pub struct Fmi3Options {
+    pub event_mode_used: bool,
+    pub early_return_allowed: bool,
+    pub intermediate_update: Option<IntermediateUpdate3>,
+}
+
 /// The logger callback of `fmi2CallbackFunctions` (variadic, printf-style).
 pub type Logger =
     unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, ...);
@@ -78,10 +153,14 @@ pub struct LogFlags {
 pub struct Instance {
     pub name: CString,
     pub resource_location: String,
-    pub logger: Logger,
+    pub logger: LogSink,
     pub environment: *mut c_void,
     pub log: LogFlags,
     pub data: InstanceData,
+    pub api: Api,
+    pub fmi3: Fmi3Options,
+    /// A call from inside FMI 3.0's intermediateUpdate failed: the step stops there.
+    pub callback_failed: bool,
 }
 
 /// A stored FMU state as handed to the master: a tag, so that a foreign pointer is
@@ -124,9 +203,10 @@ impl Write for MessageBuffer {
     }
 }
 
-/// Sends one message through the logger, always as the argument of a "%s" format.
+/// Sends one message through the logger: FMI 2.0's always as the argument of a "%s"
+/// format, FMI 3.0's as plain text.
 fn send(
-    logger: Logger,
+    logger: LogSink,
     env: *mut c_void,
     name: &CStr,
     status: Status,
@@ -142,18 +222,30 @@ fn send(
         let _ = buf.write(&[if b == 0 { b'?' } else { b }]);
     }
     buf.bytes[buf.len] = 0;
-    // SAFETY: the logger comes from the master's callbacks, checked non-NULL at
-    // instantiation; every string is NUL-terminated and outlives the call.
-    unsafe {
-        logger(
-            env,
-            name.as_ptr(),
-            status as c_int,
-            category.as_ptr(),
-            c"%s".as_ptr(),
-            buf.bytes.as_ptr() as *const c_char,
-        )
-    };
+    match logger {
+        // SAFETY: the logger comes from the master's callbacks, checked non-NULL at
+        // instantiation; every string is NUL-terminated and outlives the call.
+        LogSink::Fmi2(logger) => unsafe {
+            logger(
+                env,
+                name.as_ptr(),
+                status as c_int,
+                category.as_ptr(),
+                c"%s".as_ptr(),
+                buf.bytes.as_ptr() as *const c_char,
+            )
+        },
+        // SAFETY: as above; FMI 3.0 passes the message as it is, with no format.
+        LogSink::Fmi3(Some(log)) => unsafe {
+            log(
+                env,
+                status as c_int,
+                category.as_ptr(),
+                buf.bytes.as_ptr() as *const c_char,
+            )
+        },
+        LogSink::Fmi3(None) => {}
+    }
 }
 
 fn event_message(e: &Event, out: &mut MessageBuffer) {
@@ -211,6 +303,22 @@ impl Instance {
         environment: *mut c_void,
         logging_on: bool,
     ) -> Instance {
+        Self::with_sink(
+            name,
+            resource_location,
+            LogSink::Fmi2(logger),
+            environment,
+            logging_on,
+        )
+    }
+
+    fn with_sink(
+        name: CString,
+        resource_location: String,
+        logger: LogSink,
+        environment: *mut c_void,
+        logging_on: bool,
+    ) -> Instance {
         Instance {
             name,
             resource_location,
@@ -224,6 +332,58 @@ impl Instance {
                 all: logging_on,
             },
             data: InstanceData::default(),
+            api: Api::Fmi2,
+            fmi3: Fmi3Options::default(),
+            callback_failed: false,
+        }
+    }
+
+    /// An FMI 3.0 instance.
+    pub fn new_fmi3(
+        name: CString,
+        resource_location: String,
+        logger: Option<LogMessage3>,
+        environment: *mut c_void,
+        logging_on: bool,
+        options: Fmi3Options,
+    ) -> Instance {
+        Instance {
+            api: Api::Fmi3,
+            fmi3: options,
+            ..Self::with_sink(
+                name,
+                resource_location,
+                LogSink::Fmi3(logger),
+                environment,
+                logging_on,
+            )
+        }
+    }
+
+    /// Takes the data of an FMU state, its instance state as this version knows it.
+    pub fn adopt(&mut self, mut data: InstanceData) {
+        data.fsm = match self.api {
+            Api::Fmi2 => data.fsm.for_fmi2(),
+            Api::Fmi3 => match data.fsm.for_fmi3() {
+                FsmState::EventMode if !self.fmi3.event_mode_used => FsmState::StepMode,
+                other => other,
+            },
+        };
+        if self.api == Api::Fmi2 || !self.fmi3.event_mode_used {
+            data.event_pending = false;
+        }
+        self.data = data;
+    }
+
+    /// The early-return events of this instance's steps.
+    pub fn stop_at(&self) -> StopAt {
+        if self.fmi3.early_return_allowed || self.fmi3.intermediate_update.is_some() {
+            StopAt {
+                impacts: true,
+                stick_slip: self.data.early_return_stick_slip,
+            }
+        } else {
+            StopAt::NEVER
         }
     }
 
@@ -256,8 +416,19 @@ impl Instance {
             c"logStatusError"
         };
         self.log(status, category, &err.to_string());
+        if self.data.fsm == IntermediateUpdateMode && !matches!(err, FmiError::Panic { .. }) {
+            // Inside intermediateUpdate the step is under way: fmi3DoStep fails when
+            // the callback returns, and the instance stays where the step needs it.
+            self.callback_failed = true;
+            return status;
+        }
         match err {
-            FmiError::StepDiscarded { .. } => self.data.fsm = StepFailed,
+            FmiError::StepDiscarded { .. } => {
+                self.data.fsm = match self.api {
+                    Api::Fmi2 => StepFailed,
+                    Api::Fmi3 => StepDiscarded,
+                }
+            }
             FmiError::StatusUnavailable { .. } => {}
             FmiError::Panic { .. } => self.data.fsm = Fatal,
             _ => {
@@ -280,8 +451,11 @@ impl Instance {
     }
 
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&CStr]) -> Result<(), FmiError> {
-        const F: &str = "fmi2SetDebugLogging";
-        self.check_state(F, mask::SET_DEBUG_LOGGING)?;
+        let (f, allowed) = match self.api {
+            Api::Fmi2 => ("fmi2SetDebugLogging", mask::SET_DEBUG_LOGGING),
+            Api::Fmi3 => ("fmi3SetDebugLogging", mask3::SET_DEBUG_LOGGING),
+        };
+        self.check_state(f, allowed)?;
         let mut flags = self.log;
         if categories.is_empty() {
             flags = LogFlags {
@@ -300,7 +474,7 @@ impl Instance {
                 other => {
                     let names: Vec<&str> = LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
                     return Err(FmiError::InvalidArgument {
-                        function: F,
+                        function: f,
                         message: format!(
                             "unknown log category \"{}\": allowed {}",
                             String::from_utf8_lossy(other),
@@ -322,9 +496,21 @@ impl Instance {
     ) -> Result<(), FmiError> {
         const F: &str = "fmi2SetupExperiment";
         self.check_state(F, mask::SETUP_EXPERIMENT)?;
+        self.experiment(F, tolerance, start, stop)
+    }
+
+    /// Checks and stores the experiment (FMI 2.0's fmi2SetupExperiment, FMI 3.0's
+    /// fmi3EnterInitializationMode).
+    pub fn experiment(
+        &mut self,
+        function: &'static str,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> Result<(), FmiError> {
         if !start.is_finite() {
             return Err(FmiError::NotFinite {
-                function: F,
+                function,
                 variable: "startTime",
                 value: start,
             });
@@ -332,7 +518,7 @@ impl Instance {
         if let Some(t) = tolerance {
             if !(t.is_finite() && t > 0.0) {
                 return Err(FmiError::OutOfRange {
-                    function: F,
+                    function,
                     variable: "tolerance",
                     value: t.to_string(),
                     range: "(0, inf)".into(),
@@ -342,7 +528,7 @@ impl Instance {
         if let Some(stop) = stop {
             if !(stop.is_finite() && stop >= start) {
                 return Err(FmiError::OutOfRange {
-                    function: F,
+                    function,
                     variable: "stopTime",
                     value: stop.to_string(),
                     range: format!("[startTime = {start}, inf)"),
@@ -356,10 +542,17 @@ impl Instance {
     }
 
     pub fn enter_initialization_mode(&mut self) -> Result<(), FmiError> {
-        self.check_state(
-            "fmi2EnterInitializationMode",
-            mask::ENTER_INITIALIZATION_MODE,
-        )?;
+        let (f, allowed) = match self.api {
+            Api::Fmi2 => (
+                "fmi2EnterInitializationMode",
+                mask::ENTER_INITIALIZATION_MODE,
+            ),
+            Api::Fmi3 => (
+                "fmi3EnterInitializationMode",
+                mask3::ENTER_INITIALIZATION_MODE,
+            ),
+        };
+        self.check_state(f, allowed)?;
         self.data.fsm = InitializationMode;
         Ok(())
     }
@@ -372,103 +565,123 @@ impl Instance {
     }
 
     pub fn exit_initialization_mode(&mut self) -> Result<(), FmiError> {
-        const F: &str = "fmi2ExitInitializationMode";
-        self.check_state(F, mask::EXIT_INITIALIZATION_MODE)?;
-        self.refresh(F)?;
+        let (f, allowed) = match self.api {
+            Api::Fmi2 => ("fmi2ExitInitializationMode", mask::EXIT_INITIALIZATION_MODE),
+            Api::Fmi3 => (
+                "fmi3ExitInitializationMode",
+                mask3::EXIT_INITIALIZATION_MODE,
+            ),
+        };
+        self.check_state(f, allowed)?;
+        self.refresh(f)?;
         self.data.last_successful_time = self.data.time();
-        self.data.fsm = StepComplete;
+        self.data.fsm = match self.api {
+            Api::Fmi2 => StepComplete,
+            // FMI 3.0 co-simulation: event mode first if the master uses it.
+            Api::Fmi3 if self.fmi3.event_mode_used => EventMode,
+            Api::Fmi3 => StepMode,
+        };
         Ok(())
     }
 
     pub fn terminate(&mut self) -> Result<(), FmiError> {
-        self.check_state("fmi2Terminate", mask::TERMINATE)?;
+        let (f, allowed) = match self.api {
+            Api::Fmi2 => ("fmi2Terminate", mask::TERMINATE),
+            Api::Fmi3 => ("fmi3Terminate", mask3::TERMINATE),
+        };
+        self.check_state(f, allowed)?;
         self.data.fsm = Terminated;
         Ok(())
     }
 
     pub fn reset(&mut self) -> Result<(), FmiError> {
-        self.check_state("fmi2Reset", mask::RESET)?;
+        let (f, allowed) = match self.api {
+            Api::Fmi2 => ("fmi2Reset", mask::RESET),
+            Api::Fmi3 => ("fmi3Reset", mask3::RESET),
+        };
+        self.check_state(f, allowed)?;
         self.data = InstanceData::default();
         Ok(())
     }
 
-    fn lookup(
+    pub(super) fn lookup(
         function: &'static str,
-        base: BaseType,
+        ty: ApiType,
         vr: u32,
     ) -> Result<&'static Variable, FmiError> {
-        variables::find(base, vr).ok_or(FmiError::UnknownReference { function, base, vr })
+        variables::find_typed(ty, vr).ok_or(FmiError::UnknownReference {
+            function,
+            type_name: ty.name,
+            vr,
+        })
     }
 
-    /// Reads variables of one base type through `read`.
-    fn get_values<T>(
+    /// Reads variables of one type through `read`, in states `allowed`.
+    pub(super) fn get_values<T>(
         &mut self,
         function: &'static str,
-        base: BaseType,
+        allowed: u32,
+        ty: ApiType,
         vrs: &[u32],
         out: &mut [T],
         read: impl Fn(&Variable, &InstanceData) -> T,
     ) -> Result<(), FmiError> {
-        self.check_state(function, mask::GET)?;
+        self.check_state(function, allowed)?;
         // Every reference first: an unknown one leaves the output and the instance (its
         // model not yet rebuilt) untouched.
         for &vr in vrs {
-            Self::lookup(function, base, vr)?;
+            Self::lookup(function, ty, vr)?;
         }
         if matches!(self.data.fsm, InitializationMode) {
             self.refresh(function)?;
         }
         for (slot, &vr) in out.iter_mut().zip(vrs) {
-            *slot = read(Self::lookup(function, base, vr)?, &self.data);
+            *slot = read(Self::lookup(function, ty, vr)?, &self.data);
         }
         Ok(())
     }
 
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), FmiError> {
-        self.get_values("fmi2GetReal", BaseType::Real, vrs, out, |v, d| {
-            match v.access {
-                Access::Real { get, .. } => get(d),
-                _ => unreachable!("a Real reference"),
-            }
-        })
+        self.get_values(
+            "fmi2GetReal",
+            mask::GET,
+            ApiType::fmi2(BaseType::Real),
+            vrs,
+            out,
+            read_real,
+        )
     }
 
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Result<(), FmiError> {
         self.get_values(
             "fmi2GetInteger",
-            BaseType::Integer,
+            mask::GET,
+            ApiType::fmi2(BaseType::Integer),
             vrs,
             out,
-            |v, d| match v.access {
-                Access::Integer { get } | Access::Enumeration { get, .. } => get(d),
-                _ => unreachable!("an Integer reference"),
-            },
+            read_integer,
         )
     }
 
     pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [i32]) -> Result<(), FmiError> {
         self.get_values(
             "fmi2GetBoolean",
-            BaseType::Boolean,
+            mask::GET,
+            ApiType::fmi2(BaseType::Boolean),
             vrs,
             out,
-            |v, d| match v.access {
-                Access::Boolean { get } => i32::from(get(d)),
-                _ => unreachable!("a Boolean reference"),
-            },
+            |v, d| i32::from(read_boolean(v, d)),
         )
     }
 
     pub fn get_string(&mut self, vrs: &[u32], out: &mut [*const c_char]) -> Result<(), FmiError> {
         self.get_values(
             "fmi2GetString",
-            BaseType::String,
+            mask::GET,
+            ApiType::fmi2(BaseType::String),
             vrs,
             out,
-            |v, d| match v.access {
-                Access::Str { get } => get(d).as_ptr(),
-                _ => unreachable!("a String reference"),
-            },
+            read_string,
         )
     }
 
@@ -488,23 +701,25 @@ impl Instance {
     }
 
     /// Validates every value first, then applies them all: an error changes nothing.
-    fn set_values<T: Copy>(
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn set_values<T: Copy>(
         &mut self,
         function: &'static str,
-        base: BaseType,
+        allowed: u32,
+        ty: ApiType,
         vrs: &[u32],
         values: &[T],
         validate: impl Fn(&Variable, T) -> Result<(), FmiError>,
         apply: impl Fn(&Variable, &mut InstanceData, T),
     ) -> Result<(), FmiError> {
-        self.check_state(function, mask::SET)?;
+        self.check_state(function, allowed)?;
         for (&vr, &value) in vrs.iter().zip(values) {
-            let v = Self::lookup(function, base, vr)?;
+            let v = Self::lookup(function, ty, vr)?;
             self.check_settable(function, v)?;
             validate(v, value)?;
         }
         for (&vr, &value) in vrs.iter().zip(values) {
-            let v = Self::lookup(function, base, vr)?;
+            let v = Self::lookup(function, ty, vr)?;
             apply(v, &mut self.data, value);
             // A new parameter or start value: the model is rebuilt before it is used.
             if v.causality != variables::Causality::Input {
@@ -515,18 +730,30 @@ impl Instance {
     }
 
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmiError> {
-        const F: &str = "fmi2SetReal";
+        let ty = ApiType::fmi2(BaseType::Real);
+        self.set_floats("fmi2SetReal", mask::SET, ty, vrs, values)
+    }
+
+    /// Sets Real (Float64) variables: finite and in range, or nothing is set.
+    pub(super) fn set_floats(
+        &mut self,
+        function: &'static str,
+        allowed: u32,
+        ty: ApiType,
+        vrs: &[u32],
+        values: &[f64],
+    ) -> Result<(), FmiError> {
         let validate = |v: &Variable, value: f64| {
             if !value.is_finite() {
                 return Err(FmiError::NotFinite {
-                    function: F,
+                    function,
                     variable: v.name,
                     value,
                 });
             }
             match v.range {
                 Some(r) if !r.contains(value) => Err(FmiError::OutOfRange {
-                    function: F,
+                    function,
                     variable: v.name,
                     value: value.to_string(),
                     range: r.text(),
@@ -539,26 +766,41 @@ impl Instance {
                 set(d, value);
             }
         };
-        self.set_values(F, BaseType::Real, vrs, values, validate, apply)
+        self.set_values(function, allowed, ty, vrs, values, validate, apply)
     }
 
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), FmiError> {
-        const F: &str = "fmi2SetInteger";
-        let validate = |v: &Variable, value: i32| {
+        let ty = ApiType::fmi2(BaseType::Integer);
+        self.set_enumerations("fmi2SetInteger", mask::SET, ty, vrs, values)
+    }
+
+    /// Sets enumerations (FMI 2.0 Integer, FMI 3.0 Int64): every code must name an item.
+    pub(super) fn set_enumerations<T: Copy + Into<i64>>(
+        &mut self,
+        function: &'static str,
+        allowed: u32,
+        ty: ApiType,
+        vrs: &[u32],
+        values: &[T],
+    ) -> Result<(), FmiError> {
+        let validate = |v: &Variable, value: T| {
+            let value: i64 = value.into();
             let Access::Enumeration {
                 items, type_name, ..
             } = v.access
             else {
-                unreachable!("settable Integer variables are enumerations")
+                // Only the enumerations are settable integers (the rest are outputs and
+                // calculated parameters, refused by check_settable first).
+                unreachable!("settable integer variables are enumerations")
             };
-            if value < 1 || value as usize > items.len() {
+            if value < 1 || value > items.len() as i64 {
                 let listed: Vec<String> = items
                     .iter()
                     .enumerate()
                     .map(|(i, (n, _))| format!("{} = {n}", i + 1))
                     .collect();
                 return Err(FmiError::OutOfRange {
-                    function: F,
+                    function,
                     variable: v.name,
                     value: value.to_string(),
                     range: format!("{type_name} {{{}}}", listed.join(", ")),
@@ -566,24 +808,52 @@ impl Instance {
             }
             Ok(())
         };
-        let apply = |v: &Variable, d: &mut InstanceData, value: i32| {
+        let apply = |v: &Variable, d: &mut InstanceData, value: T| {
             if let Access::Enumeration { set, .. } = v.access {
-                set(d, value);
+                set(d, value.into() as i32);
             }
         };
-        self.set_values(F, BaseType::Integer, vrs, values, validate, apply)
+        self.set_values(function, allowed, ty, vrs, values, validate, apply)
     }
 
-    /// Booleans and Strings: every such variable is an output, so any reference is refused.
+    /// Sets Boolean variables (`truth` reads the API's boolean: FMI 2.0's int, FMI 3.0's
+    /// byte; any non-zero value is true).
+    pub(super) fn set_booleans<T: Copy>(
+        &mut self,
+        function: &'static str,
+        allowed: u32,
+        vrs: &[u32],
+        values: &[T],
+        truth: fn(T) -> bool,
+    ) -> Result<(), FmiError> {
+        let ty = match self.api {
+            Api::Fmi2 => ApiType::fmi2(BaseType::Boolean),
+            Api::Fmi3 => ApiType::BOOLEAN,
+        };
+        let apply = move |v: &Variable, d: &mut InstanceData, value: T| {
+            if let Access::Boolean { set: Some(set), .. } = v.access {
+                set(d, truth(value));
+            }
+        };
+        self.set_values(function, allowed, ty, vrs, values, |_, _| Ok(()), apply)
+    }
+
+    pub fn set_boolean(&mut self, vrs: &[u32], values: &[c_int]) -> Result<(), FmiError> {
+        self.set_booleans("fmi2SetBoolean", mask::SET, vrs, values, |b| b != 0)
+    }
+
+    /// A type with no settable variable (Strings; FMI 3.0's Int32): any reference is
+    /// refused, naming why.
     pub fn set_read_only(
         &mut self,
         function: &'static str,
-        base: BaseType,
+        allowed: u32,
+        ty: ApiType,
         vrs: &[u32],
     ) -> Result<(), FmiError> {
-        self.check_state(function, mask::SET)?;
+        self.check_state(function, allowed)?;
         for &vr in vrs {
-            let v = Self::lookup(function, base, vr)?;
+            let v = Self::lookup(function, ty, vr)?;
             self.check_settable(function, v)?;
         }
         Ok(())
@@ -591,11 +861,23 @@ impl Instance {
 
     pub fn do_step(&mut self, current: f64, h: f64) -> Result<(), FmiError> {
         const F: &str = "fmi2DoStep";
-        self.check_state(F, mask::DO_STEP)?;
+        self.check_step(F, mask::DO_STEP, current, h)?;
+        self.advance_segment(F, h, StopAt::NEVER).map(|_| ())
+    }
+
+    /// The checks of a step's arguments, in states `allowed`.
+    pub(super) fn check_step(
+        &self,
+        function: &'static str,
+        allowed: u32,
+        current: f64,
+        h: f64,
+    ) -> Result<(), FmiError> {
+        self.check_state(function, allowed)?;
         let now = self.data.time();
         if !current.is_finite() || (current - now).abs() > TIME_TOLERANCE * now.abs().max(1.0) {
             return Err(FmiError::InvalidArgument {
-                function: F,
+                function,
                 message: format!(
                     "currentCommunicationPoint = {current} does not match the instance's time {now} (relative tolerance {TIME_TOLERANCE})"
                 ),
@@ -603,7 +885,7 @@ impl Instance {
         }
         if !(h.is_finite() && h > 0.0) {
             return Err(FmiError::OutOfRange {
-                function: F,
+                function,
                 variable: "communicationStepSize",
                 value: h.to_string(),
                 range: "(0, inf) s".into(),
@@ -612,17 +894,30 @@ impl Instance {
         if let Some(stop) = self.data.stop_time {
             if current + h > stop + TIME_TOLERANCE * stop.abs().max(1.0) {
                 return Err(FmiError::InvalidArgument {
-                    function: F,
+                    function,
                     message: format!("step to {} goes beyond stopTime = {stop}", current + h),
                 });
             }
         }
+        Ok(())
+    }
+
+    /// Advances by `h`, or to the first event `stop` names: `Some(FMU time)` of that
+    /// event. A failure restores the state of the segment's start (the last successful
+    /// time) and is a discard.
+    pub(super) fn advance_segment(
+        &mut self,
+        function: &'static str,
+        h: f64,
+        stop: StopAt,
+    ) -> Result<Option<f64>, FmiError> {
+        let now = self.data.time();
         // The state alone (not the parameters) is what a failed step must give back.
         let before = *self.data.model.state();
         let force = self.data.input_force;
         let (logger, env, name, log_events) =
             (self.logger, self.environment, &self.name, self.log.events);
-        let result = self.data.model.advance(h, force, &mut |e| {
+        let result = self.data.model.advance_until(h, force, stop, &mut |e| {
             if log_events {
                 let mut buf = MessageBuffer {
                     bytes: [0; 320],
@@ -640,15 +935,16 @@ impl Instance {
             }
         });
         match result {
-            Ok(()) => {
+            Ok(stopped) => {
                 self.data.last_successful_time = self.data.time();
                 self.data.last_step_status = Status::Ok as i32;
-                Ok(())
+                Ok(stopped.map(|_| self.data.last_successful_time))
             }
             Err(e) => {
                 self.data.model.set_state(before);
                 self.data.last_step_status = Status::Discard as i32;
                 Err(FmiError::StepDiscarded {
+                    function,
                     message: format!("{e}; the state is kept at t = {now}"),
                 })
             }
@@ -657,5 +953,33 @@ impl Instance {
 
     pub fn status_check(&self, function: &'static str) -> Result<(), FmiError> {
         self.check_state(function, mask::GET_STATUS)
+    }
+}
+
+fn read_real(v: &Variable, d: &InstanceData) -> f64 {
+    match v.access {
+        Access::Real { get, .. } => get(d),
+        _ => unreachable!("a Real reference"),
+    }
+}
+
+fn read_integer(v: &Variable, d: &InstanceData) -> i32 {
+    match v.access {
+        Access::Integer { get } | Access::Enumeration { get, .. } => get(d),
+        _ => unreachable!("an Integer reference"),
+    }
+}
+
+fn read_boolean(v: &Variable, d: &InstanceData) -> bool {
+    match v.access {
+        Access::Boolean { get, .. } => get(d),
+        _ => unreachable!("a Boolean reference"),
+    }
+}
+
+fn read_string(v: &Variable, d: &InstanceData) -> *const c_char {
+    match v.access {
+        Access::Str { get } => get(d).as_ptr(),
+        _ => unreachable!("a String reference"),
     }
 }

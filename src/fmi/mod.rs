@@ -1,13 +1,19 @@
-//! The FMI 2.0 co-simulation layer: `variables` (the one table), `description` (the XML
-//! and GUID it drives), `data` (all mutable state, one plain struct), `instance` (safe
-//! Rust: state machine, get/set, stepping), `serialize` (FMU state blobs), `error` (the
-//! one error enum) and `ffi` (the `extern "C"` shims).
+//! The FMI co-simulation layer, 2.0 and 3.0 over one instance runtime: `variables` (the
+//! one table), `description` and `description3` (each version's XML, and the GUID /
+//! instantiation token the table hashes to), `data` (all mutable state, one plain
+//! struct), `instance` and `instance3` (safe Rust: state machines, get/set, stepping),
+//! `serialize` (FMU state blobs, one format for both versions), `error` (the one error
+//! enum), and `ffi` / `ffi3` (the `extern "C"` shims of each version; the `fmi3` feature
+//! chooses which of them the library exports).
 
 pub mod data;
 pub mod description;
+pub mod description3;
 pub mod error;
 pub mod ffi;
+pub mod ffi3;
 pub mod instance;
+pub mod instance3;
 pub mod package;
 pub mod serialize;
 pub mod variables;

@@ -27,7 +27,7 @@ pub fn documentation_html() -> String {
                     let code = get(&defaults);
                     format!("{code} ({})", items[(code - 1) as usize].0)
                 }
-                Access::Boolean { get } => get(&defaults).to_string(),
+                Access::Boolean { get, .. } => get(&defaults).to_string(),
                 Access::Str { get } => get(&defaults).to_string_lossy().into_owned(),
             }
         } else {
@@ -63,7 +63,7 @@ pub fn documentation_html() -> String {
 <style>body{{font-family:sans-serif;max-width:70em;margin:2em auto}}table{{border-collapse:collapse}}td,th{{border:1px solid #999;padding:3px 6px;vertical-align:top}}</style>
 </head><body>
 <h1>{MODEL_NAME} {version}</h1>
-<p>FMI 2.0 co-simulation model of a point mass (a falling rock) hitting a rough plane. During contact the
+<p>FMI 2.0 and FMI 3.0 co-simulation model (two FMUs from one variable table) of a point mass (a falling rock) hitting a rough plane. During contact the
 plane is a normal and a tangential spring-dashpot (DEM contact); the tangential spring force is capped by
 friction, <code>k_t |s| &lt;= tan(phi) k_n |x3|</code> (condition A: above the cap the spring slips and the
 tangential dashpot is off). The normal damping follows from the restitution coefficient <code>R_en</code>
@@ -133,7 +133,7 @@ pub fn reference_csv() -> String {
             let value = match v.access {
                 Access::Real { get, .. } => format!("{:?}", get(&data)),
                 Access::Integer { get } => get(&data).to_string(),
-                Access::Boolean { get } => i32::from(get(&data)).to_string(),
+                Access::Boolean { get, .. } => i32::from(get(&data)).to_string(),
                 _ => unreachable!(),
             };
             out.push(',');
@@ -144,8 +144,32 @@ pub fn reference_csv() -> String {
     out
 }
 
-/// Writes the `.fmu` with the given shared library as `binaries/linux64/PointMassImpact.so`.
+/// The FMI version of an FMU to write.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Version {
+    Fmi2,
+    Fmi3,
+}
+
+/// Writes the FMI 2.0 `.fmu` with the given shared library as
+/// `binaries/linux64/PointMassImpact.so`.
 pub fn write_fmu(library: &Path, fmu: &Path) -> std::io::Result<()> {
+    write_fmu_version(library, fmu, Version::Fmi2)
+}
+
+/// Writes the `.fmu` of a version: FMI 2.0's binary directory is `linux64`, FMI 3.0's
+/// `x86_64-linux`; the documentation and the reference result are the same.
+pub fn write_fmu_version(library: &Path, fmu: &Path, version: Version) -> std::io::Result<()> {
+    let (xml, binary_path) = match version {
+        Version::Fmi2 => (
+            description::model_description_xml(),
+            "binaries/linux64/PointMassImpact.so",
+        ),
+        Version::Fmi3 => (
+            super::description3::model_description_xml(),
+            "binaries/x86_64-linux/PointMassImpact.so",
+        ),
+    };
     let binary = std::fs::read(library)?;
     if let Some(dir) = fmu.parent() {
         std::fs::create_dir_all(dir)?;
@@ -155,11 +179,8 @@ pub fn write_fmu(library: &Path, fmu: &Path) -> std::io::Result<()> {
     let options = zip::write::SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated);
     let entries: [(&str, Vec<u8>); 4] = [
-        (
-            "modelDescription.xml",
-            description::model_description_xml().into_bytes(),
-        ),
-        ("binaries/linux64/PointMassImpact.so", binary),
+        ("modelDescription.xml", xml.into_bytes()),
+        (binary_path, binary),
         (
             "documentation/index.html",
             documentation_html().into_bytes(),

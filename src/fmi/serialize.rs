@@ -196,7 +196,8 @@ pub fn serialize(data: &InstanceData, out: &mut [u8]) {
     w.u8(s.phase as u8);
     w.u8(u8::from(data.stale));
     w.u8(u8::from(data.stop_time.is_some()));
-    w.u8(0);
+    // Once reserved (0 in older blobs, which so read as both flags off).
+    w.u8(u8::from(data.early_return_stick_slip) | u8::from(data.event_pending) << 1);
     let at = w.at;
     debug_assert_eq!(at, HEADER + PAYLOAD);
     let sum = fnv1a_64(&out[..at]);
@@ -256,9 +257,10 @@ pub fn deserialize(bytes: &[u8]) -> Result<InstanceData, String> {
     let phase = r.u8();
     let stale = r.u8();
     let has_stop = r.u8();
+    let flags = r.u8();
     let fsm = FsmState::from_bits(fsm_bits as u32).ok_or(format!("instance state {fsm_bits}"))?;
     let phase = Phase::from_code(phase).ok_or(format!("phase {phase}"))?;
-    if impact_count < 0 || stale > 1 || has_stop > 1 {
+    if impact_count < 0 || stale > 1 || has_stop > 1 || flags > 3 {
         return Err("invalid counters or flags".into());
     }
     let state = State {
@@ -307,5 +309,7 @@ pub fn deserialize(bytes: &[u8]) -> Result<InstanceData, String> {
         stop_time: (has_stop == 1).then_some(stop_value),
         last_successful_time,
         last_step_status,
+        early_return_stick_slip: flags & 1 != 0,
+        event_pending: flags & 2 != 0,
     })
 }

@@ -8,6 +8,8 @@ use std::ffi::CStr;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Causality {
+    /// Time (FMI 3.0 requires the independent variable to be declared).
+    Independent,
     Parameter,
     CalculatedParameter,
     Input,
@@ -100,6 +102,7 @@ pub enum Access {
     },
     Boolean {
         get: fn(&InstanceData) -> bool,
+        set: Option<fn(&mut InstanceData, bool)>,
     },
     Str {
         get: fn(&InstanceData) -> &'static CStr,
@@ -116,7 +119,7 @@ pub enum BaseType {
 }
 
 impl BaseType {
-    pub fn name(self) -> &'static str {
+    pub const fn name(self) -> &'static str {
         match self {
             BaseType::Real => "Real",
             BaseType::Integer => "Integer",
@@ -153,7 +156,7 @@ impl Variable {
 
     /// Whether the variable has a start value (exact parameters, inputs, exact outputs).
     pub fn has_start(&self) -> bool {
-        self.initial != Some(Initial::Calculated)
+        self.initial != Some(Initial::Calculated) && self.causality != Causality::Independent
     }
 
     /// Settable before the end of initialization (fixed parameters and exact start values).
@@ -169,6 +172,7 @@ impl Variable {
 
     pub fn causality_name(&self) -> &'static str {
         match self.causality {
+            Causality::Independent => "independent",
             Causality::Parameter => "parameter",
             Causality::CalculatedParameter => "calculatedParameter",
             Causality::Input => "input",
@@ -357,6 +361,21 @@ pub static VARIABLES: &[Variable] = TABLE;
 
 /// The table itself (a constant, so that `INDEX` can be built from it at compile time).
 const TABLE: &[Variable] = &[
+    Variable {
+        name: "time",
+        vr: 0,
+        description: "simulation time (s)",
+        causality: Causality::Independent,
+        variability: Variability::Continuous,
+        initial: None,
+        unit: Some("s"),
+        display_unit: None,
+        range: None,
+        access: Access::Real {
+            get: |d| d.time(),
+            set: None,
+        },
+    },
     real_param!(
         "m",
         1,
@@ -504,6 +523,21 @@ const TABLE: &[Variable] = &[
         "step of the central-difference integrator; 0 means pi/(50 omega_dn) (t_c/50 at the overlap end)",
         explicit_step
     ),
+    Variable {
+        name: "early_return_at_stick_slip",
+        vr: 14,
+        description: "FMI 3.0 early return (earlyReturnAllowed): also return from fmi3DoStep at stick/slip changes, not only at touch-downs and separations; no effect in FMI 2.0",
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        initial: None,
+        unit: None,
+        display_unit: None,
+        range: None,
+        access: Access::Boolean {
+            get: |d| d.early_return_stick_slip,
+            set: Some(|d, v| d.early_return_stick_slip = v),
+        },
+    },
     start_state!(
         "x1",
         20,
@@ -559,7 +593,8 @@ const TABLE: &[Variable] = &[
         None,
         "the mass is in contact with the plane",
         Access::Boolean {
-            get: |d| d.model.state().phase.in_contact()
+            get: |d| d.model.state().phase.in_contact(),
+            set: None,
         }
     ),
     output!(
@@ -569,7 +604,8 @@ const TABLE: &[Variable] = &[
         None,
         "the tangential spring slips at the friction cap (condition A)",
         Access::Boolean {
-            get: |d| d.model.state().phase == Phase::Slip
+            get: |d| d.model.state().phase == Phase::Slip,
+            set: None,
         }
     ),
     output!(
@@ -858,6 +894,62 @@ pub fn find(base: BaseType, vr: u32) -> Option<&'static Variable> {
     VARIABLES.get(i as usize)
 }
 
+/// A value type as one version's C API names it: the base type looked up, the name for
+/// messages, and for FMI 3.0's Int32 and Int64 (FMI 2.0's Integer split) whether it reaches
+/// the enumerations (Int64) or the plain integers (Int32).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ApiType {
+    pub base: BaseType,
+    pub name: &'static str,
+    pub enumerations: Option<bool>,
+}
+
+impl ApiType {
+    pub const fn fmi2(base: BaseType) -> ApiType {
+        ApiType {
+            base,
+            name: base.name(),
+            enumerations: None,
+        }
+    }
+    pub const FLOAT64: ApiType = ApiType {
+        base: BaseType::Real,
+        name: "Float64",
+        enumerations: None,
+    };
+    pub const INT32: ApiType = ApiType {
+        base: BaseType::Integer,
+        name: "Int32",
+        enumerations: Some(false),
+    };
+    /// FMI 3.0 reads and writes enumerations as Int64.
+    pub const INT64: ApiType = ApiType {
+        base: BaseType::Integer,
+        name: "Int64",
+        enumerations: Some(true),
+    };
+    pub const BOOLEAN: ApiType = ApiType {
+        base: BaseType::Boolean,
+        name: "Boolean",
+        enumerations: None,
+    };
+    pub const STRING: ApiType = ApiType {
+        base: BaseType::String,
+        name: "String",
+        enumerations: None,
+    };
+}
+
+/// The variable of a value reference of a type as an API names it.
+#[inline]
+pub fn find_typed(ty: ApiType, vr: u32) -> Option<&'static Variable> {
+    let v = find(ty.base, vr)?;
+    match ty.enumerations {
+        Some(e) if matches!(v.access, Access::Enumeration { .. }) != e => None,
+        _ => Some(v),
+    }
+}
+
 /// The variable of a value reference of any type (for messages).
 pub fn find_any(vr: u32) -> Option<&'static Variable> {
     VARIABLES.iter().find(|v| v.vr == vr)
@@ -871,7 +963,7 @@ pub fn canonical_text() -> String {
         let start = match v.access {
             Access::Real { get, .. } => format!("{:?}", get(&defaults)),
             Access::Integer { get } | Access::Enumeration { get, .. } => get(&defaults).to_string(),
-            Access::Boolean { get } => get(&defaults).to_string(),
+            Access::Boolean { get, .. } => get(&defaults).to_string(),
             Access::Str { get } => get(&defaults).to_string_lossy().into_owned(),
         };
         let items = match v.access {

@@ -130,6 +130,37 @@ impl fmt::Display for StepError {
 
 impl std::error::Error for StepError {}
 
+/// The events at which `ContactModel::advance_until` ends a step early (FMI 3.0 early
+/// return): touch-downs and separations, and optionally the stick/slip changes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct StopAt {
+    pub impacts: bool,
+    pub stick_slip: bool,
+}
+
+impl StopAt {
+    /// Never stop early: the whole step, every event handled inside it.
+    pub const NEVER: StopAt = StopAt {
+        impacts: false,
+        stick_slip: false,
+    };
+
+    pub fn is_never(self) -> bool {
+        !(self.impacts || self.stick_slip)
+    }
+
+    /// Whether `event` ends the step.
+    pub fn matches(self, event: &Event) -> bool {
+        match event {
+            Event::Touchdown { .. } | Event::Separation { .. } => self.impacts,
+            Event::StickToSlip { .. } | Event::SlipToStick { .. } | Event::AtCap { .. } => {
+                self.stick_slip
+            }
+            Event::DampingChoice { .. } => false,
+        }
+    }
+}
+
 /// Contact forces on the mass at the current state (N): `e` spring, `d` dashpot.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ContactForces {
@@ -349,6 +380,21 @@ impl ContactModel {
         force: [f64; 2],
         sink: &mut dyn FnMut(&Event),
     ) -> Result<(), StepError> {
+        self.advance_until(h, force, StopAt::NEVER, sink)
+            .map(|_| ())
+    }
+
+    /// As `advance`, but ends the step right after the first event that `stop` names and
+    /// that happens after the step's start (an event at the start instant never ends a
+    /// step, so a master always makes progress): `Some(elapsed)` then, with the state at
+    /// that event's instant, `None` when the whole step was taken.
+    pub fn advance_until(
+        &mut self,
+        h: f64,
+        force: [f64; 2],
+        stop: StopAt,
+        sink: &mut dyn FnMut(&Event),
+    ) -> Result<Option<f64>, StepError> {
         if !(h.is_finite() && h > 0.0) {
             return Err(StepError::BadStep(h));
         }
@@ -356,10 +402,11 @@ impl ContactModel {
             return Err(StepError::BadForce(force));
         }
         self.state.external_force = force;
+        let mut stopped = None;
         match self.params.integrator {
             Integrator::Exact => {
                 if !super::exact::fast_step(self, h, force) {
-                    super::exact::advance(self, h, force, sink)?;
+                    stopped = super::exact::advance_until(self, h, force, stop, sink)?;
                 }
             }
             Integrator::CentralDifference => {
@@ -371,10 +418,10 @@ impl ContactModel {
                         dt: self.explicit_step,
                     });
                 }
-                super::explicit::advance(self, h, force, sink)
+                stopped = super::explicit::advance_until(self, h, force, stop, sink)
             }
         }
-        self.check_finite()
+        self.check_finite().map(|()| stopped)
     }
 
     /// A step whose state or energy left the floating-point range (a huge force on a

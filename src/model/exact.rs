@@ -11,7 +11,7 @@
 //! finite incoming speed the damped normal oscillation about the gravity equilibrium
 //! `-m g cos(theta)/k_n` no longer reaches `x3 = 0`, so the mass stays in contact.
 
-use super::contact::{ContactModel, Event, StepError};
+use super::contact::{ContactModel, Event, StepError, StopAt};
 use super::motion::{EventKind, PhaseMotion};
 use super::state::Phase;
 
@@ -227,13 +227,25 @@ fn stick_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
 }
 
 /// Advances `model` by `h >= 0` (0: only the events due at this instant).
-#[inline(never)]
 pub fn advance(
     model: &mut ContactModel,
     h: f64,
     force: [f64; 2],
     sink: &mut dyn FnMut(&Event),
 ) -> Result<(), StepError> {
+    advance_until(model, h, force, StopAt::NEVER, sink).map(|_| ())
+}
+
+/// As `advance`, returning `Some(elapsed)` right after handling the first event that
+/// `stop` names once time has moved past the step's start.
+#[inline(never)]
+pub fn advance_until(
+    model: &mut ContactModel,
+    h: f64,
+    force: [f64; 2],
+    stop: StopAt,
+    sink: &mut dyn FnMut(&Event),
+) -> Result<Option<f64>, StepError> {
     let start = model.state.time;
     let mut elapsed = 0.0;
     let mut events = 0usize;
@@ -286,7 +298,7 @@ pub fn advance(
             }
             apply(model, &pm, remaining, force);
             model.state.time = start + h;
-            return Ok(());
+            return Ok(None);
         };
         apply(model, &pm, t, force);
         elapsed += t;
@@ -295,9 +307,22 @@ pub fn advance(
             zero_length = 0;
             refused = [false; KINDS];
         }
-        if handle(model, kind, force, sink) {
+        let mut hit = false;
+        let handled = if stop.is_never() {
+            handle(model, kind, force, sink)
+        } else {
+            handle(model, kind, force, &mut |e: &Event| {
+                hit |= stop.matches(e);
+                sink(e)
+            })
+        };
+        if handled {
             events += 1;
             refused = [false; KINDS];
+            // Early return after an event past the step's start and before its end.
+            if hit && elapsed > 0.0 && elapsed < h {
+                return Ok(Some(elapsed));
+            }
         } else {
             refused[kind_index(kind)] = true;
         }

@@ -3,7 +3,7 @@
 //! (solved in closed form, so the scheme stays explicit and second order), contact and
 //! slip decided at step ends with an incremental tangential spring, as DEM codes do.
 
-use super::contact::{ContactModel, Event};
+use super::contact::{ContactModel, Event, StopAt};
 use super::state::Phase;
 
 /// The most explicit steps one `advance` takes (about half a second of work); a longer
@@ -14,18 +14,39 @@ pub const MAX_STEPS_PER_ADVANCE: f64 = 1e7;
 /// that the step ends exactly at `t + h`.
 #[inline(never)]
 pub fn advance(model: &mut ContactModel, h: f64, force: [f64; 2], sink: &mut dyn FnMut(&Event)) {
+    advance_until(model, h, force, StopAt::NEVER, sink);
+}
+
+/// As `advance`, returning `Some(elapsed)` at the end of the first explicit step (before
+/// the last) in which an event that `stop` names was found: this integrator knows events
+/// only at its step ends.
+pub fn advance_until(
+    model: &mut ContactModel,
+    h: f64,
+    force: [f64; 2],
+    stop: StopAt,
+    sink: &mut dyn FnMut(&Event),
+) -> Option<f64> {
     let dt = model.explicit_step();
     let start = model.state.time;
     let n = (h / dt).floor();
     let full = if h - n * dt <= 1e-12 * dt { n - 1.0 } else { n };
     let mut k = 0.0;
     while k < full {
-        step(model, dt, force, sink);
+        let mut hit = false;
+        step(model, dt, force, &mut |e: &Event| {
+            hit |= stop.matches(e);
+            sink(e)
+        });
         k += 1.0;
         model.state.time = start + k * dt;
+        if hit {
+            return Some(k * dt);
+        }
     }
     step(model, h - full * dt, force, sink);
     model.state.time = start + h;
+    None
 }
 
 /// Acceleration `(a1, a3)` of the state's phase with velocity-independent forces only,

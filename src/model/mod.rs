@@ -15,7 +15,7 @@ pub mod params;
 pub mod signal;
 pub mod state;
 
-pub use contact::{ContactForces, ContactModel, Event, ModelError, StepError};
+pub use contact::{ContactForces, ContactModel, Event, ModelError, StepError, StopAt};
 pub use params::{
     Integrator, NormalDamping, ParameterError, Parameters, Separation, TangentialDamping,
 };

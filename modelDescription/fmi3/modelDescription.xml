@@ -1,0 +1,166 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="PointMassImpact" instantiationToken="{a3cc833d-eac3-ddc6-a52c-1cea0f2bd598}" description="Impact of a point mass on a rough plane: normal and tangential spring-dashpots with a friction cap (Nishimura, tangential damping for point-mass rockfall analysis)" author="PointMassImpact developers" version="0.1.0" generationTool="PointMassImpact 0.1.0 (Rust)" variableNamingConvention="flat">
+  <CoSimulation modelIdentifier="PointMassImpact" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="true" mightReturnEarlyFromDoStep="true" canReturnEarlyAfterIntermediateUpdate="true" hasEventMode="true" providesEvaluateDiscreteStates="false"/>
+  <UnitDefinitions>
+    <Unit name="1">
+      <BaseUnit/>
+    </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+      <DisplayUnit name="deg" factor="57.29577951308232"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
+    <Unit name="N">
+      <BaseUnit kg="1" m="1" s="-2"/>
+    </Unit>
+    <Unit name="N/m">
+      <BaseUnit kg="1" s="-2"/>
+    </Unit>
+    <Unit name="N.s/m">
+      <BaseUnit kg="1" s="-1"/>
+    </Unit>
+    <Unit name="J">
+      <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
+  </UnitDefinitions>
+  <TypeDefinitions>
+    <EnumerationType name="TangentialDamping">
+      <Item name="given" value="1" description="use zeta_t"/>
+      <Item name="equal_to_normal" value="2" description="zeta_t = zeta_n, the usual DEM default"/>
+      <Item name="target_R_et" value="3" description="zeta_t solved from eq. (19) for R_et = R_et_target"/>
+      <Item name="rigid_body_per_impact" value="4" description="at each touch-down, target the rigid-body R_et of eq. (7), clamped at 0"/>
+    </EnumerationType>
+    <EnumerationType name="Separation">
+      <Item name="overlap" value="1" description="contact ends when x3 returns to 0 (the paper's criterion)"/>
+      <Item name="force" value="2" description="contact ends when the normal force reaches zero; never tensile"/>
+    </EnumerationType>
+    <EnumerationType name="NormalDamping">
+      <Item name="restitution" value="1" description="eta_n such that the impact achieves R_en under the separation rule in use"/>
+      <Item name="eq1" value="2" description="eta_n from eq. (1) whatever the separation rule, as DEM codes derive it"/>
+    </EnumerationType>
+    <EnumerationType name="Integrator">
+      <Item name="exact" value="1" description="closed-form phases, events located to machine precision"/>
+      <Item name="central_difference" value="2" description="DEM central difference with step dt_explicit, events at step ends"/>
+    </EnumerationType>
+  </TypeDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="touch-down, stick/slip, separation and per-impact damping choices, with time and values"/>
+    <Category name="logStatusWarning" description="messages of calls that return fmi2Warning"/>
+    <Category name="logStatusError" description="messages of calls that return fmi2Error, fmi2Discard or fmi2Fatal"/>
+    <Category name="logAll" description="every call into the FMU"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="0.01" stepSize="0.0001"/>
+  <ModelVariables>
+    <Float64 name="time" valueReference="0" description="simulation time (s)" causality="independent" variability="continuous" unit="s"/>
+    <Float64 name="m" valueReference="1" description="mass of the point (kg), &gt; 0" causality="parameter" variability="fixed" unit="kg" min="0" start="1"/>
+    <Float64 name="k_n" valueReference="2" description="normal spring stiffness (N/m), &gt; 0" causality="parameter" variability="fixed" unit="N/m" min="0" start="1000000"/>
+    <Float64 name="k_t" valueReference="3" description="tangential spring stiffness (N/m), &gt; 0" causality="parameter" variability="fixed" unit="N/m" min="0" start="1000000"/>
+    <Float64 name="R_en" valueReference="4" description="normal restitution coefficient, in (0, 1] (under separation = force with normal_damping = restitution: (0.135335, 1]); the restitution the impact achieves" causality="parameter" variability="fixed" unit="1" min="0" max="1" start="0.02837544174570507"/>
+    <Float64 name="zeta_t" valueReference="5" description="tangential damping ratio, in [0, 1) (rule given; preferred root for the target rules)" causality="parameter" variability="fixed" unit="1" min="0" max="1" start="0.15"/>
+    <Enumeration name="tangential_damping" valueReference="6" description="rule choosing the tangential damping ratio" causality="parameter" variability="fixed" declaredType="TangentialDamping" start="1"/>
+    <Float64 name="R_et_target" valueReference="7" description="target sticking R_et for rule target_R_et, in [-1, 1]" causality="parameter" variability="fixed" unit="1" min="-1" max="1" start="0"/>
+    <Float64 name="phi" valueReference="8" description="friction angle, mu = tan(phi); pi/2 means no sliding" causality="parameter" variability="fixed" unit="rad" displayUnit="deg" min="0" max="1.5707963267948966" start="1.5707963267948966"/>
+    <Float64 name="g" valueReference="9" description="gravity (m/s2), &gt;= 0" causality="parameter" variability="fixed" unit="m/s2" min="0" start="0"/>
+    <Float64 name="theta" valueReference="10" description="slope of the plane; x1 points downhill, gravity is (g sin theta, -g cos theta)" causality="parameter" variability="fixed" unit="rad" displayUnit="deg" min="-1.5707963267948966" max="1.5707963267948966" start="0"/>
+    <Enumeration name="separation" valueReference="11" description="when a contact ends" causality="parameter" variability="fixed" declaredType="Separation" start="1"/>
+    <Enumeration name="normal_damping" valueReference="69" description="how eta_n follows from R_en (differs under separation = force only)" causality="parameter" variability="fixed" declaredType="NormalDamping" start="1"/>
+    <Enumeration name="integrator" valueReference="12" description="time integrator" causality="parameter" variability="fixed" declaredType="Integrator" start="1"/>
+    <Float64 name="dt_explicit" valueReference="13" description="step of the central-difference integrator; 0 means pi/(50 omega_dn) (t_c/50 at the overlap end)" causality="parameter" variability="fixed" unit="s" min="0" start="0"/>
+    <Boolean name="early_return_at_stick_slip" valueReference="14" description="FMI 3.0 early return (earlyReturnAllowed): also return from fmi3DoStep at stick/slip changes, not only at touch-downs and separations; no effect in FMI 2.0" causality="parameter" variability="fixed" start="false"/>
+    <Float64 name="x1" valueReference="20" description="position along the plane (downhill)" causality="output" variability="continuous" initial="exact" unit="m" start="0"/>
+    <Float64 name="x3" valueReference="21" description="position along the plane's outward normal; &lt; 0 is penetration" causality="output" variability="continuous" initial="exact" unit="m" start="0"/>
+    <Float64 name="v1" valueReference="22" description="velocity along the plane" causality="output" variability="continuous" initial="exact" unit="m/s" start="5"/>
+    <Float64 name="v3" valueReference="23" description="velocity along the normal" causality="output" variability="continuous" initial="exact" unit="m/s" start="-8.660254037844386"/>
+    <Float64 name="F1_ext" valueReference="30" description="external force on the mass along x1 (N), held constant over a step" causality="input" variability="continuous" unit="N" start="0"/>
+    <Float64 name="F3_ext" valueReference="31" description="external force on the mass along x3 (N), held constant over a step" causality="input" variability="continuous" unit="N" start="0"/>
+    <Boolean name="contact" valueReference="40" description="the mass is in contact with the plane" causality="output" variability="discrete" initial="calculated"/>
+    <Boolean name="sliding" valueReference="41" description="the tangential spring slips at the friction cap (condition A)" causality="output" variability="discrete" initial="calculated"/>
+    <Float64 name="F_n" valueReference="42" description="normal contact force on the mass (+x3)" causality="output" variability="continuous" initial="calculated" unit="N"/>
+    <Float64 name="F_t" valueReference="43" description="tangential contact force on the mass (+x1)" causality="output" variability="continuous" initial="calculated" unit="N"/>
+    <Float64 name="e_n" valueReference="44" description="normal spring force on the mass (+x3)" causality="output" variability="continuous" initial="calculated" unit="N"/>
+    <Float64 name="d_n" valueReference="45" description="normal dashpot force on the mass (+x3)" causality="output" variability="continuous" initial="calculated" unit="N"/>
+    <Float64 name="e_t" valueReference="46" description="tangential spring force on the mass (+x1)" causality="output" variability="continuous" initial="calculated" unit="N"/>
+    <Float64 name="d_t" valueReference="47" description="tangential dashpot force on the mass (+x1)" causality="output" variability="continuous" initial="calculated" unit="N"/>
+    <Int32 name="n_impacts" valueReference="48" description="completed contacts" causality="output" variability="discrete" initial="calculated"/>
+    <Float64 name="R_en_last" valueReference="49" description="last impact's normal ratio -v3_out/v3_in" causality="output" variability="discrete" initial="calculated" unit="1"/>
+    <Float64 name="R_et_last" valueReference="50" description="last impact's tangential ratio v1_out/v1_in (&lt; 0: rebound toward the incident side)" causality="output" variability="discrete" initial="calculated" unit="1"/>
+    <Float64 name="alpha_1_last" valueReference="51" description="last impact's incidence angle from the normal" causality="output" variability="discrete" initial="calculated" unit="rad" displayUnit="deg"/>
+    <Float64 name="alpha_2_last" valueReference="52" description="last impact's reflection angle from the normal (&lt; 0: toward the incident side)" causality="output" variability="discrete" initial="calculated" unit="rad" displayUnit="deg"/>
+    <Float64 name="t_c_last" valueReference="53" description="last impact's contact duration" causality="output" variability="discrete" initial="calculated" unit="s"/>
+    <Float64 name="E_dissipated" valueReference="54" description="mechanical energy dissipated since the start (external work accounted for)" causality="output" variability="continuous" initial="calculated" unit="J"/>
+    <Float64 name="zeta_t_impact" valueReference="55" description="tangential damping ratio in use (changes per impact under rule rigid_body_per_impact)" causality="output" variability="discrete" initial="calculated" unit="1"/>
+    <String name="phase" valueReference="56" description="flight, stick, slip or at_cap (stick with the spring held at the friction cap)" causality="output" variability="discrete" initial="calculated"/>
+    <Float64 name="zeta_n" valueReference="60" description="normal damping ratio from R_en: eq. (1)/(15), or the force-zero restitution inverted (separation = force, normal_damping = restitution)" causality="calculatedParameter" variability="fixed" initial="calculated" unit="1"/>
+    <Float64 name="zeta_t_used" valueReference="61" description="tangential damping ratio chosen by the rule at initialization" causality="calculatedParameter" variability="fixed" initial="calculated" unit="1"/>
+    <Float64 name="eta_n" valueReference="62" description="normal damping coefficient, eq. (1)" causality="calculatedParameter" variability="fixed" initial="calculated" unit="N.s/m"/>
+    <Float64 name="eta_t" valueReference="63" description="tangential damping coefficient zeta_t_used * 2 sqrt(m k_t)" causality="calculatedParameter" variability="fixed" initial="calculated" unit="N.s/m"/>
+    <Float64 name="t_c" valueReference="64" description="contact time of an impact without gravity: pi/omega_dn (eq. 12) under overlap, omega_dn t_f/omega_dn at the force-zero end" causality="calculatedParameter" variability="fixed" initial="calculated" unit="s"/>
+    <Float64 name="w" valueReference="65" description="frequency ratio w = omega_dt t_c/pi (omega_dt/omega_dn under overlap)" causality="calculatedParameter" variability="fixed" initial="calculated" unit="1"/>
+    <Float64 name="R_et_stick" valueReference="66" description="sticking tangential ratio of eq. (19) at the end of contact in use" causality="calculatedParameter" variability="fixed" initial="calculated" unit="1"/>
+    <Float64 name="f_22" valueReference="67" description="f(zeta_n, zeta_t) of eq. (22) with w = omega_dt t_c/pi; its limit +inf at zeta_t = 0 is given as the largest double" causality="calculatedParameter" variability="fixed" initial="calculated" unit="1"/>
+    <Int32 name="region" valueReference="68" description="region of w: 1-4 for (a)-(d) of eq. (21), 5 for w &gt;= 2" causality="calculatedParameter" variability="fixed" initial="calculated"/>
+  </ModelVariables>
+  <ModelStructure>
+    <Output valueReference="20"/>
+    <Output valueReference="21"/>
+    <Output valueReference="22"/>
+    <Output valueReference="23"/>
+    <Output valueReference="40"/>
+    <Output valueReference="41"/>
+    <Output valueReference="42"/>
+    <Output valueReference="43"/>
+    <Output valueReference="44"/>
+    <Output valueReference="45"/>
+    <Output valueReference="46"/>
+    <Output valueReference="47"/>
+    <Output valueReference="48"/>
+    <Output valueReference="49"/>
+    <Output valueReference="50"/>
+    <Output valueReference="51"/>
+    <Output valueReference="52"/>
+    <Output valueReference="53"/>
+    <Output valueReference="54"/>
+    <Output valueReference="55"/>
+    <Output valueReference="56"/>
+    <InitialUnknown valueReference="40"/>
+    <InitialUnknown valueReference="41"/>
+    <InitialUnknown valueReference="42"/>
+    <InitialUnknown valueReference="43"/>
+    <InitialUnknown valueReference="44"/>
+    <InitialUnknown valueReference="45"/>
+    <InitialUnknown valueReference="46"/>
+    <InitialUnknown valueReference="47"/>
+    <InitialUnknown valueReference="48"/>
+    <InitialUnknown valueReference="49"/>
+    <InitialUnknown valueReference="50"/>
+    <InitialUnknown valueReference="51"/>
+    <InitialUnknown valueReference="52"/>
+    <InitialUnknown valueReference="53"/>
+    <InitialUnknown valueReference="54"/>
+    <InitialUnknown valueReference="55"/>
+    <InitialUnknown valueReference="56"/>
+    <InitialUnknown valueReference="60"/>
+    <InitialUnknown valueReference="61"/>
+    <InitialUnknown valueReference="62"/>
+    <InitialUnknown valueReference="63"/>
+    <InitialUnknown valueReference="64"/>
+    <InitialUnknown valueReference="65"/>
+    <InitialUnknown valueReference="66"/>
+    <InitialUnknown valueReference="67"/>
+    <InitialUnknown valueReference="68"/>
+  </ModelStructure>
+</fmiModelDescription>

@@ -1,0 +1,342 @@
+//! The FMI 3.0 `modelDescription.xml`, generated from the same variable table as FMI
+//! 2.0's (serde + quick-xml), with the same table hash as its `instantiationToken`. The
+//! committed copy is `modelDescription/fmi3/modelDescription.xml`.
+//!
+//! FMI 3.0 names the types: Real is Float64, the plain Integers are Int32, the
+//! enumerations are their own element (read and written as Int64); value references are
+//! unique over all types (they already are in the table).
+
+use super::data::InstanceData;
+use super::description::{
+    self, AUTHOR, DESCRIPTION, DefaultExperiment, LogCategories, MODEL_NAME, MODEL_VERSION,
+    UnitDefinitions,
+};
+use super::variables::{Access, Causality, Initial, VARIABLES, Variability};
+use serde::Serialize;
+
+#[derive(Serialize)]
+#[serde(rename = "fmiModelDescription")]
+struct ModelDescription {
+    #[serde(rename = "@fmiVersion")]
+    fmi_version: &'static str,
+    #[serde(rename = "@modelName")]
+    model_name: &'static str,
+    #[serde(rename = "@instantiationToken")]
+    token: String,
+    #[serde(rename = "@description")]
+    description: &'static str,
+    #[serde(rename = "@author")]
+    author: &'static str,
+    #[serde(rename = "@version")]
+    version: &'static str,
+    #[serde(rename = "@generationTool")]
+    generation_tool: String,
+    #[serde(rename = "@variableNamingConvention")]
+    naming: &'static str,
+    #[serde(rename = "CoSimulation")]
+    co_simulation: CoSimulation,
+    #[serde(rename = "UnitDefinitions")]
+    units: UnitDefinitions,
+    #[serde(rename = "TypeDefinitions")]
+    types: TypeDefinitions,
+    #[serde(rename = "LogCategories")]
+    log_categories: LogCategories,
+    #[serde(rename = "DefaultExperiment")]
+    default_experiment: DefaultExperiment,
+    #[serde(rename = "ModelVariables")]
+    variables: ModelVariables,
+    #[serde(rename = "ModelStructure")]
+    structure: ModelStructure,
+}
+
+/// The capability flags (README lists them).
+#[derive(Serialize)]
+struct CoSimulation {
+    #[serde(rename = "@modelIdentifier")]
+    model_identifier: &'static str,
+    #[serde(rename = "@needsExecutionTool")]
+    needs_execution_tool: bool,
+    #[serde(rename = "@canBeInstantiatedOnlyOncePerProcess")]
+    once_per_process: bool,
+    #[serde(rename = "@canGetAndSetFMUState")]
+    get_set_state: bool,
+    #[serde(rename = "@canSerializeFMUState")]
+    serialize_state: bool,
+    #[serde(rename = "@providesDirectionalDerivatives")]
+    directional_derivatives: bool,
+    #[serde(rename = "@providesAdjointDerivatives")]
+    adjoint_derivatives: bool,
+    #[serde(rename = "@providesPerElementDependencies")]
+    per_element_dependencies: bool,
+    #[serde(rename = "@canHandleVariableCommunicationStepSize")]
+    variable_step: bool,
+    #[serde(rename = "@maxOutputDerivativeOrder")]
+    max_output_derivative_order: u32,
+    #[serde(rename = "@providesIntermediateUpdate")]
+    intermediate_update: bool,
+    #[serde(rename = "@mightReturnEarlyFromDoStep")]
+    might_return_early: bool,
+    #[serde(rename = "@canReturnEarlyAfterIntermediateUpdate")]
+    early_after_intermediate_update: bool,
+    #[serde(rename = "@hasEventMode")]
+    event_mode: bool,
+    #[serde(rename = "@providesEvaluateDiscreteStates")]
+    evaluate_discrete_states: bool,
+}
+
+#[derive(Serialize)]
+struct TypeDefinitions {
+    #[serde(rename = "EnumerationType")]
+    types: Vec<EnumerationType>,
+}
+
+#[derive(Serialize)]
+struct EnumerationType {
+    #[serde(rename = "@name")]
+    name: &'static str,
+    #[serde(rename = "Item")]
+    items: Vec<Item>,
+}
+
+#[derive(Serialize)]
+struct Item {
+    #[serde(rename = "@name")]
+    name: &'static str,
+    #[serde(rename = "@value")]
+    value: i64,
+    #[serde(rename = "@description")]
+    description: &'static str,
+}
+
+#[derive(Serialize)]
+struct ModelVariables {
+    #[serde(rename = "$value")]
+    variables: Vec<Var>,
+}
+
+/// The attributes every variable element has.
+#[derive(Serialize)]
+struct Common {
+    #[serde(rename = "@name")]
+    name: &'static str,
+    #[serde(rename = "@valueReference")]
+    vr: u32,
+    #[serde(rename = "@description")]
+    description: &'static str,
+    #[serde(rename = "@causality")]
+    causality: &'static str,
+    #[serde(rename = "@variability")]
+    variability: &'static str,
+    #[serde(rename = "@initial", skip_serializing_if = "Option::is_none")]
+    initial: Option<&'static str>,
+}
+
+#[derive(Serialize)]
+enum Var {
+    Float64 {
+        #[serde(flatten)]
+        common: Common,
+        #[serde(rename = "@unit", skip_serializing_if = "Option::is_none")]
+        unit: Option<&'static str>,
+        #[serde(rename = "@displayUnit", skip_serializing_if = "Option::is_none")]
+        display_unit: Option<&'static str>,
+        #[serde(rename = "@min", skip_serializing_if = "Option::is_none")]
+        min: Option<f64>,
+        #[serde(rename = "@max", skip_serializing_if = "Option::is_none")]
+        max: Option<f64>,
+        #[serde(rename = "@start", skip_serializing_if = "Option::is_none")]
+        start: Option<f64>,
+    },
+    Int32 {
+        #[serde(flatten)]
+        common: Common,
+        #[serde(rename = "@start", skip_serializing_if = "Option::is_none")]
+        start: Option<i32>,
+    },
+    Enumeration {
+        #[serde(flatten)]
+        common: Common,
+        #[serde(rename = "@declaredType")]
+        declared_type: &'static str,
+        #[serde(rename = "@start")]
+        start: i64,
+    },
+    Boolean {
+        #[serde(flatten)]
+        common: Common,
+        #[serde(rename = "@start", skip_serializing_if = "Option::is_none")]
+        start: Option<bool>,
+    },
+    String {
+        #[serde(flatten)]
+        common: Common,
+        #[serde(rename = "Start", skip_serializing_if = "Option::is_none")]
+        start: Option<StringStart>,
+    },
+}
+
+#[derive(Serialize)]
+struct StringStart {
+    #[serde(rename = "@value")]
+    value: String,
+}
+
+#[derive(Serialize)]
+struct ModelStructure {
+    #[serde(rename = "$value")]
+    unknowns: Vec<Unknown>,
+}
+
+#[derive(Serialize)]
+enum Unknown {
+    Output {
+        #[serde(rename = "@valueReference")]
+        vr: u32,
+    },
+    InitialUnknown {
+        #[serde(rename = "@valueReference")]
+        vr: u32,
+    },
+}
+
+fn finite(v: f64) -> Option<f64> {
+    v.is_finite().then_some(v)
+}
+
+fn build() -> ModelDescription {
+    let defaults = InstanceData::default();
+    let mut types = Vec::new();
+    for v in VARIABLES {
+        if let Access::Enumeration {
+            type_name, items, ..
+        } = v.access
+        {
+            types.push(EnumerationType {
+                name: type_name,
+                items: items
+                    .iter()
+                    .enumerate()
+                    .map(|(i, (name, description))| Item {
+                        name,
+                        value: i as i64 + 1,
+                        description,
+                    })
+                    .collect(),
+            });
+        }
+    }
+    let variables = VARIABLES
+        .iter()
+        .map(|v| {
+            let with_start = v.has_start();
+            let common = Common {
+                name: v.name,
+                vr: v.vr,
+                description: v.description,
+                causality: v.causality_name(),
+                variability: match v.variability {
+                    Variability::Fixed => "fixed",
+                    Variability::Discrete => "discrete",
+                    Variability::Continuous => "continuous",
+                },
+                initial: v.initial.map(|i| match i {
+                    Initial::Exact => "exact",
+                    Initial::Calculated => "calculated",
+                }),
+            };
+            match v.access {
+                Access::Real { get, .. } => {
+                    let (min, max) = v
+                        .range
+                        .map_or((None, None), |r| (finite(r.min), finite(r.max)));
+                    Var::Float64 {
+                        common,
+                        unit: v.unit,
+                        display_unit: v.display_unit,
+                        min,
+                        max,
+                        start: with_start.then(|| get(&defaults)),
+                    }
+                }
+                Access::Integer { get } => Var::Int32 {
+                    common,
+                    start: with_start.then(|| get(&defaults)),
+                },
+                Access::Enumeration { type_name, get, .. } => Var::Enumeration {
+                    common,
+                    declared_type: type_name,
+                    start: i64::from(get(&defaults)),
+                },
+                Access::Boolean { get, .. } => Var::Boolean {
+                    common,
+                    start: with_start.then(|| get(&defaults)),
+                },
+                Access::Str { get } => Var::String {
+                    common,
+                    start: with_start.then(|| StringStart {
+                        value: get(&defaults).to_string_lossy().into_owned(),
+                    }),
+                },
+            }
+        })
+        .collect();
+    // The same unknowns as FMI 2.0's ModelStructure, named by value reference.
+    let mut unknowns: Vec<Unknown> = VARIABLES
+        .iter()
+        .filter(|v| v.causality == Causality::Output)
+        .map(|v| Unknown::Output { vr: v.vr })
+        .collect();
+    unknowns.extend(
+        VARIABLES
+            .iter()
+            .filter(|v| {
+                (v.causality == Causality::Output && v.initial == Some(Initial::Calculated))
+                    || v.causality == Causality::CalculatedParameter
+            })
+            .map(|v| Unknown::InitialUnknown { vr: v.vr }),
+    );
+    ModelDescription {
+        fmi_version: "3.0",
+        model_name: MODEL_NAME,
+        token: description::guid(),
+        description: DESCRIPTION,
+        author: AUTHOR,
+        version: MODEL_VERSION,
+        generation_tool: format!("PointMassImpact {MODEL_VERSION} (Rust)"),
+        naming: "flat",
+        co_simulation: CoSimulation {
+            model_identifier: MODEL_NAME,
+            needs_execution_tool: false,
+            once_per_process: false,
+            get_set_state: true,
+            serialize_state: true,
+            directional_derivatives: false,
+            adjoint_derivatives: false,
+            per_element_dependencies: false,
+            variable_step: true,
+            max_output_derivative_order: 0,
+            intermediate_update: true,
+            might_return_early: true,
+            early_after_intermediate_update: true,
+            event_mode: true,
+            evaluate_discrete_states: false,
+        },
+        units: description::units(),
+        types: TypeDefinitions { types },
+        log_categories: description::log_categories(),
+        default_experiment: description::default_experiment(),
+        variables: ModelVariables { variables },
+        structure: ModelStructure { unknowns },
+    }
+}
+
+/// The complete FMI 3.0 `modelDescription.xml`.
+pub fn model_description_xml() -> String {
+    let mut body = String::new();
+    let mut ser = quick_xml::se::Serializer::new(&mut body);
+    ser.indent(' ', 2);
+    build()
+        .serialize(ser)
+        .expect("the model description serializes");
+    format!("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n{body}\n")
+}
