@@ -709,7 +709,9 @@ fn the_state_machine_table() {
                 assert_eq!(unsafe { fmi3EnterStepMode(f.c) }, OK);
             }
             S::Discarded => {
-                // A huge force overflows the state: the step is discarded.
+                // A huge force overflows the state in flight: the step is discarded.
+                f.set("x3", 1.0);
+                f.set("v3", 0.0);
                 f.set("F3_ext", 1e308);
                 init();
                 assert_eq!(unsafe { fmi3EnterStepMode(f.c) }, OK);
@@ -729,63 +731,248 @@ fn the_state_machine_table() {
         f
     };
     type Call = fn(&Fmu) -> c_int;
-    let x1 = [vr("x1")];
-    let _ = x1;
-    let calls: Vec<(&str, u32, Call)> = vec![
+    /// What a call gives in a state its mask allows.
+    #[derive(Clone, Copy)]
+    enum Expect {
+        Ok,
+        /// fmi3Error for a reason other than the state, named in the message.
+        Refused(&'static str),
+        /// A parameter: settable before the end of initialization only.
+        OkInSetup,
+    }
+    use Expect::*;
+    macro_rules! absent {
+        ($f:ident, $t:ty) => {
+            |f: &Fmu| unsafe {
+                let mut v: [$t; 1] = [Default::default()];
+                $f(f.c, null(), 0, v.as_mut_ptr(), 0)
+            }
+        };
+    }
+    macro_rules! absent_set {
+        ($f:ident, $t:ty) => {
+            |f: &Fmu| unsafe {
+                let v: [$t; 1] = [Default::default()];
+                $f(f.c, null(), 0, v.as_ptr(), 0)
+            }
+        };
+    }
+    let calls: Vec<(&str, u32, Call, Expect)> = vec![
         (
             "fmi3EnterInitializationMode",
             mask3::ENTER_INITIALIZATION_MODE,
             |f| unsafe { fmi3EnterInitializationMode(f.c, 0, 0.0, 0.0, 0, 0.0) },
+            Ok,
         ),
         (
             "fmi3ExitInitializationMode",
             mask3::EXIT_INITIALIZATION_MODE,
             |f| unsafe { fmi3ExitInitializationMode(f.c) },
+            Ok,
         ),
-        ("fmi3EnterEventMode", mask3::ENTER_EVENT_MODE, |f| unsafe {
-            fmi3EnterEventMode(f.c)
-        }),
-        ("fmi3EnterStepMode", mask3::ENTER_STEP_MODE, |f| unsafe {
-            fmi3EnterStepMode(f.c)
-        }),
-        ("fmi3Terminate", mask3::TERMINATE, |f| unsafe {
-            fmi3Terminate(f.c)
-        }),
-        ("fmi3Reset", mask3::RESET, |f| unsafe { fmi3Reset(f.c) }),
-        ("fmi3GetFloat64", mask3::GET, |f| unsafe {
-            let r = [vr("x1")];
-            let mut v = 0.0;
-            fmi3GetFloat64(f.c, r.as_ptr(), 1, &mut v, 1)
-        }),
-        ("fmi3GetInt32", mask3::GET, |f| unsafe {
-            let r = [vr("n_impacts")];
-            let mut v = 0;
-            fmi3GetInt32(f.c, r.as_ptr(), 1, &mut v, 1)
-        }),
-        ("fmi3GetInt64", mask3::GET, |f| unsafe {
-            let r = [vr("integrator")];
-            let mut v = 0;
-            fmi3GetInt64(f.c, r.as_ptr(), 1, &mut v, 1)
-        }),
-        ("fmi3GetBoolean", mask3::GET, |f| unsafe {
-            let r = [vr("contact")];
-            let mut v = 0;
-            fmi3GetBoolean(f.c, r.as_ptr(), 1, &mut v, 1)
-        }),
-        ("fmi3GetString", mask3::GET, |f| unsafe {
-            let r = [vr("phase")];
-            let mut v = null();
-            fmi3GetString(f.c, r.as_ptr(), 1, &mut v, 1)
-        }),
-        ("fmi3SetFloat64", mask3::SET, |f| unsafe {
-            // An input: settable in every state the mask allows.
-            let r = [vr("F1_ext")];
-            fmi3SetFloat64(f.c, r.as_ptr(), 1, &0.0, 1)
-        }),
-        ("fmi3GetFloat32", mask3::GET, |f| unsafe {
-            let mut v = 0.0f32;
-            fmi3GetFloat32(f.c, null(), 0, &mut v, 0)
-        }),
+        (
+            "fmi3EnterEventMode",
+            mask3::ENTER_EVENT_MODE,
+            |f| unsafe { fmi3EnterEventMode(f.c) },
+            Ok,
+        ),
+        (
+            "fmi3EnterStepMode",
+            mask3::ENTER_STEP_MODE,
+            |f| unsafe { fmi3EnterStepMode(f.c) },
+            Ok,
+        ),
+        (
+            "fmi3Terminate",
+            mask3::TERMINATE,
+            |f| unsafe { fmi3Terminate(f.c) },
+            Ok,
+        ),
+        ("fmi3Reset", mask3::RESET, |f| unsafe { fmi3Reset(f.c) }, Ok),
+        (
+            "fmi3SetDebugLogging",
+            mask3::SET_DEBUG_LOGGING,
+            |f| unsafe { fmi3SetDebugLogging(f.c, 0, 0, null()) },
+            Ok,
+        ),
+        (
+            "fmi3GetFloat64",
+            mask3::GET,
+            |f| unsafe {
+                let r = [vr("x1")];
+                let mut v = 0.0;
+                fmi3GetFloat64(f.c, r.as_ptr(), 1, &mut v, 1)
+            },
+            Ok,
+        ),
+        (
+            "fmi3GetInt32",
+            mask3::GET,
+            |f| unsafe {
+                let r = [vr("n_impacts")];
+                let mut v = 0;
+                fmi3GetInt32(f.c, r.as_ptr(), 1, &mut v, 1)
+            },
+            Ok,
+        ),
+        (
+            "fmi3GetInt64",
+            mask3::GET,
+            |f| unsafe {
+                let r = [vr("integrator")];
+                let mut v = 0;
+                fmi3GetInt64(f.c, r.as_ptr(), 1, &mut v, 1)
+            },
+            Ok,
+        ),
+        (
+            "fmi3GetBoolean",
+            mask3::GET,
+            |f| unsafe {
+                let r = [vr("contact")];
+                let mut v = 0;
+                fmi3GetBoolean(f.c, r.as_ptr(), 1, &mut v, 1)
+            },
+            Ok,
+        ),
+        (
+            "fmi3GetString",
+            mask3::GET,
+            |f| unsafe {
+                let r = [vr("phase")];
+                let mut v = null();
+                fmi3GetString(f.c, r.as_ptr(), 1, &mut v, 1)
+            },
+            Ok,
+        ),
+        (
+            "fmi3GetFloat32",
+            mask3::GET,
+            absent!(fmi3GetFloat32, f32),
+            Ok,
+        ),
+        ("fmi3GetInt8", mask3::GET, absent!(fmi3GetInt8, i8), Ok),
+        ("fmi3GetUInt8", mask3::GET, absent!(fmi3GetUInt8, u8), Ok),
+        ("fmi3GetInt16", mask3::GET, absent!(fmi3GetInt16, i16), Ok),
+        ("fmi3GetUInt16", mask3::GET, absent!(fmi3GetUInt16, u16), Ok),
+        ("fmi3GetUInt32", mask3::GET, absent!(fmi3GetUInt32, u32), Ok),
+        ("fmi3GetUInt64", mask3::GET, absent!(fmi3GetUInt64, u64), Ok),
+        (
+            "fmi3GetBinary",
+            mask3::GET,
+            |f| unsafe { fmi3GetBinary(f.c, null(), 0, null_mut(), null_mut(), 0) },
+            Ok,
+        ),
+        (
+            "fmi3GetClock",
+            mask3::ANY,
+            |f| unsafe { fmi3GetClock(f.c, null(), 0, null_mut()) },
+            Ok,
+        ),
+        (
+            "fmi3SetFloat64 (input)",
+            mask3::SET,
+            |f| unsafe {
+                let r = [vr("F1_ext")];
+                fmi3SetFloat64(f.c, r.as_ptr(), 1, &0.0, 1)
+            },
+            Ok,
+        ),
+        (
+            "fmi3SetFloat64 (parameter)",
+            mask3::SET,
+            |f| unsafe {
+                let r = [vr("m")];
+                fmi3SetFloat64(f.c, r.as_ptr(), 1, &2.0, 1)
+            },
+            OkInSetup,
+        ),
+        (
+            "fmi3SetInt64",
+            mask3::SET,
+            |f| unsafe {
+                let r = [vr("integrator")];
+                fmi3SetInt64(f.c, r.as_ptr(), 1, &2, 1)
+            },
+            OkInSetup,
+        ),
+        (
+            "fmi3SetBoolean",
+            mask3::SET,
+            |f| unsafe {
+                let r = [vr("early_return_at_stick_slip")];
+                fmi3SetBoolean(f.c, r.as_ptr(), 1, &1, 1)
+            },
+            OkInSetup,
+        ),
+        (
+            "fmi3SetInt32",
+            mask3::SET,
+            |f| unsafe {
+                let r = [vr("n_impacts")];
+                fmi3SetInt32(f.c, r.as_ptr(), 1, &1, 1)
+            },
+            Refused("cannot be set"),
+        ),
+        (
+            "fmi3SetString",
+            mask3::SET,
+            |f| unsafe {
+                let r = [vr("phase")];
+                let v = [c"slip".as_ptr()];
+                fmi3SetString(f.c, r.as_ptr(), 1, v.as_ptr(), 1)
+            },
+            Refused("cannot be set"),
+        ),
+        (
+            "fmi3SetFloat32",
+            mask3::SET,
+            absent_set!(fmi3SetFloat32, f32),
+            Ok,
+        ),
+        ("fmi3SetInt8", mask3::SET, absent_set!(fmi3SetInt8, i8), Ok),
+        (
+            "fmi3SetUInt8",
+            mask3::SET,
+            absent_set!(fmi3SetUInt8, u8),
+            Ok,
+        ),
+        (
+            "fmi3SetInt16",
+            mask3::SET,
+            absent_set!(fmi3SetInt16, i16),
+            Ok,
+        ),
+        (
+            "fmi3SetUInt16",
+            mask3::SET,
+            absent_set!(fmi3SetUInt16, u16),
+            Ok,
+        ),
+        (
+            "fmi3SetUInt32",
+            mask3::SET,
+            absent_set!(fmi3SetUInt32, u32),
+            Ok,
+        ),
+        (
+            "fmi3SetUInt64",
+            mask3::SET,
+            absent_set!(fmi3SetUInt64, u64),
+            Ok,
+        ),
+        (
+            "fmi3SetBinary",
+            mask3::SET,
+            |f| unsafe { fmi3SetBinary(f.c, null(), 0, null(), null(), 0) },
+            Ok,
+        ),
+        (
+            "fmi3SetClock",
+            mask3::ANY,
+            |f| unsafe { fmi3SetClock(f.c, null(), 0, null()) },
+            Ok,
+        ),
         (
             "fmi3UpdateDiscreteStates",
             mask3::UPDATE_DISCRETE_STATES,
@@ -793,23 +980,50 @@ fn the_state_machine_table() {
                 let (mut a, mut b, mut c, mut d, mut e, mut t) = (0, 0, 0, 0, 0, 0.0);
                 fmi3UpdateDiscreteStates(f.c, &mut a, &mut b, &mut c, &mut d, &mut e, &mut t)
             },
+            Ok,
         ),
-        ("fmi3DoStep", mask3::DO_STEP, |f| {
-            let t = f.get_time_anyway();
-            f.step(t, 1e-4).0
-        }),
-        ("fmi3GetFMUState", mask3::FMU_STATE, |f| unsafe {
-            let mut s = null_mut();
-            let st = fmi3GetFMUState(f.c, &mut s);
-            if st == OK {
-                assert_eq!(fmi3FreeFMUState(f.c, &mut s), OK);
-            }
-            st
-        }),
         (
-            "fmi3SetDebugLogging",
-            mask3::SET_DEBUG_LOGGING,
-            |f| unsafe { fmi3SetDebugLogging(f.c, 0, 0, null()) },
+            "fmi3DoStep",
+            mask3::DO_STEP,
+            |f| {
+                let t = f.get_time_anyway();
+                f.step(t, 1e-4).0
+            },
+            Ok,
+        ),
+        (
+            "fmi3GetFMUState",
+            mask3::FMU_STATE,
+            |f| unsafe {
+                let mut s = null_mut();
+                let st = fmi3GetFMUState(f.c, &mut s);
+                if st == OK {
+                    // Set, size, serialize and deserialize share the mask: all of them here.
+                    assert_eq!(fmi3SetFMUState(f.c, s), OK);
+                    let mut size = 0;
+                    assert_eq!(fmi3SerializedFMUStateSize(f.c, s, &mut size), OK);
+                    let mut blob = vec![0u8; size];
+                    assert_eq!(fmi3SerializeFMUState(f.c, s, blob.as_mut_ptr(), size), OK);
+                    let mut back = null_mut();
+                    assert_eq!(
+                        fmi3DeserializeFMUState(f.c, blob.as_ptr(), size, &mut back),
+                        OK
+                    );
+                    assert_eq!(fmi3FreeFMUState(f.c, &mut back), OK);
+                    assert_eq!(fmi3FreeFMUState(f.c, &mut s), OK);
+                }
+                st
+            },
+            Ok,
+        ),
+        (
+            "fmi3FreeFMUState",
+            mask3::FMU_STATE,
+            |f| unsafe {
+                let mut s = null_mut();
+                fmi3FreeFMUState(f.c, &mut s)
+            },
+            Ok,
         ),
         (
             "fmi3GetDirectionalDerivative",
@@ -817,11 +1031,177 @@ fn the_state_machine_table() {
             |f| unsafe {
                 fmi3GetDirectionalDerivative(f.c, null(), 0, null(), 0, null(), 0, null_mut(), 0)
             },
+            Refused("not provided"),
+        ),
+        (
+            "fmi3GetAdjointDerivative",
+            mask3::NOT_PROVIDED,
+            |f| unsafe {
+                fmi3GetAdjointDerivative(f.c, null(), 0, null(), 0, null(), 0, null_mut(), 0)
+            },
+            Refused("not provided"),
+        ),
+        (
+            "fmi3GetOutputDerivatives",
+            mask3::NOT_PROVIDED,
+            |f| unsafe { fmi3GetOutputDerivatives(f.c, null(), 0, null(), null_mut(), 0) },
+            Refused("not provided"),
+        ),
+        (
+            "fmi3GetNumberOfVariableDependencies",
+            mask3::NOT_PROVIDED,
+            |f| unsafe { fmi3GetNumberOfVariableDependencies(f.c, 1, null_mut()) },
+            Refused("not provided"),
+        ),
+        (
+            "fmi3GetVariableDependencies",
+            mask3::NOT_PROVIDED,
+            |f| unsafe {
+                fmi3GetVariableDependencies(
+                    f.c,
+                    1,
+                    null_mut(),
+                    null_mut(),
+                    null_mut(),
+                    null_mut(),
+                    0,
+                )
+            },
+            Refused("not provided"),
         ),
         (
             "fmi3EnterConfigurationMode",
             mask3::NOT_PROVIDED,
             |f| unsafe { fmi3EnterConfigurationMode(f.c) },
+            Refused("not applicable"),
+        ),
+        (
+            "fmi3ExitConfigurationMode",
+            mask3::NOT_PROVIDED,
+            |f| unsafe { fmi3ExitConfigurationMode(f.c) },
+            Refused("not applicable"),
+        ),
+        (
+            "fmi3GetIntervalDecimal",
+            mask3::NOT_PROVIDED,
+            |f| unsafe { fmi3GetIntervalDecimal(f.c, null(), 0, null_mut(), null_mut()) },
+            Refused("no clocks"),
+        ),
+        (
+            "fmi3GetIntervalFraction",
+            mask3::NOT_PROVIDED,
+            |f| unsafe {
+                fmi3GetIntervalFraction(f.c, null(), 0, null_mut(), null_mut(), null_mut())
+            },
+            Refused("no clocks"),
+        ),
+        (
+            "fmi3GetShiftDecimal",
+            mask3::NOT_PROVIDED,
+            |f| unsafe { fmi3GetShiftDecimal(f.c, null(), 0, null_mut()) },
+            Refused("no clocks"),
+        ),
+        (
+            "fmi3GetShiftFraction",
+            mask3::NOT_PROVIDED,
+            |f| unsafe { fmi3GetShiftFraction(f.c, null(), 0, null_mut(), null_mut()) },
+            Refused("no clocks"),
+        ),
+        (
+            "fmi3SetIntervalDecimal",
+            mask3::NOT_PROVIDED,
+            |f| unsafe { fmi3SetIntervalDecimal(f.c, null(), 0, null()) },
+            Refused("no clocks"),
+        ),
+        (
+            "fmi3SetIntervalFraction",
+            mask3::NOT_PROVIDED,
+            |f| unsafe { fmi3SetIntervalFraction(f.c, null(), 0, null(), null()) },
+            Refused("no clocks"),
+        ),
+        (
+            "fmi3SetShiftDecimal",
+            mask3::NOT_PROVIDED,
+            |f| unsafe { fmi3SetShiftDecimal(f.c, null(), 0, null()) },
+            Refused("no clocks"),
+        ),
+        (
+            "fmi3SetShiftFraction",
+            mask3::NOT_PROVIDED,
+            |f| unsafe { fmi3SetShiftFraction(f.c, null(), 0, null(), null()) },
+            Refused("no clocks"),
+        ),
+        (
+            "fmi3EvaluateDiscreteStates",
+            mask3::NOT_PROVIDED,
+            |f| unsafe { fmi3EvaluateDiscreteStates(f.c) },
+            Refused("no clocks"),
+        ),
+        (
+            "fmi3ActivateModelPartition",
+            mask3::NOT_PROVIDED,
+            |f| unsafe { fmi3ActivateModelPartition(f.c, 0, 0.0) },
+            Refused("Scheduled Execution"),
+        ),
+        (
+            "fmi3EnterContinuousTimeMode",
+            mask3::NOT_PROVIDED,
+            |f| unsafe { fmi3EnterContinuousTimeMode(f.c) },
+            Refused("Model Exchange"),
+        ),
+        (
+            "fmi3CompletedIntegratorStep",
+            mask3::NOT_PROVIDED,
+            |f| unsafe { fmi3CompletedIntegratorStep(f.c, 0, null_mut(), null_mut()) },
+            Refused("Model Exchange"),
+        ),
+        (
+            "fmi3SetTime",
+            mask3::NOT_PROVIDED,
+            |f| unsafe { fmi3SetTime(f.c, 0.0) },
+            Refused("Model Exchange"),
+        ),
+        (
+            "fmi3SetContinuousStates",
+            mask3::NOT_PROVIDED,
+            |f| unsafe { fmi3SetContinuousStates(f.c, null(), 0) },
+            Refused("Model Exchange"),
+        ),
+        (
+            "fmi3GetContinuousStateDerivatives",
+            mask3::NOT_PROVIDED,
+            |f| unsafe { fmi3GetContinuousStateDerivatives(f.c, null_mut(), 0) },
+            Refused("Model Exchange"),
+        ),
+        (
+            "fmi3GetEventIndicators",
+            mask3::NOT_PROVIDED,
+            |f| unsafe { fmi3GetEventIndicators(f.c, null_mut(), 0) },
+            Refused("Model Exchange"),
+        ),
+        (
+            "fmi3GetContinuousStates",
+            mask3::NOT_PROVIDED,
+            |f| unsafe { fmi3GetContinuousStates(f.c, null_mut(), 0) },
+            Refused("Model Exchange"),
+        ),
+        (
+            "fmi3GetNominalsOfContinuousStates",
+            mask3::NOT_PROVIDED,
+            |f| unsafe { fmi3GetNominalsOfContinuousStates(f.c, null_mut(), 0) },
+            Refused("Model Exchange"),
+        ),
+        (
+            "fmi3GetNumberOfEventIndicators",
+            mask3::NOT_PROVIDED,
+            |f| unsafe { fmi3GetNumberOfEventIndicators(f.c, null_mut()) },
+            Refused("Model Exchange"),
+        ),
+        (
+            "fmi3GetNumberOfContinuousStates",
+            mask3::NOT_PROVIDED,
+            |f| unsafe { fmi3GetNumberOfContinuousStates(f.c, null_mut()) },
+            Refused("Model Exchange"),
         ),
     ];
     let states = [
@@ -834,38 +1214,53 @@ fn the_state_machine_table() {
         S::Error,
     ];
     let mut checked = 0;
-    for (name, allowed, call) in &calls {
+    for (name, allowed, call, expect) in &calls {
+        let function = name.split(' ').next().unwrap();
         for s in states {
             let f = reach(s);
+            let logged = messages(f.env).len();
             let st = call(&f);
-            let message = last_message(f.env);
+            let message = if messages(f.env).len() > logged {
+                last_message(f.env)
+            } else {
+                String::new()
+            };
             let refused_for_state = message.contains("not allowed in state");
             if allowed & bits(s) == 0 {
                 assert_eq!(st, ERROR, "{name} in {s:?}");
                 assert!(
-                    refused_for_state && message.starts_with(name),
+                    refused_for_state && message.starts_with(function),
                     "{name} in {s:?}: {message}"
                 );
-            } else {
-                assert!(
-                    !refused_for_state || !message.starts_with(name),
-                    "{name} in {s:?}: {message}"
-                );
-                let expect_error = matches!(
-                    *name,
-                    "fmi3GetDirectionalDerivative" | "fmi3EnterConfigurationMode"
-                );
-                if expect_error {
+                continue;
+            }
+            assert!(!refused_for_state, "{name} in {s:?}: {message}");
+            let setup = matches!(s, S::Instantiated | S::Initialization);
+            match expect {
+                Ok => assert_eq!(st, OK, "{name} in {s:?}: {message}"),
+                OkInSetup if setup => assert_eq!(st, OK, "{name} in {s:?}: {message}"),
+                OkInSetup => {
                     assert_eq!(st, ERROR, "{name} in {s:?}");
-                    assert!(message.contains("not provided") || message.contains("not applicable"));
-                } else {
-                    assert_eq!(st, OK, "{name} in {s:?}: {message}");
+                    assert!(message.contains("cannot be set in state"), "{message}");
+                }
+                Refused(why) => {
+                    assert_eq!(st, ERROR, "{name} in {s:?}");
+                    assert!(message.contains(why), "{name} in {s:?}: {message}");
                 }
             }
             checked += 1;
         }
     }
-    assert_eq!(checked, calls.len() * states.len());
+    // Every exported function is in the table but the version, the three instantiate
+    // functions and fmi3FreeInstance (tested above), and fmi3SetFMUState,
+    // fmi3SerializedFMUStateSize, fmi3SerializeFMUState and fmi3DeserializeFMUState
+    // (called inside the fmi3GetFMUState row, whose mask they share).
+    let functions: std::collections::HashSet<&str> = calls
+        .iter()
+        .map(|c| c.0.split(' ').next().unwrap())
+        .collect();
+    assert_eq!(functions.len() + 5 + 4, 75);
+    assert!(checked > 300);
 }
 
 impl Fmu {

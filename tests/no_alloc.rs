@@ -1,21 +1,25 @@
 //! Stepping allocates nothing: a counting global allocator around every `advance`.
 //! Only the test's own thread is counted (the harness's threads allocate as they like).
+//! Covers fmi2DoStep and fmi3DoStep.
 
 use point_mass_impact::model::*;
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
 thread_local! {
     static COUNTED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+    /// Per thread, so that tests running side by side do not see each other's.
+    static ALLOCATIONS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
 }
 
 fn count() {
     if COUNTED.with(|c| c.get()) {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        ALLOCATIONS.with(|a| a.set(a.get() + 1));
     }
+}
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(|a| a.get())
 }
 
 unsafe impl GlobalAlloc for Counting {
@@ -39,12 +43,9 @@ static GLOBAL: Counting = Counting;
 fn stepping_allocates_nothing() {
     COUNTED.with(|c| c.set(true));
     // The counter works: an allocation on this thread is seen.
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = allocations();
     drop(std::hint::black_box(Box::new(1u64)));
-    assert!(
-        ALLOCATIONS.load(Ordering::SeqCst) > before,
-        "the counting allocator counts"
-    );
+    assert!(allocations() > before, "the counting allocator counts");
     let base = Parameters {
         gravity: 9.81,
         slope: 0.3,
@@ -83,9 +84,9 @@ fn stepping_allocates_nothing() {
         let mut m = ContactModel::new(p, [0.0, 0.02], [3.0, -2.0]).unwrap();
         for i in 0..3000 {
             let h = if i % 7 == 0 { 0.01 } else { 1e-4 };
-            let before = ALLOCATIONS.load(Ordering::SeqCst);
+            let before = allocations();
             m.advance(h, [1.0, -2.0], &mut |_| events += 1).unwrap();
-            let after = ALLOCATIONS.load(Ordering::SeqCst);
+            let after = allocations();
             assert_eq!(after, before, "advance allocated ({p:?}, step {i})");
             phases[m.state().phase as usize] = true;
         }
@@ -127,16 +128,12 @@ fn stepping_allocates_nothing() {
         let mut out = [0.0; 5];
         let mut impacts = 0;
         for k in 0..2000 {
-            let before = ALLOCATIONS.load(Ordering::SeqCst);
+            let before = allocations();
             assert_eq!(fmi2SetReal(c, &30, 1, &((k % 5) as f64)), 0);
             assert_eq!(fmi2DoStep(c, k as f64 * 1e-3, 1e-3, 1), 0);
             assert_eq!(fmi2GetReal(c, outputs.as_ptr(), 5, out.as_mut_ptr()), 0);
             assert_eq!(fmi2GetInteger(c, &48, 1, &mut impacts), 0);
-            assert_eq!(
-                ALLOCATIONS.load(Ordering::SeqCst),
-                before,
-                "the FMI step allocated at step {k}"
-            );
+            assert_eq!(allocations(), before, "the FMI step allocated at step {k}");
             logged_steps += 1;
         }
         assert!(
@@ -146,4 +143,105 @@ fn stepping_allocates_nothing() {
         fmi2FreeInstance(c);
     }
     assert_eq!(logged_steps, 2000);
+}
+
+/// FMI 3.0: fmi3DoStep with early return, event mode and intermediateUpdate, logging on,
+/// allocates nothing either (the event-mode round trip included).
+#[test]
+fn fmi3_stepping_allocates_nothing() {
+    use point_mass_impact::fmi::ffi3::*;
+    unsafe extern "C" fn update(
+        _: *mut std::ffi::c_void,
+        _: f64,
+        _: u8,
+        _: u8,
+        _: u8,
+        _: u8,
+        requested: *mut u8,
+        _: *mut f64,
+    ) {
+        unsafe { *requested = 0 };
+    }
+    extern "C" fn log(
+        _: *mut std::ffi::c_void,
+        _: std::ffi::c_int,
+        _: *const std::ffi::c_char,
+        _: *const std::ffi::c_char,
+    ) {
+    }
+    COUNTED.with(|c| c.set(true));
+    let token = std::ffi::CString::new(point_mass_impact::fmi::description::guid()).unwrap();
+    let mut early_returns = 0;
+    for (event_mode, early) in [(false, false), (true, true), (false, true)] {
+        unsafe {
+            let c = fmi3InstantiateCoSimulation(
+                c"noalloc3".as_ptr(),
+                token.as_ptr(),
+                std::ptr::null(),
+                0,
+                1,
+                u8::from(event_mode),
+                u8::from(early),
+                std::ptr::null(),
+                0,
+                std::ptr::null_mut(),
+                Some(log),
+                Some(update),
+            );
+            assert!(!c.is_null());
+            assert_eq!(fmi3EnterInitializationMode(c, 0, 0.0, 0.0, 0, 0.0), 0);
+            let setup = [9u32, 8, 21];
+            assert_eq!(
+                fmi3SetFloat64(c, setup.as_ptr(), 3, [9.81, 0.4, 0.01].as_ptr(), 3),
+                0
+            );
+            assert_eq!(fmi3ExitInitializationMode(c), 0);
+            if event_mode {
+                assert_eq!(fmi3EnterStepMode(c), 0);
+            }
+            let outputs = [20u32, 21, 22, 23, 42];
+            let mut out = [0.0; 5];
+            let mut t = 0.0;
+            for k in 0..2000 {
+                let before = allocations();
+                assert_eq!(fmi3SetFloat64(c, &30, 1, &((k % 5) as f64), 1), 0);
+                let (mut needed, mut terminate, mut early_return, mut last) = (0, 0, 0, 0.0);
+                assert_eq!(
+                    fmi3DoStep(
+                        c,
+                        t,
+                        1e-3,
+                        1,
+                        &mut needed,
+                        &mut terminate,
+                        &mut early_return,
+                        &mut last
+                    ),
+                    0
+                );
+                if needed == 1 {
+                    let (mut a, mut b, mut d, mut e, mut f, mut g) = (0, 0, 0, 0, 0, 0.0);
+                    assert_eq!(fmi3EnterEventMode(c), 0);
+                    assert_eq!(
+                        fmi3UpdateDiscreteStates(c, &mut a, &mut b, &mut d, &mut e, &mut f, &mut g),
+                        0
+                    );
+                    assert_eq!(fmi3EnterStepMode(c), 0);
+                }
+                early_returns += usize::from(early_return);
+                t = last;
+                assert_eq!(
+                    fmi3GetFloat64(c, outputs.as_ptr(), 5, out.as_mut_ptr(), 5),
+                    0
+                );
+                assert_eq!(
+                    allocations(),
+                    before,
+                    "fmi3DoStep allocated at step {k} (event mode {event_mode}, early return {early})"
+                );
+            }
+            fmi3FreeInstance(c);
+        }
+    }
+    assert!(early_returns >= 2, "early returns happened while counting");
 }

@@ -387,15 +387,39 @@ impl Instance {
         }
     }
 
-    /// Logs a message of a category if that category is on.
-    pub fn log(&self, status: Status, category: &CStr, message: &str) {
-        let on = match category.to_bytes() {
+    /// Logs formatted text of a category if that category is on, without allocating
+    /// (a fixed buffer; a longer message is cut).
+    pub fn log_fmt(&self, status: Status, category: &CStr, args: std::fmt::Arguments) {
+        if !self.category_on(category) {
+            return;
+        }
+        let mut buf = MessageBuffer {
+            bytes: [0; 320],
+            len: 0,
+        };
+        let _ = buf.write_fmt(args);
+        send(
+            self.logger,
+            self.environment,
+            &self.name,
+            status,
+            category,
+            &buf.bytes[..buf.len],
+        );
+    }
+
+    fn category_on(&self, category: &CStr) -> bool {
+        match category.to_bytes() {
             b"logEvents" => self.log.events,
             b"logStatusWarning" => self.log.warnings,
             b"logStatusError" => self.log.errors,
             _ => self.log.all,
-        };
-        if on {
+        }
+    }
+
+    /// Logs a message of a category if that category is on.
+    pub fn log(&self, status: Status, category: &CStr, message: &str) {
+        if self.category_on(category) {
             send(
                 self.logger,
                 self.environment,

@@ -54,16 +54,19 @@ impl Instance {
         if changed {
             let s = self.data.model.state();
             let last = &s.last_impact;
-            let message = format!(
-                "t = {:.9} s: event handled in event mode: contact = {}, phase = {:?}, n_impacts = {}, R_en_last = {:.6}, R_et_last = {:.6}",
-                self.data.time(),
-                s.phase.in_contact(),
-                s.phase,
-                s.impact_count,
-                last.normal_ratio,
-                last.tangential_ratio
+            self.log_fmt(
+                Status::Ok,
+                c"logEvents",
+                format_args!(
+                    "t = {:.9} s: event handled in event mode: contact = {}, phase = {:?}, n_impacts = {}, R_en_last = {:.6}, R_et_last = {:.6}",
+                    self.data.time(),
+                    s.phase.in_contact(),
+                    s.phase,
+                    s.impact_count,
+                    last.normal_ratio,
+                    last.tangential_ratio
+                ),
             );
-            self.log(Status::Ok, c"logEvents", &message);
         }
         self.data.event_pending = false;
         Ok(DiscreteUpdate {
