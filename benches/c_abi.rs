@@ -1,8 +1,12 @@
-//! The C-ABI driver: loads an FMU's binary with dlopen and calls its exported fmi2*
-//! functions exactly as a master does (instantiate, set start values, initialize, then a
-//! loop of fmi2DoStep and fmi2GetReal of four outputs), timing the loop.
+//! The C-ABI driver: loads an FMU's binary with dlopen and calls its exported functions
+//! exactly as a master does (instantiate, set start values, initialize, then a loop of
+//! fmi2DoStep and fmi2GetReal of four outputs, or fmi3DoStep and fmi3GetFloat64 for an
+//! FMI 3.0 FMU), timing the loop.
 //!
 //!     cargo bench --bench c_abi -- [--fmu PATH] [--anchor BouncingBall.fmu] [--runs 21] [--steps 3000]
+//!
+//! Either FMU may be FMI 2.0 or FMI 3.0 (read from its modelDescription.xml); the FMI 3.0
+//! route instantiates without event mode and early return, as a fixed-step master does.
 //!
 //! Prints ns per fmi2DoStep (median of the runs, with min and max) for each scenario of
 //! PointMassImpact at H = 1e-3 and 1e-4 s (exact and central-difference), and, with
@@ -31,6 +35,41 @@ type SetReal = unsafe extern "C" fn(C, *const u32, usize, *const f64) -> c_int;
 type SetInteger = unsafe extern "C" fn(C, *const u32, usize, *const c_int) -> c_int;
 type Free = unsafe extern "C" fn(C);
 
+type Log3 = extern "C" fn(*mut c_void, c_int, *const c_char, *const c_char);
+type Instantiate3 = unsafe extern "C" fn(
+    *const c_char,
+    *const c_char,
+    *const c_char,
+    u8,
+    u8,
+    u8,
+    u8,
+    *const u32,
+    usize,
+    *mut c_void,
+    Option<Log3>,
+    *const c_void,
+) -> C;
+type Enter3 = unsafe extern "C" fn(C, u8, f64, f64, u8, f64) -> c_int;
+type DoStep3 = unsafe extern "C" fn(C, f64, f64, u8, *mut u8, *mut u8, *mut u8, *mut f64) -> c_int;
+type GetFloat64 = unsafe extern "C" fn(C, *const u32, usize, *mut f64, usize) -> c_int;
+type SetFloat64 = unsafe extern "C" fn(C, *const u32, usize, *const f64, usize) -> c_int;
+type SetInt64 = unsafe extern "C" fn(C, *const u32, usize, *const i64, usize) -> c_int;
+
+extern "C" fn quiet3(_: *mut c_void, _: c_int, _: *const c_char, _: *const c_char) {}
+
+/// The FMI 3.0 functions the driver calls.
+struct Fmi3 {
+    instantiate: Instantiate3,
+    enter: Enter3,
+    exit: Unary,
+    do_step: DoStep3,
+    get: GetFloat64,
+    set: SetFloat64,
+    set_int64: SetInt64,
+    free: Free,
+}
+
 #[repr(C)]
 struct Callbacks {
     logger: extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char),
@@ -54,6 +93,8 @@ extern "C" fn quiet(
 struct Fmu {
     guid: CString,
     _dir: std::path::PathBuf,
+    /// Set for an FMI 3.0 FMU (then the FMI 2.0 fields are unused).
+    fmi3: Option<Fmi3>,
     instantiate: Instantiate,
     setup: Setup,
     enter: Unary,
@@ -84,10 +125,17 @@ fn load(path: &str) -> Fmu {
         .unwrap();
     let cosim = &xml[xml.find("<CoSimulation").expect("a co-simulation FMU")..];
     let id = attribute(cosim, "modelIdentifier");
-    let dir = std::env::temp_dir().join(format!("c_abi_{}_{}", id, std::process::id()));
+    let v3 = attribute(&xml, "fmiVersion").starts_with('3');
+    let dir = std::env::temp_dir().join(format!(
+        "c_abi_{}_{}_{}",
+        id,
+        u8::from(v3) + 2,
+        std::process::id()
+    ));
     zip.extract(&dir).unwrap();
+    let platform = if v3 { "x86_64-linux" } else { "linux64" };
     let so = CString::new(
-        dir.join(format!("binaries/linux64/{id}.so"))
+        dir.join(format!("binaries/{platform}/{id}.so"))
             .to_str()
             .unwrap(),
     )
@@ -100,10 +148,38 @@ fn load(path: &str) -> Fmu {
         assert!(!f.is_null(), "{name} missing");
         f
     };
+    // An FMI 3.0 binary has no fmi2* symbols: their slots get a stand-in never called.
+    let sym2 = |name: &str| {
+        if v3 {
+            std::ptr::null_mut::<c_void>().wrapping_add(1)
+        } else {
+            sym(name)
+        }
+    };
+    let fmi3 = v3.then(|| unsafe {
+        Fmi3 {
+            instantiate: std::mem::transmute::<*mut c_void, Instantiate3>(sym(
+                "fmi3InstantiateCoSimulation",
+            )),
+            enter: std::mem::transmute::<*mut c_void, Enter3>(sym("fmi3EnterInitializationMode")),
+            exit: std::mem::transmute::<*mut c_void, Unary>(sym("fmi3ExitInitializationMode")),
+            do_step: std::mem::transmute::<*mut c_void, DoStep3>(sym("fmi3DoStep")),
+            get: std::mem::transmute::<*mut c_void, GetFloat64>(sym("fmi3GetFloat64")),
+            set: std::mem::transmute::<*mut c_void, SetFloat64>(sym("fmi3SetFloat64")),
+            set_int64: std::mem::transmute::<*mut c_void, SetInt64>(sym("fmi3SetInt64")),
+            free: std::mem::transmute::<*mut c_void, Free>(sym("fmi3FreeInstance")),
+        }
+    });
+    let sym = sym2;
     unsafe {
         Fmu {
-            guid: CString::new(attribute(&xml, "guid")).unwrap(),
+            guid: CString::new(attribute(
+                &xml,
+                if v3 { "instantiationToken" } else { "guid" },
+            ))
+            .unwrap(),
             _dir: dir,
+            fmi3,
             instantiate: std::mem::transmute::<*mut c_void, Instantiate>(sym("fmi2Instantiate")),
             setup: std::mem::transmute::<*mut c_void, Setup>(sym("fmi2SetupExperiment")),
             enter: std::mem::transmute::<*mut c_void, Unary>(sym("fmi2EnterInitializationMode")),
@@ -124,8 +200,62 @@ struct Scenario {
     outputs: [u32; 4],
 }
 
+/// One FMI 3.0 run, as `run`.
+fn run3(fmu: &Fmu, f: &Fmi3, s: &Scenario, h: f64, steps: usize) -> f64 {
+    let mut out = [0.0f64; 4];
+    unsafe {
+        let c = (f.instantiate)(
+            c"bench".as_ptr(),
+            fmu.guid.as_ptr(),
+            c"/tmp/".as_ptr(),
+            0,
+            0,
+            0,
+            0,
+            std::ptr::null(),
+            0,
+            std::ptr::null_mut(),
+            Some(quiet3),
+            std::ptr::null(),
+        );
+        assert!(!c.is_null(), "instantiate {}", s.name);
+        for &(vr, v) in &s.reals {
+            assert_eq!((f.set)(c, &vr, 1, &v, 1), 0, "{} vr {vr}", s.name);
+        }
+        for &(vr, v) in &s.ints {
+            let v = i64::from(v);
+            assert_eq!((f.set_int64)(c, &vr, 1, &v, 1), 0, "{} vr {vr}", s.name);
+        }
+        assert_eq!((f.enter)(c, 0, 0.0, 0.0, 0, 0.0), 0);
+        assert_eq!((f.exit)(c), 0, "{}", s.name);
+        let (mut needed, mut terminate, mut early, mut last) = (0u8, 0u8, 0u8, 0.0);
+        let start = Instant::now();
+        for k in 0..steps {
+            let status = (f.do_step)(
+                c,
+                k as f64 * h,
+                h,
+                1,
+                &mut needed,
+                &mut terminate,
+                &mut early,
+                &mut last,
+            );
+            assert_eq!(status, 0, "{} step {k}", s.name);
+            (f.get)(c, s.outputs.as_ptr(), 4, out.as_mut_ptr(), 4);
+        }
+        let ns = start.elapsed().as_nanos() as f64 / steps as f64;
+        std::hint::black_box(out);
+        (f.free)(c);
+        ns
+    }
+}
+
 /// One run: a fresh instance, `steps` steps of `h`; returns ns per step of the loop.
 fn run(fmu: &Fmu, s: &Scenario, h: f64, steps: usize) -> f64 {
+    if let Some(f) = &fmu.fmi3 {
+        return run3(fmu, f, s, h, steps);
+    }
     let cb = Callbacks {
         logger: quiet,
         allocate: libc::calloc,
@@ -259,7 +389,17 @@ fn main() {
     let ours = load(&fmu_path);
     let anchor = arg("--anchor").map(|p| load(&p));
     println!(
-        "C-ABI driver: {steps} steps a run, median of {runs} runs (min..max); ns per fmi2DoStep + fmi2GetReal of 4 values"
+        "C-ABI driver: {steps} steps a run, median of {runs} runs (min..max); ns per doStep + get of 4 Real/Float64 values ({} ours, {} anchor)",
+        if ours.fmi3.is_some() {
+            "FMI 3.0"
+        } else {
+            "FMI 2.0"
+        },
+        match &anchor {
+            Some(a) if a.fmi3.is_some() => "FMI 3.0",
+            Some(_) => "FMI 2.0",
+            None => "no",
+        }
     );
     let mut base = [f64::NAN; 2];
     if let Some(bb) = &anchor {

@@ -39,6 +39,19 @@ def test_validate_fmu_finds_no_problems(fmu3):
     assert validate_fmu(fmu3) == []
 
 
+def test_fmutool_check_passes(fmu3):
+    """fmu-manipulation-toolbox checks the XML against the FMI 3.0 schema."""
+    import pathlib
+    import sys
+    fmutool = pathlib.Path(sys.executable).with_name("fmutool")
+    out = subprocess.run([str(fmutool), "-input", fmu3, "-check"], capture_output=True, text=True)
+    text = out.stdout + out.stderr
+    assert out.returncode == 0, text
+    assert "seems to be compliant with FMI-3.0" in text, text
+    assert "No semantic error" in text, text
+    assert "ERROR" not in text, text
+
+
 def test_layout_and_exports(fmu3, tmp_path):
     with zipfile.ZipFile(fmu3) as z:
         names = set(z.namelist())

@@ -811,11 +811,19 @@ pub unsafe extern "C" fn fmi3DoStep(
         *needed = 0;
         *terminate = 0;
         *early = 0;
+        let stop = i.stop_at();
+        if stop.is_never() && i.fmi3.intermediate_update.is_none() {
+            // No event ends the step and nobody is called back: one segment, in this
+            // call, exactly as FMI 2.0 takes the step.
+            let result = i.advance_segment(F, communication_step_size, stop);
+            *last = i.data.time();
+            return result.map(|_| Status::Ok);
+        }
         *last = i.data.time();
         plan = Some(Segment {
             target_model_time: i.data.model.state().time + communication_step_size,
             first_h: communication_step_size,
-            stop: i.stop_at(),
+            stop,
             options: i.fmi3,
             environment: i.environment,
         });
