@@ -890,6 +890,7 @@ impl Instance {
     }
 
     /// The checks of a step's arguments, in states `allowed`.
+    #[inline]
     pub(super) fn check_step(
         &self,
         function: &'static str,
@@ -929,6 +930,7 @@ impl Instance {
     /// Advances by `h`, or to the first event `stop` names: `Some(FMU time)` of that
     /// event. A failure restores the state of the segment's start (the last successful
     /// time) and is a discard.
+    #[inline]
     pub(super) fn advance_segment(
         &mut self,
         function: &'static str,

@@ -374,6 +374,7 @@ impl ContactModel {
     }
 
     /// Advances by `h` seconds under the external force `(F1, F3)`, held constant.
+    #[inline]
     pub fn advance(
         &mut self,
         h: f64,
@@ -388,6 +389,7 @@ impl ContactModel {
     /// that happens after the step's start (an event at the start instant never ends a
     /// step, so a master always makes progress): `Some(elapsed)` then, with the state at
     /// that event's instant, `None` when the whole step was taken.
+    #[inline]
     pub fn advance_until(
         &mut self,
         h: f64,
