@@ -514,3 +514,357 @@ fn the_bad_input_table_of_reliability_md_is_current() {
         );
     }
 }
+
+// FMI 3.0: the same kinds of bad input through the fmi3* functions, in a second table.
+mod fmi3_table {
+    use point_mass_impact::fmi::description::COMMITTED_INSTANTIATION_TOKEN;
+    use point_mass_impact::fmi::ffi3::*;
+    use std::ffi::{CStr, CString, c_char, c_int, c_void};
+    use std::ptr::{null, null_mut};
+    use std::sync::Mutex;
+
+    static LOG3: Mutex<Vec<(c_int, String)>> = Mutex::new(Vec::new());
+
+    extern "C" fn record3(_: *mut c_void, status: c_int, _: *const c_char, message: *const c_char) {
+        let text = unsafe { CStr::from_ptr(message) }
+            .to_string_lossy()
+            .into_owned();
+        LOG3.lock().unwrap().push((status, text));
+    }
+
+    fn token() -> CString {
+        CString::new(COMMITTED_INSTANTIATION_TOKEN).unwrap()
+    }
+
+    fn instantiate(name: *const c_char, token: *const c_char, n_required: usize) -> *mut c_void {
+        let required = [20u32];
+        unsafe {
+            fmi3InstantiateCoSimulation(
+                name,
+                token,
+                null(),
+                0,
+                0,
+                1,
+                1,
+                required.as_ptr(),
+                n_required,
+                null_mut(),
+                Some(record3),
+                None,
+            )
+        }
+    }
+
+    struct Fmu3(*mut c_void);
+
+    impl Fmu3 {
+        fn new() -> Fmu3 {
+            let t = token();
+            let c = instantiate(c"bad-input-3".as_ptr(), t.as_ptr(), 0);
+            assert!(!c.is_null());
+            Fmu3(c)
+        }
+        /// Initialized, in step mode.
+        fn stepping() -> Fmu3 {
+            let f = Fmu3::new();
+            unsafe {
+                assert_eq!(fmi3EnterInitializationMode(f.0, 0, 0.0, 0.0, 1, 1.0), 0);
+                assert_eq!(fmi3ExitInitializationMode(f.0), 0);
+                assert_eq!(fmi3EnterStepMode(f.0), 0);
+            }
+            f
+        }
+        fn step(&self, t: f64, h: f64) -> c_int {
+            let (mut a, mut b, mut e, mut l) = (0u8, 0u8, 0u8, 0.0);
+            unsafe { fmi3DoStep(self.0, t, h, 0, &mut a, &mut b, &mut e, &mut l) }
+        }
+    }
+
+    impl Drop for Fmu3 {
+        fn drop(&mut self) {
+            unsafe { fmi3FreeInstance(self.0) }
+        }
+    }
+
+    fn set(c: *mut c_void, vr: u32, v: f64) -> c_int {
+        unsafe { fmi3SetFloat64(c, &vr, 1, &v, 1) }
+    }
+
+    fn made(c: *mut c_void) -> c_int {
+        if c.is_null() {
+            -1
+        } else {
+            unsafe { fmi3FreeInstance(c) };
+            0
+        }
+    }
+
+    type Case = (&'static str, &'static str, fn() -> c_int);
+
+    fn cases() -> Vec<Case> {
+        vec![
+            ("fmi3InstantiateCoSimulation", "instanceName NULL", || {
+                made(instantiate(null(), token().as_ptr(), 0))
+            }),
+            (
+                "fmi3InstantiateCoSimulation",
+                "wrong instantiationToken",
+                || made(instantiate(c"i".as_ptr(), c"{0}".as_ptr(), 0)),
+            ),
+            (
+                "fmi3InstantiateCoSimulation",
+                "instantiationToken NULL",
+                || made(instantiate(c"i".as_ptr(), null(), 0)),
+            ),
+            (
+                "fmi3InstantiateCoSimulation",
+                "required intermediate variables",
+                || made(instantiate(c"i".as_ptr(), token().as_ptr(), 1)),
+            ),
+            (
+                "fmi3InstantiateModelExchange",
+                "not this FMU's interface",
+                || unsafe {
+                    made(fmi3InstantiateModelExchange(
+                        c"i".as_ptr(),
+                        token().as_ptr(),
+                        null(),
+                        0,
+                        0,
+                        null_mut(),
+                        Some(record3),
+                    ))
+                },
+            ),
+            ("fmi3DoStep", "before initialization", || {
+                Fmu3::new().step(0.0, 1e-3)
+            }),
+            ("fmi3DoStep", "output pointers NULL", || unsafe {
+                fmi3DoStep(
+                    Fmu3::stepping().0,
+                    0.0,
+                    1e-3,
+                    0,
+                    null_mut(),
+                    null_mut(),
+                    null_mut(),
+                    null_mut(),
+                )
+            }),
+            ("fmi3DoStep", "step size NaN", || {
+                Fmu3::stepping().step(0.0, f64::NAN)
+            }),
+            ("fmi3DoStep", "step size 0", || {
+                Fmu3::stepping().step(0.0, 0.0)
+            }),
+            (
+                "fmi3DoStep",
+                "currentCommunicationPoint not the instance's time",
+                || Fmu3::stepping().step(0.5, 1e-3),
+            ),
+            ("fmi3DoStep", "beyond stopTime", || {
+                Fmu3::stepping().step(0.0, 2.0)
+            }),
+            (
+                "fmi3DoStep",
+                "state overflows (a 1e308 N force in flight)",
+                || {
+                    let f = Fmu3::new();
+                    set(f.0, 21, 1.0);
+                    set(f.0, 23, 0.0);
+                    set(f.0, 31, 1e308);
+                    unsafe {
+                        fmi3EnterInitializationMode(f.0, 0, 0.0, 0.0, 0, 0.0);
+                        fmi3ExitInitializationMode(f.0);
+                        fmi3EnterStepMode(f.0);
+                    }
+                    f.step(0.0, 1e300)
+                },
+            ),
+            ("fmi3EnterEventMode", "in initialization mode", || unsafe {
+                let f = Fmu3::new();
+                fmi3EnterInitializationMode(f.0, 0, 0.0, 0.0, 0, 0.0);
+                fmi3EnterEventMode(f.0)
+            }),
+            (
+                "fmi3EnterInitializationMode",
+                "startTime infinite",
+                || unsafe {
+                    fmi3EnterInitializationMode(Fmu3::new().0, 0, 0.0, f64::INFINITY, 0, 0.0)
+                },
+            ),
+            (
+                "fmi3EnterInitializationMode",
+                "stopTime before startTime",
+                || unsafe { fmi3EnterInitializationMode(Fmu3::new().0, 0, 0.0, 1.0, 1, 0.5) },
+            ),
+            ("fmi3SetFloat64", "R_en = 1.5", || {
+                set(Fmu3::new().0, 4, 1.5)
+            }),
+            ("fmi3SetFloat64", "k_n = NaN", || {
+                set(Fmu3::new().0, 2, f64::NAN)
+            }),
+            ("fmi3SetFloat64", "unknown value reference 999", || {
+                set(Fmu3::new().0, 999, 1.0)
+            }),
+            ("fmi3SetFloat64", "an output (F_n)", || {
+                set(Fmu3::new().0, 42, 1.0)
+            }),
+            ("fmi3SetFloat64", "a parameter in step mode", || {
+                set(Fmu3::stepping().0, 1, 2.0)
+            }),
+            (
+                "fmi3SetFloat64",
+                "nValues differs from nValueReferences",
+                || unsafe {
+                    fmi3SetFloat64(Fmu3::new().0, [1u32, 2].as_ptr(), 2, [1.0, 2.0].as_ptr(), 1)
+                },
+            ),
+            ("fmi3SetFloat64", "values NULL, n = 1", || unsafe {
+                fmi3SetFloat64(Fmu3::new().0, &1, 1, null(), 1)
+            }),
+            ("fmi3SetInt64", "integrator = 3", || unsafe {
+                fmi3SetInt64(Fmu3::new().0, &12, 1, &3, 1)
+            }),
+            (
+                "fmi3SetInt32",
+                "an enumeration (Int64 in FMI 3.0)",
+                || unsafe { fmi3SetInt32(Fmu3::new().0, &12, 1, &1, 1) },
+            ),
+            (
+                "fmi3GetFloat32",
+                "any value reference (the model has no Float32)",
+                || unsafe {
+                    let mut v = 0.0f32;
+                    fmi3GetFloat32(Fmu3::stepping().0, &1, 1, &mut v, 1)
+                },
+            ),
+            ("fmi3GetFloat64", "in instantiated", || unsafe {
+                let mut v = 0.0;
+                fmi3GetFloat64(Fmu3::new().0, &20, 1, &mut v, 1)
+            }),
+            ("fmi3DeserializeFMUState", "a truncated blob", || unsafe {
+                let f = Fmu3::stepping();
+                let mut s = null_mut();
+                let b = [0u8; 16];
+                fmi3DeserializeFMUState(f.0, b.as_ptr(), b.len(), &mut s)
+            }),
+            ("fmi3SetFMUState", "NULL state", || unsafe {
+                fmi3SetFMUState(Fmu3::stepping().0, null_mut())
+            }),
+            (
+                "fmi3EnterConfigurationMode",
+                "no structural parameters",
+                || unsafe { fmi3EnterConfigurationMode(Fmu3::new().0) },
+            ),
+            (
+                "fmi3EnterContinuousTimeMode",
+                "Model Exchange only",
+                || unsafe { fmi3EnterContinuousTimeMode(Fmu3::stepping().0) },
+            ),
+            (
+                "fmi3GetClock",
+                "any value reference (no clocks)",
+                || unsafe {
+                    let mut v = 0u8;
+                    fmi3GetClock(Fmu3::stepping().0, &1, 1, &mut v)
+                },
+            ),
+            ("fmi3GetDirectionalDerivative", "not provided", || unsafe {
+                fmi3GetDirectionalDerivative(
+                    Fmu3::stepping().0,
+                    &20,
+                    1,
+                    &1,
+                    1,
+                    &1.0,
+                    1,
+                    &mut 0.0,
+                    1,
+                )
+            }),
+            ("fmi3SetDebugLogging", "unknown category", || unsafe {
+                fmi3SetDebugLogging(Fmu3::new().0, 1, 1, &c"logEverything".as_ptr())
+            }),
+            (
+                "any function",
+                "instance NULL (nothing to log to)",
+                || unsafe { fmi3Reset(null_mut()) },
+            ),
+        ]
+    }
+
+    const STATUS: [&str; 5] = [
+        "fmi3OK",
+        "fmi3Warning",
+        "fmi3Discard",
+        "fmi3Error",
+        "fmi3Fatal",
+    ];
+
+    pub fn table() -> String {
+        let mut out =
+            String::from("| function | bad input | status | message logged |\n|---|---|---|---|\n");
+        for (function, input, call) in cases() {
+            LOG3.lock().unwrap().clear();
+            let status = call();
+            let logged: Vec<String> = LOG3
+                .lock()
+                .unwrap()
+                .iter()
+                .filter(|(s, _)| *s >= 1)
+                .map(|(_, m)| m.replace('|', "\\|"))
+                .collect();
+            let status = match status {
+                -1 => "NULL (no instance)".to_string(),
+                s => STATUS
+                    .get(s as usize)
+                    .map_or(format!("{s}"), |n| n.to_string()),
+            };
+            assert!(
+                status != "fmi3Fatal" && status != "fmi3OK",
+                "{function}, {input}: {status}"
+            );
+            let message = if logged.is_empty() {
+                "(none)".to_string()
+            } else {
+                logged.join(" / ")
+            };
+            out.push_str(&format!(
+                "| `{function}` | {input} | {status} | {message} |\n"
+            ));
+        }
+        out
+    }
+}
+
+const BEGIN3: &str =
+    "<!-- FMI 3.0 bad-input table: generated by tests/reliability.rs; do not edit by hand -->\n";
+const END3: &str = "<!-- end of the FMI 3.0 bad-input table -->";
+
+#[test]
+fn the_fmi3_bad_input_table_of_reliability_md_is_current() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("RELIABILITY.md");
+    let text = std::fs::read_to_string(&path).unwrap_or_default();
+    let fresh = fmi3_table::table();
+    let (head, tail) = match (text.find(BEGIN3), text.find(END3)) {
+        (Some(b), Some(e)) => (text[..b].to_string(), text[e..].to_string()),
+        _ => (
+            format!(
+                "{}\n## Bad input through FMI 3.0\n\nThe same kinds of bad input through the fmi3* functions of `PointMassImpact-fmi3.fmu`, from the real calls (`tests/reliability.rs`; CI fails when this table is stale):\n\n",
+                text.trim_end()
+            ),
+            format!("{END3}\n"),
+        ),
+    };
+    let rebuilt = format!("{head}{BEGIN3}{fresh}{tail}");
+    if std::env::var_os("PMI_UPDATE_RELIABILITY").is_some() {
+        std::fs::write(&path, &rebuilt).unwrap();
+    } else {
+        assert!(
+            rebuilt == text,
+            "RELIABILITY.md's FMI 3.0 bad-input table is stale: run `PMI_UPDATE_RELIABILITY=1 cargo test --release --test reliability`"
+        );
+    }
+}
