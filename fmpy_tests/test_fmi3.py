@@ -85,6 +85,15 @@ def test_layout_and_exports(fmu3, tmp_path):
     assert md3.coSimulation.providesIntermediateUpdate
 
 
+def test_the_fmi3_library_loads_on_glibc_2_17(fmu3, tmp_path):
+    with zipfile.ZipFile(fmu3) as z:
+        z.extract("binaries/x86_64-linux/PointMassImpact.so", tmp_path)
+    so = tmp_path / "binaries" / "x86_64-linux" / "PointMassImpact.so"
+    out = subprocess.run(["objdump", "-T", str(so)], capture_output=True, text=True, check=True).stdout
+    versions = sorted({tuple(int(x) for x in v.split(".")) for v in re.findall(r"GLIBC_([0-9.]+)", out)})
+    assert versions and versions[-1] <= (2, 17), f"needs GLIBC_{versions[-1]}: packaged without cargo-zigbuild? (.ci/setup.sh)"
+
+
 def _outputs(fmu):
     md = read_model_description(fmu)
     return [v.name for v in md.modelVariables if v.causality == "output" and v.type != "String"]
