@@ -1009,3 +1009,31 @@ fn a_contact_step_over_too_many_periods_is_discarded_at_once() {
     let g = Fmu::initialized("periods-impact");
     assert_eq!(g.step(0.0, 1e300), OK);
 }
+
+/// libFuzzer (a timeout): g = 1e300 m/s2 against a friction cap of mu = 2.6e-57 and a
+/// slope of 8.3e-275 rad. The stick phase's closed form loses the motion to rounding, and
+/// the slip event was refused again and again, each time ~1e-19 s later, for ever. More
+/// than `exact::MAX_REFUSED_EVENTS` refusals in one step are now a discard, the state kept.
+#[test]
+fn a_contact_that_refuses_its_events_for_ever_is_discarded() {
+    let f = Fmu::new("refusals");
+    for (vr, v) in [
+        (9u32, 1e300),
+        (8, 2.575728387469331e-57),
+        (10, 8.313805000061395e-275),
+    ] {
+        assert_eq!(f.set(vr, v), OK, "vr {vr}");
+    }
+    assert_eq!(unsafe { fmi2EnterInitializationMode(f.c) }, OK);
+    assert_eq!(unsafe { fmi2ExitInitializationMode(f.c) }, OK);
+    let (_, v3) = f.get(23);
+    assert_eq!(f.step(0.0, 1e-4), DISCARD);
+    let m = messages_for("refusals");
+    assert!(
+        m.iter()
+            .any(|l| l.message.contains("cannot be resolved: 33 events refused")),
+        "{m:?}"
+    );
+    assert_eq!(f.get(23), (OK, v3), "the state is kept");
+    assert_eq!(f.get(0), (OK, 0.0), "at the last successful time");
+}

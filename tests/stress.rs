@@ -80,7 +80,8 @@ fn invariants_hold_over_random_cases_with_external_forces() {
             let e0 = m.state().initial_energy;
             match m.advance(h, force, &mut |_| {}) {
                 Ok(()) => {}
-                Err(StepError::EventStorm { .. }) => break,
+                // A degenerate contact the model gives up on (the step is discarded).
+                Err(StepError::EventStorm { .. } | StepError::Unresolved { .. }) => break,
                 Err(e) => panic!("{e}"),
             }
             steps += 1;

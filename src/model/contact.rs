@@ -84,6 +84,9 @@ pub enum StepError {
     /// More events inside one step than `MAX_EVENTS_PER_STEP`, or a run of
     /// zero-length events (a degenerate contact the model cannot resolve).
     EventStorm { time: f64, events: usize },
+    /// More than `exact::MAX_REFUSED_EVENTS` events refused in one step: a grazing
+    /// contact the floating-point state cannot follow.
+    Unresolved { time: f64, refusals: usize },
     /// The state or the energy overflowed to infinity or NaN.
     Overflow { time: f64 },
     /// A contact step spanning more than `exact::MAX_PERIODS_PER_STEP` oscillations.
@@ -117,6 +120,10 @@ impl fmt::Display for StepError {
             StepError::Overflow { time } => write!(
                 f,
                 "the state or its energy overflowed the floating-point range by t = {time} (forces or speeds too large for the mass)"
+            ),
+            StepError::Unresolved { time, refusals } => write!(
+                f,
+                "the contact at t = {time:e} s cannot be resolved: {refusals} events refused in one step (a grazing contact the floating-point state cannot follow; parameters or forces too extreme for the motion); step abandoned"
             ),
             StepError::EventStorm { time, events } => {
                 write!(

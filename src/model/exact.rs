@@ -24,6 +24,11 @@ pub const MAX_EVENTS_PER_STEP: usize = 1_000_000;
 pub const MAX_PERIODS_PER_STEP: f64 = 1e7;
 /// Phase changes at one instant before the step is abandoned.
 pub const MAX_ZERO_LENGTH_EVENTS: usize = 64;
+/// Refused events (a phase that would not hold: a grazing touch) in one step before the
+/// step is abandoned. A state so far outside the floating-point range of its own motion
+/// (g = 1e300 m/s2 against a tiny friction cap, found by libFuzzer) can refuse the same
+/// event again and again, each time a few ulps later, for ever.
+pub const MAX_REFUSED_EVENTS: usize = 32;
 
 const KINDS: usize = 6;
 
@@ -251,6 +256,7 @@ pub fn advance_until(
     let mut events = 0usize;
     let mut zero_length = 0usize;
     let mut refused = [false; KINDS];
+    let mut refusals = 0usize;
     loop {
         let remaining = h - elapsed;
         // Root isolation walks the oscillations: searching a contact over more than
@@ -325,9 +331,16 @@ pub fn advance_until(
             }
         } else {
             refused[kind_index(kind)] = true;
+            refusals += 1;
         }
         if model.state.time == now {
             zero_length += 1;
+        }
+        if refusals > MAX_REFUSED_EVENTS {
+            return Err(StepError::Unresolved {
+                time: model.state.time,
+                refusals,
+            });
         }
         if events > MAX_EVENTS_PER_STEP || zero_length > MAX_ZERO_LENGTH_EVENTS {
             return Err(StepError::EventStorm {
