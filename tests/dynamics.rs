@@ -749,3 +749,45 @@ fn the_slipping_fast_path_equals_the_general_path() {
     model.advance(1e-2, [0.0; 2], &mut |_| {}).unwrap();
     assert_eq!(model.state().phase, Phase::Stick);
 }
+
+/// A slide that comes to a stop after 10^4 normal periods: the event is far beyond the
+/// first 64-period search window of a long contact step, and one step over it gives
+/// the state that 2,000 short steps give (to 1e-9 of the terms: the windows restart at
+/// the step's start, so the first crossing found is the first).
+#[test]
+fn a_late_event_in_a_long_contact_step_is_found() {
+    let slope: f64 = 0.3;
+    let p = Parameters {
+        gravity: 9.81,
+        slope,
+        friction_angle: (slope.tan() + 0.001).atan(),
+        normal_restitution: 0.5,
+        ..Parameters::default()
+    };
+    let x3 = -p.mass * p.gravity * slope.cos() / p.normal_stiffness;
+    let start = ([0.0, x3], [1.0, 0.0]);
+    let mut events = Vec::new();
+    let mut one = ContactModel::new(p, start.0, start.1).unwrap();
+    one.advance(200.0, [0.0, 0.0], &mut |e| events.push(*e))
+        .unwrap();
+    let stick = events
+        .iter()
+        .find_map(|e| match e {
+            Event::SlipToStick { time } => Some(*time),
+            _ => None,
+        })
+        .expect("the slide stops");
+    let period = std::f64::consts::TAU / one.dynamics_for_test().normal.damped_frequency;
+    assert!(
+        stick > 1e4 * period,
+        "the stop comes after {} periods",
+        stick / period
+    );
+    let mut many = ContactModel::new(p, start.0, start.1).unwrap();
+    for _ in 0..2000 {
+        many.advance(0.1, [0.0, 0.0], &mut |_| {}).unwrap();
+    }
+    let d = state_distance(one.state(), many.state(), &one);
+    assert!(d < 1e-9, "one long step against 2000 short ones: {d:e}");
+    assert_eq!(one.state().phase, many.state().phase);
+}

@@ -274,24 +274,42 @@ pub fn advance_until(
         // A refused event is looked for again only from the next representable time on.
         let now = model.state.time;
         let next_tick = (now.abs().next_up() - now.abs()) * 2.0;
+        // A long contact search looks in windows growing 64-fold from 64 periods, so its
+        // cost follows the time to the first event rather than the search bound: one
+        // event function with no crossing (separation, deep in the plane) no longer walks
+        // all 10^7 periods while another's crossing is near. Windows restart at 0, so the
+        // first crossing found is the first within the search.
+        let period = if model.state.phase == Phase::Flight {
+            f64::INFINITY
+        } else {
+            let d = &model.dynamics;
+            std::f64::consts::TAU / d.normal.damped_frequency.max(d.tangential.damped_frequency)
+        };
+        let mut window = (64.0 * period).min(search);
         let mut first: Option<(f64, EventKind)> = None;
-        for (kind, f) in pm.events() {
-            let is_refused = refused[kind_index(*kind)];
-            if !is_refused && f.heading() < 0.0 {
-                first = Some((0.0, *kind));
-                break;
-            }
-            let from = if is_refused {
-                next_tick.min(search)
-            } else {
-                0.0
-            };
-            let horizon = first.map_or(search, |(t, _)| t);
-            if let Some(t) = f.first_crossing(from, horizon) {
-                if first.is_none_or(|(best, _)| t < best) {
-                    first = Some((t, *kind));
+        loop {
+            for (kind, f) in pm.events() {
+                let is_refused = refused[kind_index(*kind)];
+                if !is_refused && f.heading() < 0.0 {
+                    first = Some((0.0, *kind));
+                    break;
+                }
+                let from = if is_refused {
+                    next_tick.min(window)
+                } else {
+                    0.0
+                };
+                let horizon = first.map_or(window, |(t, _)| t);
+                if let Some(t) = f.first_crossing(from, horizon) {
+                    if first.is_none_or(|(best, _)| t < best) {
+                        first = Some((t, *kind));
+                    }
                 }
             }
+            if first.is_some() || window >= search {
+                break;
+            }
+            window = (window * 64.0).min(search);
         }
         let Some((t, kind)) = first else {
             if search < remaining {
