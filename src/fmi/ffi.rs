@@ -10,13 +10,12 @@
 use super::description::{COMMITTED_GUID, MODEL_NAME};
 use super::error::{FmiError, Status};
 use super::instance::{Instance, Logger, Snapshot, mask};
-use super::serialize;
 use super::variables::{ApiType, BaseType};
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 type Component = *mut c_void;
-type FmuState = *mut c_void;
+pub(super) type FmuState = *mut c_void;
 type Status_ = c_int;
 
 /// `fmi2CallbackFunctions`.
@@ -423,15 +422,121 @@ pub(super) unsafe fn store(
     Ok(())
 }
 
+/// The FMU state operations of both versions: `function` and `allowed` are the calling
+/// version's name and mask, `argument` its name for the state pointer.
+pub(super) mod fmu_state {
+    use super::super::error::{FmiError, Status};
+    use super::super::instance::{Instance, Snapshot};
+    use super::super::serialize;
+    use super::{FmuState, out, slice, slice_mut, snapshot, store};
+
+    pub unsafe fn get(
+        i: &mut Instance,
+        function: &'static str,
+        allowed: u32,
+        argument: &'static str,
+        state: *mut FmuState,
+    ) -> Result<Status, FmiError> {
+        i.check_state(function, allowed)?;
+        let slot = unsafe { out(state, function, argument) }?;
+        unsafe { store(slot, i.data, function) }.map(super::ok)
+    }
+
+    pub unsafe fn set(
+        i: &mut Instance,
+        function: &'static str,
+        allowed: u32,
+        state: FmuState,
+    ) -> Result<Status, FmiError> {
+        i.check_state(function, allowed)?;
+        let data = unsafe { snapshot(state, function) }?.data;
+        i.adopt(data);
+        Ok(Status::Ok)
+    }
+
+    pub unsafe fn free(
+        i: &mut Instance,
+        function: &'static str,
+        allowed: u32,
+        argument: &'static str,
+        state: *mut FmuState,
+    ) -> Result<Status, FmiError> {
+        i.check_state(function, allowed)?;
+        let slot = unsafe { out(state, function, argument) }?;
+        if !slot.is_null() {
+            unsafe { snapshot(*slot, function) }?;
+            // SAFETY: checked to be a snapshot made by Box::into_raw here.
+            drop(unsafe { Box::from_raw(*slot as *mut Snapshot) });
+            *slot = std::ptr::null_mut();
+        }
+        Ok(Status::Ok)
+    }
+
+    pub unsafe fn size(
+        i: &mut Instance,
+        function: &'static str,
+        allowed: u32,
+        state: FmuState,
+        size: *mut usize,
+    ) -> Result<Status, FmiError> {
+        i.check_state(function, allowed)?;
+        unsafe { snapshot(state, function) }?;
+        *unsafe { out(size, function, "size") }? = serialize::SIZE;
+        Ok(Status::Ok)
+    }
+
+    /// `size_function` is the version's name of the size query, for the message.
+    #[allow(clippy::too_many_arguments)]
+    pub unsafe fn serialize(
+        i: &mut Instance,
+        function: &'static str,
+        allowed: u32,
+        size_function: &'static str,
+        state: FmuState,
+        bytes: *mut u8,
+        size: usize,
+    ) -> Result<Status, FmiError> {
+        i.check_state(function, allowed)?;
+        let data = unsafe { snapshot(state, function) }?.data;
+        if size < serialize::SIZE {
+            return Err(FmiError::InvalidArgument {
+                function,
+                message: format!(
+                    "size = {size} bytes is too small: the state needs {} ({size_function})",
+                    serialize::SIZE
+                ),
+            });
+        }
+        let buf = unsafe { slice_mut(bytes, serialize::SIZE, function, "serializedState") }?;
+        serialize::serialize(&data, buf);
+        Ok(Status::Ok)
+    }
+
+    pub unsafe fn deserialize(
+        i: &mut Instance,
+        function: &'static str,
+        allowed: u32,
+        argument: &'static str,
+        bytes: *const u8,
+        size: usize,
+        state: *mut FmuState,
+    ) -> Result<Status, FmiError> {
+        i.check_state(function, allowed)?;
+        let blob = unsafe { slice(bytes, size, function, "serializedState") }?;
+        let slot = unsafe { out(state, function, argument) }?;
+        let data = serialize::deserialize(blob)
+            .map_err(|reason| FmiError::BadFmuState { function, reason })?;
+        unsafe { store(slot, data, function) }.map(super::ok)
+    }
+}
+
 /// # Safety
 /// `state` points to an `fmi2FMUstate` (NULL or one from this FMU).
 #[cfg_attr(not(feature = "fmi3"), unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: Component, state: *mut FmuState) -> Status_ {
     const F: &str = "fmi2GetFMUstate";
-    call(c, F, |i| {
-        i.check_state(F, mask::FMU_STATE)?;
-        let slot = unsafe { out(state, F, "FMUstate") }?;
-        unsafe { store(slot, i.data, F) }.map(ok)
+    call(c, F, |i| unsafe {
+        fmu_state::get(i, F, mask::FMU_STATE, "FMUstate", state)
     })
 }
 
@@ -440,11 +545,8 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: Component, state: *mut FmuState) -> 
 #[cfg_attr(not(feature = "fmi3"), unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: Component, state: FmuState) -> Status_ {
     const F: &str = "fmi2SetFMUstate";
-    call(c, F, |i| {
-        i.check_state(F, mask::FMU_STATE)?;
-        let data = unsafe { snapshot(state, F) }?.data;
-        i.adopt(data);
-        Ok(Status::Ok)
+    call(c, F, |i| unsafe {
+        fmu_state::set(i, F, mask::FMU_STATE, state)
     })
 }
 
@@ -453,16 +555,8 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: Component, state: FmuState) -> Statu
 #[cfg_attr(not(feature = "fmi3"), unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: Component, state: *mut FmuState) -> Status_ {
     const F: &str = "fmi2FreeFMUstate";
-    call(c, F, |i| {
-        i.check_state(F, mask::FMU_STATE)?;
-        let slot = unsafe { out(state, F, "FMUstate") }?;
-        if !slot.is_null() {
-            unsafe { snapshot(*slot, F) }?;
-            // SAFETY: checked to be a snapshot made by Box::into_raw here.
-            drop(unsafe { Box::from_raw(*slot as *mut Snapshot) });
-            *slot = std::ptr::null_mut();
-        }
-        Ok(Status::Ok)
+    call(c, F, |i| unsafe {
+        fmu_state::free(i, F, mask::FMU_STATE, "FMUstate", state)
     })
 }
 
@@ -475,11 +569,8 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     size: *mut usize,
 ) -> Status_ {
     const F: &str = "fmi2SerializedFMUstateSize";
-    call(c, F, |i| {
-        i.check_state(F, mask::FMU_STATE)?;
-        unsafe { snapshot(state, F) }?;
-        *unsafe { out(size, F, "size") }? = serialize::SIZE;
-        Ok(Status::Ok)
+    call(c, F, |i| unsafe {
+        fmu_state::size(i, F, mask::FMU_STATE, state, size)
     })
 }
 
@@ -493,21 +584,16 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     size: usize,
 ) -> Status_ {
     const F: &str = "fmi2SerializeFMUstate";
-    call(c, F, |i| {
-        i.check_state(F, mask::FMU_STATE)?;
-        let data = unsafe { snapshot(state, F) }?.data;
-        if size < serialize::SIZE {
-            return Err(FmiError::InvalidArgument {
-                function: F,
-                message: format!(
-                    "size = {size} bytes is too small: the state needs {} (fmi2SerializedFMUstateSize)",
-                    serialize::SIZE
-                ),
-            });
-        }
-        let buf = unsafe { slice_mut(bytes, serialize::SIZE, F, "serializedState") }?;
-        serialize::serialize(&data, buf);
-        Ok(Status::Ok)
+    call(c, F, |i| unsafe {
+        fmu_state::serialize(
+            i,
+            F,
+            mask::FMU_STATE,
+            "fmi2SerializedFMUstateSize",
+            state,
+            bytes,
+            size,
+        )
     })
 }
 
@@ -521,15 +607,8 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     state: *mut FmuState,
 ) -> Status_ {
     const F: &str = "fmi2DeSerializeFMUstate";
-    call(c, F, |i| {
-        i.check_state(F, mask::FMU_STATE)?;
-        let blob = unsafe { slice(bytes, size, F, "serializedState") }?;
-        let slot = unsafe { out(state, F, "FMUstate") }?;
-        let data = serialize::deserialize(blob).map_err(|reason| FmiError::BadFmuState {
-            function: F,
-            reason,
-        })?;
-        unsafe { store(slot, data, F) }.map(ok)
+    call(c, F, |i| unsafe {
+        fmu_state::deserialize(i, F, mask::FMU_STATE, "FMUstate", bytes, size, state)
     })
 }
 

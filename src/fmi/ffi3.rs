@@ -11,15 +11,13 @@
 use super::data::FsmState;
 use super::description::{COMMITTED_INSTANTIATION_TOKEN, MODEL_NAME};
 use super::error::{FmiError, Status};
-use super::ffi::{call, ok, out, slice, slice_mut, snapshot, store, string};
+use super::ffi::{FmuState, call, fmu_state, ok, out, slice, slice_mut, string};
 use super::instance::{Fmi3Options, Instance, IntermediateUpdate3, LogMessage3, mask3};
-use super::serialize;
 use super::variables::ApiType;
 use std::ffi::{CString, c_char, c_int, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 type Instance3 = *mut c_void;
-type FmuState = *mut c_void;
 type Status_ = c_int;
 type Bool = u8;
 type ValueReference = u32;
@@ -629,10 +627,8 @@ not_provided!(fmi3GetOutputDerivatives, "fmi3GetOutputDerivatives",
 #[cfg_attr(feature = "fmi3", unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi3GetFMUState(c: Instance3, state: *mut FmuState) -> Status_ {
     const F: &str = "fmi3GetFMUState";
-    call(c, F, |i| {
-        i.check_state(F, mask3::FMU_STATE)?;
-        let slot = unsafe { out(state, F, "FMUState") }?;
-        unsafe { store(slot, i.data, F) }.map(ok)
+    call(c, F, |i| unsafe {
+        fmu_state::get(i, F, mask3::FMU_STATE, "FMUState", state)
     })
 }
 
@@ -641,11 +637,8 @@ pub unsafe extern "C" fn fmi3GetFMUState(c: Instance3, state: *mut FmuState) -> 
 #[cfg_attr(feature = "fmi3", unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi3SetFMUState(c: Instance3, state: FmuState) -> Status_ {
     const F: &str = "fmi3SetFMUState";
-    call(c, F, |i| {
-        i.check_state(F, mask3::FMU_STATE)?;
-        let data = unsafe { snapshot(state, F) }?.data;
-        i.adopt(data);
-        Ok(Status::Ok)
+    call(c, F, |i| unsafe {
+        fmu_state::set(i, F, mask3::FMU_STATE, state)
     })
 }
 
@@ -654,16 +647,8 @@ pub unsafe extern "C" fn fmi3SetFMUState(c: Instance3, state: FmuState) -> Statu
 #[cfg_attr(feature = "fmi3", unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi3FreeFMUState(c: Instance3, state: *mut FmuState) -> Status_ {
     const F: &str = "fmi3FreeFMUState";
-    call(c, F, |i| {
-        i.check_state(F, mask3::FMU_STATE)?;
-        let slot = unsafe { out(state, F, "FMUState") }?;
-        if !slot.is_null() {
-            unsafe { snapshot(*slot, F) }?;
-            // SAFETY: checked to be a snapshot made by Box::into_raw here.
-            drop(unsafe { Box::from_raw(*slot as *mut super::instance::Snapshot) });
-            *slot = std::ptr::null_mut();
-        }
-        Ok(Status::Ok)
+    call(c, F, |i| unsafe {
+        fmu_state::free(i, F, mask3::FMU_STATE, "FMUState", state)
     })
 }
 
@@ -676,11 +661,8 @@ pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
     size: *mut usize,
 ) -> Status_ {
     const F: &str = "fmi3SerializedFMUStateSize";
-    call(c, F, |i| {
-        i.check_state(F, mask3::FMU_STATE)?;
-        unsafe { snapshot(state, F) }?;
-        *unsafe { out(size, F, "size") }? = serialize::SIZE;
-        Ok(Status::Ok)
+    call(c, F, |i| unsafe {
+        fmu_state::size(i, F, mask3::FMU_STATE, state, size)
     })
 }
 
@@ -694,21 +676,16 @@ pub unsafe extern "C" fn fmi3SerializeFMUState(
     size: usize,
 ) -> Status_ {
     const F: &str = "fmi3SerializeFMUState";
-    call(c, F, |i| {
-        i.check_state(F, mask3::FMU_STATE)?;
-        let data = unsafe { snapshot(state, F) }?.data;
-        if size < serialize::SIZE {
-            return Err(FmiError::InvalidArgument {
-                function: F,
-                message: format!(
-                    "size = {size} bytes is too small: the state needs {} (fmi3SerializedFMUStateSize)",
-                    serialize::SIZE
-                ),
-            });
-        }
-        let buf = unsafe { slice_mut(bytes, serialize::SIZE, F, "serializedState") }?;
-        serialize::serialize(&data, buf);
-        Ok(Status::Ok)
+    call(c, F, |i| unsafe {
+        fmu_state::serialize(
+            i,
+            F,
+            mask3::FMU_STATE,
+            "fmi3SerializedFMUStateSize",
+            state,
+            bytes,
+            size,
+        )
     })
 }
 
@@ -722,15 +699,8 @@ pub unsafe extern "C" fn fmi3DeserializeFMUState(
     state: *mut FmuState,
 ) -> Status_ {
     const F: &str = "fmi3DeserializeFMUState";
-    call(c, F, |i| {
-        i.check_state(F, mask3::FMU_STATE)?;
-        let blob = unsafe { slice(bytes, size, F, "serializedState") }?;
-        let slot = unsafe { out(state, F, "FMUState") }?;
-        let data = serialize::deserialize(blob).map_err(|reason| FmiError::BadFmuState {
-            function: F,
-            reason,
-        })?;
-        unsafe { store(slot, data, F) }.map(ok)
+    call(c, F, |i| unsafe {
+        fmu_state::deserialize(i, F, mask3::FMU_STATE, "FMUState", bytes, size, state)
     })
 }
 

@@ -21,7 +21,8 @@ use FsmState::*;
 /// Allowed states per function (the standard's tables for co-simulation), as bit masks.
 pub mod mask {
     use super::FsmState::*;
-    const fn m(states: &[super::FsmState]) -> u32 {
+    /// The mask of a list of states.
+    pub(super) const fn m(states: &[super::FsmState]) -> u32 {
         let mut bits = 0;
         let mut i = 0;
         while i < states.len() {
@@ -63,15 +64,7 @@ pub mod mask {
 /// FMI 3.0's masks (co-simulation, over the states this FMU can be in).
 pub mod mask3 {
     use super::FsmState::*;
-    const fn m(states: &[super::FsmState]) -> u32 {
-        let mut bits = 0;
-        let mut i = 0;
-        while i < states.len() {
-            bits |= states[i] as u32;
-            i += 1;
-        }
-        bits
-    }
+    use super::mask::m;
     /// Every state of an FMI 3.0 instance but fatal.
     pub const ANY: u32 = m(&[
         Instantiated,
