@@ -4,6 +4,7 @@
 //! FMI 3.0 FMU), timing the loop.
 //!
 //!     cargo bench --bench c_abi -- [--fmu PATH] [--anchor BouncingBall.fmu] [--runs 21] [--steps 3000]
+//!                                  [--only 'part of a scenario name'] [--integrator exact|central]
 //!
 //! Either FMU may be FMI 2.0 or FMI 3.0 (read from its modelDescription.xml); the FMI 3.0
 //! route instantiates without event mode and early return, as a fixed-step master does.
@@ -386,6 +387,10 @@ fn main() {
     });
     let runs: usize = arg("--runs").map_or(21, |v| v.parse().unwrap());
     let steps: usize = arg("--steps").map_or(3000, |v| v.parse().unwrap());
+    // For profiling one case (e.g. under callgrind): a part of the scenario's name, and
+    // the integrator ("exact" or "central").
+    let only = arg("--only");
+    let only_integrator = arg("--integrator");
     let ours = load(&fmu_path);
     let anchor = arg("--anchor").map(|p| load(&p));
     println!(
@@ -419,8 +424,17 @@ fn main() {
         println!();
     }
     for (label, integrator) in [("exact", 1), ("central_difference at t_c/50", 2)] {
+        if only_integrator
+            .as_ref()
+            .is_some_and(|o| !label.starts_with(o.as_str()))
+        {
+            continue;
+        }
         println!("| scenario ({label}) | H = 1e-3 s | H = 1e-4 s |\n|---|---:|---:|");
         for s in scenarios(integrator) {
+            if only.as_ref().is_some_and(|o| !s.name.contains(o.as_str())) {
+                continue;
+            }
             print!("| {} |", s.name);
             for (j, h) in [1e-3, 1e-4].into_iter().enumerate() {
                 let (med, lo, hi) = stats((0..runs).map(|_| run(&ours, &s, h, steps)).collect());

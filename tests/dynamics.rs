@@ -791,3 +791,29 @@ fn a_late_event_in_a_long_contact_step_is_found() {
     assert!(d < 1e-9, "one long step against 2000 short ones: {d:e}");
     assert_eq!(one.state().phase, many.state().phase);
 }
+
+/// A step that fails gives the state back as it was, bit for bit: on the fast path (free
+/// flight overflowing the floating-point range) and on the general path (an impact, then
+/// a flight that overflows), so the FMI layer need not copy the state before each step.
+#[test]
+fn a_failed_step_leaves_the_state_as_it_was() {
+    let p = Parameters::default();
+    let mut flight = ContactModel::new(p, [0.0, 1e150], [1e150, 1e150]).unwrap();
+    let before = *flight.state();
+    let r = flight.advance(1e160, [0.0, 0.0], &mut |_| {});
+    assert!(matches!(r, Err(StepError::Overflow { .. })), "{r:?}");
+    assert_eq!(*flight.state(), before);
+
+    let mut bounce = ContactModel::new(p, [0.0, 1.0], [1e150, -10.0]).unwrap();
+    let before = *bounce.state();
+    let mut events = 0;
+    let r = bounce.advance(1e200, [3.0, -4.0], &mut |_| events += 1);
+    assert!(r.is_err(), "{r:?}");
+    assert!(events > 0, "the step went through the general path");
+    assert_eq!(*bounce.state(), before);
+    // And the model steps on from there as if the failed step had not been asked for.
+    let mut fresh = ContactModel::new(p, [0.0, 1.0], [1e150, -10.0]).unwrap();
+    bounce.advance(1e-3, [3.0, -4.0], &mut |_| {}).unwrap();
+    fresh.advance(1e-3, [3.0, -4.0], &mut |_| {}).unwrap();
+    assert_eq!(*bounce.state(), *fresh.state());
+}

@@ -659,14 +659,44 @@ impl Instance {
     }
 
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), FmiError> {
-        self.get_values(
+        self.get_reals(
             "fmi2GetReal",
             mask::GET,
             ApiType::fmi2(BaseType::Real),
             vrs,
             out,
-            read_real,
         )
+    }
+
+    /// `get_values` for Reals (Float64), through the getter table: the per-step read.
+    #[inline]
+    pub(super) fn get_reals(
+        &mut self,
+        function: &'static str,
+        allowed: u32,
+        ty: ApiType,
+        vrs: &[u32],
+        out: &mut [f64],
+    ) -> Result<(), FmiError> {
+        self.check_state(function, allowed)?;
+        let unknown = |vr| FmiError::UnknownReference {
+            function,
+            type_name: ty.name,
+            vr,
+        };
+        // Every reference first: an unknown one leaves the output and the instance (its
+        // model not yet rebuilt) untouched.
+        if let Some(&vr) = vrs.iter().find(|&&vr| variables::real_getter(vr).is_none()) {
+            return Err(unknown(vr));
+        }
+        if matches!(self.data.fsm, InitializationMode) {
+            self.refresh(function)?;
+        }
+        for (slot, &vr) in out.iter_mut().zip(vrs) {
+            let get = variables::real_getter(vr).ok_or_else(|| unknown(vr))?;
+            *slot = get(&self.data);
+        }
+        Ok(())
     }
 
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Result<(), FmiError> {
@@ -931,8 +961,7 @@ impl Instance {
         stop: StopAt,
     ) -> Result<Option<f64>, FmiError> {
         let now = self.data.time();
-        // The state alone (not the parameters) is what a failed step must give back.
-        let before = *self.data.model.state();
+        // A failed step leaves the model's state as it was (`advance_until`'s contract).
         let force = self.data.input_force;
         let (logger, env, name, log_events) =
             (self.logger, self.environment, &self.name, self.log.events);
@@ -960,7 +989,6 @@ impl Instance {
                 Ok(stopped.map(|_| self.data.last_successful_time))
             }
             Err(e) => {
-                self.data.model.set_state(before);
                 self.data.last_step_status = Status::Discard as i32;
                 Err(FmiError::StepDiscarded {
                     function,
@@ -972,13 +1000,6 @@ impl Instance {
 
     pub fn status_check(&self, function: &'static str) -> Result<(), FmiError> {
         self.check_state(function, mask::GET_STATUS)
-    }
-}
-
-fn read_real(v: &Variable, d: &InstanceData) -> f64 {
-    match v.access {
-        Access::Real { get, .. } => get(d),
-        _ => unreachable!("a Real reference"),
     }
 }
 

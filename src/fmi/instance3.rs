@@ -81,17 +81,7 @@ impl Instance {
     }
 
     pub fn get_float64(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), FmiError> {
-        self.get_values(
-            "fmi3GetFloat64",
-            mask3::GET,
-            ApiType::FLOAT64,
-            vrs,
-            out,
-            |v, d| match v.access {
-                super::variables::Access::Real { get, .. } => get(d),
-                _ => unreachable!("a Float64 reference"),
-            },
-        )
+        self.get_reals("fmi3GetFloat64", mask3::GET, ApiType::FLOAT64, vrs, out)
     }
 
     pub fn get_int32(&mut self, vrs: &[u32], out: &mut [i32]) -> Result<(), FmiError> {

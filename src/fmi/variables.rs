@@ -888,6 +888,30 @@ static INDEX: [[u8; MAX_VR]; 4] = {
     index
 };
 
+/// A Real variable's read function.
+pub type RealGetter = fn(&InstanceData) -> f64;
+
+/// Each Real variable's read function by value reference, derived from the table at
+/// compile time: fmi2GetReal and fmi3GetFloat64, the calls a master makes every step,
+/// reach the value in one load and one call.
+static REAL_GETTERS: [Option<RealGetter>; MAX_VR] = {
+    let mut getters: [Option<RealGetter>; MAX_VR] = [None; MAX_VR];
+    let mut i = 0;
+    while i < TABLE.len() {
+        if let Access::Real { get, .. } = TABLE[i].access {
+            getters[TABLE[i].vr as usize] = Some(get);
+        }
+        i += 1;
+    }
+    getters
+};
+
+/// The read function of a Real value reference (`None`: not a Real).
+#[inline]
+pub fn real_getter(vr: u32) -> Option<RealGetter> {
+    REAL_GETTERS.get(vr as usize).copied().flatten()
+}
+
 /// The variable of a value reference of a base type.
 pub fn find(base: BaseType, vr: u32) -> Option<&'static Variable> {
     let i = *INDEX[base as usize].get(vr as usize)?;

@@ -395,7 +395,8 @@ impl ContactModel {
     /// As `advance`, but ends the step right after the first event that `stop` names and
     /// that happens after the step's start (an event at the start instant never ends a
     /// step, so a master always makes progress): `Some(elapsed)` then, with the state at
-    /// that event's instant, `None` when the whole step was taken.
+    /// that event's instant, `None` when the whole step was taken. A failed step leaves
+    /// the state as it was before the call.
     #[inline]
     pub fn advance_until(
         &mut self,
@@ -410,27 +411,45 @@ impl ContactModel {
         if !(force[0].is_finite() && force[1].is_finite()) {
             return Err(StepError::BadForce(force));
         }
-        self.state.external_force = force;
-        let mut stopped = None;
-        match self.params.integrator {
-            Integrator::Exact => {
-                if !super::exact::fast_step(self, h, force) {
-                    stopped = super::exact::advance_until(self, h, force, stop, sink)?;
-                }
+        if self.params.integrator == Integrator::Exact {
+            // The fast paths change only the motion's fields, so only those are kept for
+            // an overflow (not the whole 320-byte state: this is every step's cost).
+            let kept = Motion::of(&self.state);
+            self.state.external_force = force;
+            if super::exact::fast_step(self, h, force) {
+                return match self.check_finite() {
+                    Ok(()) => Ok(None),
+                    Err(e) => {
+                        kept.restore(&mut self.state);
+                        Err(e)
+                    }
+                };
             }
-            Integrator::CentralDifference => {
-                // A tiny dt_explicit against a long step would keep the host busy for ever.
-                let steps = (h / self.explicit_step).ceil();
-                if steps > super::explicit::MAX_STEPS_PER_ADVANCE {
-                    return Err(StepError::TooManyExplicitSteps {
-                        steps,
-                        dt: self.explicit_step,
-                    });
-                }
-                stopped = super::explicit::advance_until(self, h, force, stop, sink)
+            // A fast step that declines has changed nothing but the force.
+            self.state.external_force = kept.external_force;
+        } else {
+            // A tiny dt_explicit against a long step would keep the host busy for ever.
+            let steps = (h / self.explicit_step).ceil();
+            if steps > super::explicit::MAX_STEPS_PER_ADVANCE {
+                return Err(StepError::TooManyExplicitSteps {
+                    steps,
+                    dt: self.explicit_step,
+                });
             }
         }
-        self.check_finite().map(|()| stopped)
+        let before = self.state;
+        self.state.external_force = force;
+        let result = match self.params.integrator {
+            Integrator::Exact => super::exact::advance_until(self, h, force, stop, sink),
+            Integrator::CentralDifference => {
+                Ok(super::explicit::advance_until(self, h, force, stop, sink))
+            }
+        }
+        .and_then(|stopped| self.check_finite().map(|()| stopped));
+        if result.is_err() {
+            self.set_state(before);
+        }
+        result
     }
 
     /// A step whose state or energy left the floating-point range (a huge force on a
@@ -669,5 +688,40 @@ pub fn normal_damping_ratio(params: &Parameters) -> Result<f64, ModelError> {
         Ok(formulas::damping_ratio_from_restitution(
             params.normal_restitution,
         ))
+    }
+}
+
+/// The fields a fast step changes, kept to give them back when the step fails.
+#[derive(Clone, Copy)]
+struct Motion {
+    time: f64,
+    position: [f64; 2],
+    velocity: [f64; 2],
+    spring_elongation: f64,
+    external_work: f64,
+    external_force: [f64; 2],
+}
+
+impl Motion {
+    #[inline]
+    fn of(s: &State) -> Motion {
+        Motion {
+            time: s.time,
+            position: s.position,
+            velocity: s.velocity,
+            spring_elongation: s.spring_elongation,
+            external_work: s.external_work,
+            external_force: s.external_force,
+        }
+    }
+
+    #[inline]
+    fn restore(self, s: &mut State) {
+        s.time = self.time;
+        s.position = self.position;
+        s.velocity = self.velocity;
+        s.spring_elongation = self.spring_elongation;
+        s.external_work = self.external_work;
+        s.external_force = self.external_force;
     }
 }
