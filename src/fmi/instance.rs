@@ -923,28 +923,17 @@ impl Instance {
     ) -> Result<(), FmiError> {
         self.check_state(function, allowed)?;
         let now = self.data.time();
-        if !current.is_finite() || (current - now).abs() > TIME_TOLERANCE * now.abs().max(1.0) {
-            return Err(FmiError::InvalidArgument {
-                function,
-                message: format!(
-                    "currentCommunicationPoint = {current} does not match the instance's time {now} (relative tolerance {TIME_TOLERANCE})"
-                ),
-            });
+        if !(current.abs() < f64::INFINITY)
+            || (current - now).abs() > TIME_TOLERANCE * now.abs().max(1.0)
+        {
+            return Err(step_errors::time_mismatch(function, current, now));
         }
-        if !(h.is_finite() && h > 0.0) {
-            return Err(FmiError::OutOfRange {
-                function,
-                variable: "communicationStepSize",
-                value: h.to_string(),
-                range: "(0, inf) s".into(),
-            });
+        if !(h > 0.0 && h < f64::INFINITY) {
+            return Err(step_errors::bad_step_size(function, h));
         }
         if let Some(stop) = self.data.stop_time {
             if current + h > stop + TIME_TOLERANCE * stop.abs().max(1.0) {
-                return Err(FmiError::InvalidArgument {
-                    function,
-                    message: format!("step to {} goes beyond stopTime = {stop}", current + h),
-                });
+                return Err(step_errors::beyond_stop_time(function, current + h, stop));
             }
         }
         Ok(())
@@ -990,16 +979,62 @@ impl Instance {
             }
             Err(e) => {
                 self.data.last_step_status = Status::Discard as i32;
-                Err(FmiError::StepDiscarded {
-                    function,
-                    message: format!("{e}; the state is kept at t = {now}"),
-                })
+                Err(step_errors::discarded(function, &e, now))
             }
         }
     }
 
     pub fn status_check(&self, function: &'static str) -> Result<(), FmiError> {
         self.check_state(function, mask::GET_STATUS)
+    }
+}
+
+/// The errors of a step, built out of line: the step itself is every step's cost.
+mod step_errors {
+    use super::{FmiError, TIME_TOLERANCE};
+
+    #[cold]
+    #[inline(never)]
+    pub(super) fn time_mismatch(function: &'static str, current: f64, now: f64) -> FmiError {
+        FmiError::InvalidArgument {
+            function,
+            message: format!(
+                "currentCommunicationPoint = {current} does not match the instance's time {now} (relative tolerance {TIME_TOLERANCE})"
+            ),
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    pub(super) fn bad_step_size(function: &'static str, h: f64) -> FmiError {
+        FmiError::OutOfRange {
+            function,
+            variable: "communicationStepSize",
+            value: h.to_string(),
+            range: "(0, inf) s".into(),
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    pub(super) fn beyond_stop_time(function: &'static str, end: f64, stop: f64) -> FmiError {
+        FmiError::InvalidArgument {
+            function,
+            message: format!("step to {end} goes beyond stopTime = {stop}"),
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    pub(super) fn discarded(
+        function: &'static str,
+        e: &crate::model::StepError,
+        now: f64,
+    ) -> FmiError {
+        FmiError::StepDiscarded {
+            function,
+            message: format!("{e}; the state is kept at t = {now}"),
+        }
     }
 }
 

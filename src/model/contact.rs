@@ -405,10 +405,11 @@ impl ContactModel {
         stop: StopAt,
         sink: &mut dyn FnMut(&Event),
     ) -> Result<Option<f64>, StepError> {
-        if !(h.is_finite() && h > 0.0) {
+        // Two comparisons each (NaN fails them): this runs every step.
+        if !(h > 0.0 && h < f64::INFINITY) {
             return Err(StepError::BadStep(h));
         }
-        if !(force[0].is_finite() && force[1].is_finite()) {
+        if !(force[0].abs() < f64::INFINITY && force[1].abs() < f64::INFINITY) {
             return Err(StepError::BadForce(force));
         }
         if self.params.integrator == Integrator::Exact {
@@ -454,6 +455,7 @@ impl ContactModel {
 
     /// A step whose state or energy left the floating-point range (a huge force on a
     /// tiny mass, say) is refused rather than handed on as infinities.
+    #[inline]
     fn check_finite(&self) -> Result<(), StepError> {
         let s = &self.state;
         // Below `finite_limit` every term of the energy is finite (six comparisons, NaN
@@ -468,6 +470,13 @@ impl ContactModel {
         {
             return Ok(());
         }
+        self.check_finite_near_the_limits()
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn check_finite_near_the_limits(&self) -> Result<(), StepError> {
+        let s = &self.state;
         let finite = s.position.iter().chain(&s.velocity).all(|v| v.is_finite())
             && s.spring_elongation.is_finite()
             && s.external_work.is_finite()

@@ -47,10 +47,12 @@ fn kind_index(kind: EventKind) -> usize {
 /// `true` when the whole step was taken.
 #[inline]
 pub fn fast_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
-    free_flight(model, h, force)
-        || at_rest(model, h, force)
-        || stick_step(model, h, force)
-        || slip_step(model, h, force)
+    match model.state.phase {
+        Phase::Flight => free_flight(model, h, force),
+        Phase::Stick => at_rest(model, h, force) || stick_step(model, h, force),
+        Phase::Slip => slip_step(model, h, force),
+        Phase::AtCap => false,
+    }
 }
 
 /// Whether the contact surely lasts through any time ahead, from the normal oscillator's
@@ -71,10 +73,16 @@ fn contact_held(d: &super::motion::Dynamics, x3_eq: f64, r_n: f64) -> Option<f64
     (held && depth_min.is_finite()).then_some(depth_min)
 }
 
-/// An oscillator's amplitude bound: `|y(t)| <= R` for every t >= 0 (and `|y'| <= w0 R`).
+/// An oscillator's amplitude bound: `|y(t)| <= R` for every t >= 0 (and `|y'| <= w0 R`),
+/// given `1 / w_d` (a bound: its rounding is far inside the callers' 1e-9 margins).
 #[inline]
-fn amplitude(y: f64, v: f64, o: &super::formulas::Oscillator) -> f64 {
-    let q = (v + o.decay_rate * y) / o.damped_frequency;
+fn amplitude(
+    y: f64,
+    v: f64,
+    o: &super::formulas::Oscillator,
+    inverse_damped_frequency: f64,
+) -> f64 {
+    let q = (v + o.decay_rate * y) * inverse_damped_frequency;
     (y * y + q * q).sqrt()
 }
 
@@ -82,11 +90,10 @@ fn amplitude(y: f64, v: f64, o: &super::formulas::Oscillator) -> f64 {
 #[inline]
 fn cached_maps(model: &mut ContactModel, h: f64) -> ([f64; 4], [f64; 4]) {
     if model.stick_propagator.h != h {
-        model.stick_propagator = StickPropagator {
-            h,
-            normal: oscillator_map(&model.dynamics.normal, h),
-            tangential: oscillator_map(&model.dynamics.tangential, h),
-        };
+        let p = &mut model.stick_propagator;
+        p.h = h;
+        p.normal = oscillator_map(&model.dynamics.normal, h);
+        p.tangential = oscillator_map(&model.dynamics.tangential, h);
     }
     (
         model.stick_propagator.normal,
@@ -105,23 +112,24 @@ fn cached_maps(model: &mut ContactModel, h: f64) -> ([f64; 4], [f64; 4]) {
 /// `int int y = -((y_h - y_0) - v_0 h + 2 b (int y - y_0 h)) / w0^2`.
 #[inline]
 fn slip_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
-    let d = &model.dynamics;
-    let s = &model.state;
-    if s.phase != Phase::Slip || !d.friction.is_finite() {
+    if model.state.phase != Phase::Slip || !model.dynamics.friction.is_finite() {
         return false;
     }
+    let terms = cached_force_terms(model, force);
+    let d = &model.dynamics;
+    let s = &model.state;
     let n = &d.normal;
-    let a = d.acceleration(force);
+    let a = terms.acceleration;
     let w0 = n.natural_frequency;
-    let x3_eq = a[1] / (w0 * w0);
+    let x3_eq = terms.normal_equilibrium;
     let (y0, v0) = (s.position[1] - x3_eq, s.velocity[1]);
-    let r_n = amplitude(y0, v0, n);
+    let r_n = amplitude(y0, v0, n, terms.inverse_damped_frequency[0]);
     if contact_held(d, x3_eq, r_n).is_none() {
         return false;
     }
     let sign = s.slip_direction;
-    let q = sign * d.friction * d.normal_stiffness / d.mass;
-    let ratio = ratio(d);
+    let q = sign * terms.cap_acceleration;
+    let ratio = terms.cap_ratio;
     let drift = sign * a[0] + sign * q * x3_eq - q.abs() * r_n;
     let g_min = sign * s.velocity[0] + h * drift.min(0.0) - ratio * w0 * r_n;
     let scale = s.velocity[0].abs()
@@ -163,12 +171,15 @@ pub fn oscillator_map(osc: &super::formulas::Oscillator, h: f64) -> [f64; 4] {
     [e * cos + b * es, es, -w0 * w0 * es, e * cos - b * es]
 }
 
-/// The maps of both oscillators for the last step size used in stick (NaN: none yet).
+/// The maps of both oscillators for the last step size used in stick (NaN: none yet),
+/// and the terms of the last external force (NaN: none yet): the divisions a fast step
+/// would otherwise repeat every step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StickPropagator {
     pub h: f64,
     pub normal: [f64; 4],
     pub tangential: [f64; 4],
+    pub force: ForceTerms,
 }
 
 impl Default for StickPropagator {
@@ -177,8 +188,56 @@ impl Default for StickPropagator {
             h: f64::NAN,
             normal: [0.0; 4],
             tangential: [0.0; 4],
+            force: ForceTerms {
+                force: [f64::NAN; 2],
+                acceleration: [0.0; 2],
+                normal_equilibrium: 0.0,
+                spring_equilibrium: 0.0,
+                cap_ratio: 0.0,
+                cap_acceleration: 0.0,
+                inverse_damped_frequency: [0.0; 2],
+            },
         }
     }
+}
+
+/// What a fast step needs of one external force, computed as the general path computes
+/// it (so bit for bit the same values).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ForceTerms {
+    pub force: [f64; 2],
+    /// `g + F / m` along (x1, x3).
+    pub acceleration: [f64; 2],
+    /// `x3_eq = a3 / w0_n^2`: the normal oscillator's equilibrium.
+    pub normal_equilibrium: f64,
+    /// `s_eq = a1 / w0_t^2`: the spring's equilibrium in stick.
+    pub spring_equilibrium: f64,
+    /// `mu k_n / k_t`: the spring elongation per unit depth at the cap.
+    pub cap_ratio: f64,
+    /// `mu k_n / m`: the friction force per unit depth and mass.
+    pub cap_acceleration: f64,
+    /// `1 / w_d` of the normal and the tangential oscillators (for the amplitude bounds).
+    pub inverse_damped_frequency: [f64; 2],
+}
+
+/// The force's terms, from the per-instance cache (computed when the force changes).
+#[inline]
+fn cached_force_terms(model: &mut ContactModel, force: [f64; 2]) -> ForceTerms {
+    if model.stick_propagator.force.force != force {
+        let d = &model.dynamics;
+        let a = d.acceleration(force);
+        let (n, t) = (&d.normal, &d.tangential);
+        model.stick_propagator.force = ForceTerms {
+            force,
+            acceleration: a,
+            normal_equilibrium: a[1] / (n.natural_frequency * n.natural_frequency),
+            spring_equilibrium: a[0] / (t.natural_frequency * t.natural_frequency),
+            cap_ratio: ratio(d),
+            cap_acceleration: d.friction * d.normal_stiffness / d.mass,
+            inverse_damped_frequency: [1.0 / n.damped_frequency, 1.0 / t.damped_frequency],
+        };
+    }
+    model.stick_propagator.force
 }
 
 /// A sticking step that no event can interrupt, proved from the closed form: each
@@ -191,18 +250,22 @@ impl Default for StickPropagator {
 /// oscillator, cached for the step size. `true` when the step was taken.
 #[inline]
 fn stick_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
-    let d = &model.dynamics;
-    let s = &model.state;
-    if s.phase != Phase::Stick {
+    if model.state.phase != Phase::Stick {
         return false;
     }
+    let terms = cached_force_terms(model, force);
+    let d = &model.dynamics;
+    let s = &model.state;
     let (n, t) = (&d.normal, &d.tangential);
-    let a = d.acceleration(force);
-    let x3_eq = a[1] / (n.natural_frequency * n.natural_frequency);
-    let s_eq = a[0] / (t.natural_frequency * t.natural_frequency);
+    let x3_eq = terms.normal_equilibrium;
+    let s_eq = terms.spring_equilibrium;
     let (y, vy) = (s.position[1] - x3_eq, s.velocity[1]);
     let (u, vu) = (s.spring_elongation - s_eq, s.velocity[0]);
-    let (r_n, r_t) = (amplitude(y, vy, n), amplitude(u, vu, t));
+    let [inverse_n, inverse_t] = terms.inverse_damped_frequency;
+    let (r_n, r_t) = (
+        amplitude(y, vy, n, inverse_n),
+        amplitude(u, vu, t, inverse_t),
+    );
     let Some(depth_min) = contact_held(d, x3_eq, r_n) else {
         return false;
     };
@@ -373,13 +436,14 @@ pub fn advance_until(
 /// general phase machinery: `true` when the whole step was taken.
 #[inline]
 fn free_flight(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
-    let d = &model.dynamics;
-    let s = &mut model.state;
-    let [x3, v3] = [s.position[1], s.velocity[1]];
-    if s.phase != Phase::Flight || (x3 < 0.0 && d.separation == super::params::Separation::Force) {
+    let [x3, v3] = [model.state.position[1], model.state.velocity[1]];
+    if model.state.phase != Phase::Flight
+        || (x3 < 0.0 && model.dynamics.separation == super::params::Separation::Force)
+    {
         return false;
     }
-    let a = d.acceleration(force);
+    let a = cached_force_terms(model, force).acceleration;
+    let s = &mut model.state;
     let dx = [
         h * (s.velocity[0] + 0.5 * a[0] * h),
         h * (v3 + 0.5 * a[1] * h),
@@ -404,15 +468,14 @@ fn free_flight(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
 /// the closed form would give the same state bit for bit, so only time moves.
 #[inline]
 fn at_rest(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
-    let d = &model.dynamics;
-    let s = &mut model.state;
-    if s.phase != Phase::Stick || s.velocity != [0.0, 0.0] {
+    if model.state.phase != Phase::Stick || model.state.velocity != [0.0, 0.0] {
         return false;
     }
-    let a = d.acceleration(force);
-    let w_n = d.normal.natural_frequency;
-    let w_t = d.tangential.natural_frequency;
-    let resting = s.position[1] == a[1] / (w_n * w_n) && s.spring_elongation == a[0] / (w_t * w_t);
+    let terms = cached_force_terms(model, force);
+    let d = &model.dynamics;
+    let s = &mut model.state;
+    let resting = s.position[1] == terms.normal_equilibrium
+        && s.spring_elongation == terms.spring_equilibrium;
     // Pressed into the plane and strictly under the friction cap (as the event functions
     // would find at t = 0), so no event can occur.
     let depth = -s.position[1];
