@@ -55,22 +55,66 @@ pub fn fast_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     }
 }
 
-/// Whether the contact surely lasts through any time ahead, from the normal oscillator's
-/// amplitude bound (see `stick_step`): the smallest depth, or `None` if it may end.
+/// Whether the contact surely lasts through the step, from the bounds of the normal
+/// deviation over it (see `stick_step`): the smallest depth, or `None` if it may end.
 #[inline]
-fn contact_held(d: &super::motion::Dynamics, x3_eq: f64, r_n: f64) -> Option<f64> {
+fn contact_held(d: &super::motion::Dynamics, x3_eq: f64, n: &Excursion) -> Option<f64> {
     const MARGIN: f64 = 1e-9;
-    let n = &d.normal;
-    let depth_min = -(x3_eq + r_n);
+    let depth_min = -(x3_eq + n.highest);
     let held = match d.separation {
-        super::params::Separation::Overlap => depth_min > MARGIN * (x3_eq.abs() + r_n),
+        super::params::Separation::Overlap => depth_min > MARGIN * (x3_eq.abs() + n.amplitude),
         super::params::Separation::Force => {
             let push = d.normal_stiffness * depth_min;
-            let pull = n.damping * n.natural_frequency * r_n;
-            push - pull > MARGIN * (d.normal_stiffness * (x3_eq.abs() + r_n) + pull)
+            let pull = d.normal.damping * n.fastest;
+            push - pull > MARGIN * (d.normal_stiffness * (x3_eq.abs() + n.amplitude) + pull)
         }
     };
     (held && depth_min.is_finite()).then_some(depth_min)
+}
+
+/// How far an oscillator's deviation `y` can go within a step of `h`: with amplitude `R`
+/// (`y(t) = R e^{-bt} cos(w t - p)`), `|y| <= R`, `|y'| <= w0 R` and `|y''| <= w0^2 R` for
+/// every t >= 0, so over `[0, h]` also `y <= y0 + max(v0, 0) h + w0^2 R h^2 / 2`,
+/// `|y| <= |y0| + |v0| h + w0^2 R h^2 / 2` and `|y'| <= |v0| + w0^2 R h`: whichever is
+/// smaller. The step bound lets a contact step be proved event-free while the
+/// oscillation, over a longer time, could still reach an event (mid-impact).
+#[derive(Clone, Copy)]
+struct Excursion {
+    /// `R`.
+    amplitude: f64,
+    /// The largest `y` within the step.
+    highest: f64,
+    /// The largest `|y|` within the step.
+    largest: f64,
+    /// The largest `|y'|` within the step.
+    fastest: f64,
+}
+
+impl Excursion {
+    /// The bounds for all time ahead: `R`, `R`, `w0 R` (a few operations: tried first).
+    #[inline]
+    fn ever(r: f64, o: &super::formulas::Oscillator) -> Excursion {
+        Excursion {
+            amplitude: r,
+            highest: r,
+            largest: r,
+            fastest: o.natural_frequency * r,
+        }
+    }
+
+    /// The bounds within a step of `h` (tried when those for all time fail).
+    #[inline]
+    fn within(y: f64, v: f64, r: f64, o: &super::formulas::Oscillator, h: f64) -> Excursion {
+        let w2r = o.natural_frequency * o.natural_frequency * r;
+        let curvature = 0.5 * w2r * h * h;
+        // f64::min returns the other operand for a NaN: callers refuse a non-finite R.
+        Excursion {
+            amplitude: r,
+            highest: r.min(y + v.max(0.0) * h + curvature),
+            largest: r.min(y.abs() + v.abs() * h + curvature),
+            fastest: (o.natural_frequency * r).min(v.abs() + w2r * h),
+        }
+    }
 }
 
 /// An oscillator's amplitude bound: `|y(t)| <= R` for every t >= 0 (and `|y'| <= w0 R`),
@@ -106,7 +150,8 @@ fn cached_maps(model: &mut ContactModel, h: f64) -> ([f64; 4], [f64; 4]) {
 /// `sign v1 + (mu k_n / k_t) x3'` reaches 0. With the normal deviation within its
 /// amplitude `R_n` (its rate within `w0 R_n`), that function stays above
 /// `sign v1 + h min(0, sign a1 + sign q x3_eq - |q| R_n) - (mu k_n / k_t) w0 R_n`; when
-/// that is positive (margin 1e-9) and the contact is held, the step is the closed form:
+/// that is positive (margin 1e-9) and the contact is held (by the bounds for all time,
+/// or else by those within the step, `Excursion::within`), the step is the closed form:
 /// the normal map, and the integrals of its deviation from the oscillator's equation,
 /// `int y = -((v_h - v_0) + 2 b (y_h - y_0)) / w0^2` and
 /// `int int y = -((y_h - y_0) - v_0 h + 2 b (int y - y_0 h)) / w0^2`.
@@ -124,18 +169,21 @@ fn slip_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     let x3_eq = terms.normal_equilibrium;
     let (y0, v0) = (s.position[1] - x3_eq, s.velocity[1]);
     let r_n = amplitude(y0, v0, n, terms.inverse_damped_frequency[0]);
-    if contact_held(d, x3_eq, r_n).is_none() {
+    if !r_n.is_finite() {
         return false;
     }
     let sign = s.slip_direction;
     let q = sign * terms.cap_acceleration;
     let ratio = terms.cap_ratio;
-    let drift = sign * a[0] + sign * q * x3_eq - q.abs() * r_n;
-    let g_min = sign * s.velocity[0] + h * drift.min(0.0) - ratio * w0 * r_n;
     let scale = s.velocity[0].abs()
         + h * (a[0].abs() + (q * x3_eq).abs() + q.abs() * r_n)
         + ratio * w0 * r_n;
-    if !(g_min > 1e-9 * scale && g_min.is_finite()) {
+    let event_free = |e_n: &Excursion| {
+        let drift = sign * a[0] + sign * q * x3_eq - q.abs() * e_n.largest;
+        let g_min = sign * s.velocity[0] + h * drift.min(0.0) - ratio * e_n.fastest;
+        contact_held(d, x3_eq, e_n).is_some() && g_min > 1e-9 * scale && g_min.is_finite()
+    };
+    if !event_free(&Excursion::ever(r_n, n)) && !event_free(&Excursion::within(y0, v0, r_n, n, h)) {
         return false;
     }
     let (pn, _) = cached_maps(model, h);
@@ -245,9 +293,10 @@ fn cached_force_terms(model: &mut ContactModel, force: [f64; 2]) -> ForceTerms {
 /// `R = sqrt(y0^2 + ((v0 + b y0)/w)^2)` (its rate within `w0 R`) for every t >= 0, so
 /// the depth stays above `-(x3_eq + R_n)`, the normal force above
 /// `k_n (-(x3_eq + R_n)) - eta_n w0_n R_n`, and the spring force below
-/// `k_t (|s_eq| + R_t)`. With the contact and the cap held by those bounds, with a
-/// relative margin of 1e-9, the step is the closed form itself: a 2x2 map per
-/// oscillator, cached for the step size. `true` when the step was taken.
+/// `k_t (|s_eq| + R_t)`; when those bounds for all time fail (mid-impact), the tighter
+/// ones within the step (`Excursion::within`) are tried. With the contact and the cap
+/// held by either, with a relative margin of 1e-9, the step is the closed form itself:
+/// a 2x2 map per oscillator, cached for the step size. `true` when the step was taken.
 #[inline]
 fn stick_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     if model.state.phase != Phase::Stick {
@@ -266,16 +315,26 @@ fn stick_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
         amplitude(y, vy, n, inverse_n),
         amplitude(u, vu, t, inverse_t),
     );
-    let Some(depth_min) = contact_held(d, x3_eq, r_n) else {
+    if !(r_n.is_finite() && r_t.is_finite()) {
         return false;
+    }
+    let event_free = |e_n: &Excursion, e_t: &Excursion| {
+        let Some(depth_min) = contact_held(d, x3_eq, e_n) else {
+            return false;
+        };
+        // phi = 90 deg: no cap, no slip event (as in the general path).
+        !d.friction.is_finite() || {
+            let spring = d.tangential_stiffness * (s_eq.abs() + e_t.largest);
+            let cap = d.friction * d.normal_stiffness * depth_min;
+            cap - spring > 1e-9 * (cap.abs() + spring)
+        }
     };
-    // phi = 90 deg: no cap, no slip event (as in the general path).
-    let under_cap = !d.friction.is_finite() || {
-        let spring = d.tangential_stiffness * (s_eq.abs() + r_t);
-        let cap = d.friction * d.normal_stiffness * depth_min;
-        cap - spring > 1e-9 * (cap.abs() + spring)
-    };
-    if !(under_cap && r_t.is_finite()) {
+    if !event_free(&Excursion::ever(r_n, n), &Excursion::ever(r_t, t))
+        && !event_free(
+            &Excursion::within(y, vy, r_n, n, h),
+            &Excursion::within(u, vu, r_t, t, h),
+        )
+    {
         return false;
     }
     let (pn, pt) = cached_maps(model, h);
