@@ -817,3 +817,84 @@ fn a_failed_step_leaves_the_state_as_it_was() {
     fresh.advance(1e-3, [3.0, -4.0], &mut |_| {}).unwrap();
     assert_eq!(*bounce.state(), *fresh.state());
 }
+
+/// Mid-impact contact steps: the fast paths (proved event-free by the oscillators'
+/// bounds within the step when the bounds for all time fail) give the general path's
+/// state to rounding (1e-12 of the terms), are declined on every step in which the
+/// general path handles an event, and are taken on steps whose oscillation could reach
+/// the surface later in the contact (the all-time bound fails) but not within the step.
+#[test]
+fn mid_impact_fast_steps_equal_the_general_path() {
+    use point_mass_impact::model::exact;
+    let mut rng = Rng(0x1d1a);
+    let (mut taken, mut taken_mid_impact, mut declined) = (0, 0, 0);
+    for _ in 0..400 {
+        let p = random_params(&mut rng);
+        let (mut x, v) = random_start(&mut rng);
+        x[1] = 0.0;
+        let Ok(mut model) = ContactModel::new(p, x, v) else {
+            continue;
+        };
+        let force = [rng.uniform(-5.0, 5.0), rng.uniform(-20.0, 5.0)];
+        let wn = model.normal_oscillator().natural_frequency;
+        // About 20 to 2000 steps a contact.
+        let h = std::f64::consts::PI / wn * 10f64.powf(rng.uniform(-3.3, -1.3));
+        for _ in 0..3000 {
+            let s0 = *model.state();
+            if s0.impact_count > 0 || !s0.phase.in_contact() {
+                if s0.impact_count > 0 {
+                    break;
+                }
+                exact::advance(&mut model, h, force, &mut |_| {}).unwrap();
+                continue;
+            }
+            let mut general = model;
+            let mut events = 0;
+            exact::advance(&mut general, h, force, &mut |_| events += 1).unwrap();
+            let mut fast = model;
+            if exact::fast_step(&mut fast, h, force) {
+                assert_eq!(events, 0, "a fast step over an event at t = {}", s0.time);
+                taken += 1;
+                // The all-time bound: the normal amplitude about the equilibrium.
+                let n = model.normal_oscillator();
+                let x3_eq = (p.gravity_components().1 + force[1] / p.mass) / (wn * wn);
+                let y = s0.position[1] - x3_eq;
+                let q = (s0.velocity[1] + n.decay_rate * y) / n.damped_frequency;
+                if x3_eq + y.hypot(q) > 0.0 {
+                    taken_mid_impact += 1;
+                }
+                let (a, b) = (fast.state(), general.state());
+                let speed = s0.velocity[0].abs() + s0.velocity[1].abs();
+                let sx = x3_eq.abs() + s0.position[1].abs() + speed / wn;
+                let sv = speed + sx * wn + h * (9.81 + force[0].abs() / p.mass);
+                let close = |x: f64, y: f64, scale: f64| (x - y).abs() <= 1e-12 * scale;
+                assert!(close(a.position[1], b.position[1], sx), "x3 {a:?} vs {b:?}");
+                assert!(close(a.velocity[1], b.velocity[1], sv), "v3 {a:?} vs {b:?}");
+                assert!(close(a.velocity[0], b.velocity[0], sv), "v1 {a:?} vs {b:?}");
+                assert!(
+                    close(
+                        a.position[0],
+                        b.position[0],
+                        s0.position[0].abs() + sx + sv * h
+                    ),
+                    "x1 {a:?} vs {b:?}"
+                );
+                assert!(
+                    close(a.spring_elongation, b.spring_elongation, sx + sv * h),
+                    "s {a:?} vs {b:?}"
+                );
+                assert_eq!((a.phase, a.time), (b.phase, b.time));
+            } else {
+                declined += 1;
+            }
+            model = general;
+        }
+    }
+    println!(
+        "mid-impact: fast {taken} ({taken_mid_impact} beyond the all-time bound), declined {declined}"
+    );
+    assert!(
+        taken_mid_impact > 10_000 && declined > 1000,
+        "{taken} {taken_mid_impact} {declined}"
+    );
+}
