@@ -80,6 +80,7 @@ impl Instance {
         Ok(())
     }
 
+    #[inline]
     pub fn get_float64(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), FmiError> {
         self.get_reals("fmi3GetFloat64", mask3::GET, ApiType::FLOAT64, vrs, out)
     }

@@ -405,11 +405,10 @@ impl ContactModel {
         stop: StopAt,
         sink: &mut dyn FnMut(&Event),
     ) -> Result<Option<f64>, StepError> {
-        // Two comparisons each (NaN fails them): this runs every step.
-        if !(h > 0.0 && h < f64::INFINITY) {
+        if !(h > 0.0 && is_finite(h)) {
             return Err(StepError::BadStep(h));
         }
-        if !(force[0].abs() < f64::INFINITY && force[1].abs() < f64::INFINITY) {
+        if !(is_finite(force[0]) && is_finite(force[1])) {
             return Err(StepError::BadForce(force));
         }
         if self.params.integrator == Integrator::Exact {
@@ -428,7 +427,21 @@ impl ContactModel {
             }
             // A fast step that declines has changed nothing but the force.
             self.state.external_force = kept.external_force;
-        } else {
+        }
+        self.advance_general(h, force, stop, sink)
+    }
+
+    /// The step on the general path (root isolation, events; or the explicit scheme):
+    /// out of line, so that the fast steps' code stays small.
+    #[inline(never)]
+    fn advance_general(
+        &mut self,
+        h: f64,
+        force: [f64; 2],
+        stop: StopAt,
+        sink: &mut dyn FnMut(&Event),
+    ) -> Result<Option<f64>, StepError> {
+        if self.params.integrator == Integrator::CentralDifference {
             // A tiny dt_explicit against a long step would keep the host busy for ever.
             let steps = (h / self.explicit_step).ceil();
             if steps > super::explicit::MAX_STEPS_PER_ADVANCE {
@@ -698,6 +711,14 @@ pub fn normal_damping_ratio(params: &Parameters) -> Result<f64, ModelError> {
             params.normal_restitution,
         ))
     }
+}
+
+/// `x.is_finite()` as one subtraction and one comparison (`x - x` is 0 for a finite `x`,
+/// NaN otherwise): LLVM turns `is_finite` into a dozen integer operations, and this
+/// runs every step.
+#[inline]
+pub fn is_finite(x: f64) -> bool {
+    x - x == 0.0
 }
 
 /// The fields a fast step changes, kept to give them back when the step fails.
