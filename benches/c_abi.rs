@@ -12,7 +12,9 @@
 //! Prints ns per fmi2DoStep (median of the runs, with min and max) for each scenario of
 //! PointMassImpact at H = 1e-3 and 1e-4 s (exact and central-difference), and, with
 //! --anchor, for the Reference FMUs' BouncingBall (FMI 2.0, Release, built locally from
-//! a fetched copy; never committed), with every figure also as a ratio to the anchor.
+//! a fetched copy; never committed), with every figure also as a ratio to the anchor:
+//! the anchor's runs alternate with each scenario's, and the ratio is of the two medians
+//! of that window, so a load from another tenant weighs on both alike.
 
 use std::ffi::{CString, c_char, c_int, c_void};
 use std::io::Read;
@@ -407,17 +409,17 @@ fn main() {
         }
     );
     let mut base = [f64::NAN; 2];
-    if let Some(bb) = &anchor {
-        // BouncingBall's defaults (h = 1 m, e = 0.7); read h, v and two more of its reals.
-        let s = Scenario {
-            name: "Reference FMUs BouncingBall (anchor)",
-            reals: vec![],
-            ints: vec![],
-            outputs: [1, 3, 1, 3],
-        };
+    // BouncingBall's defaults (h = 1 m, e = 0.7); read h, v and two more of its reals.
+    let anchor_scenario = anchor.as_ref().map(|_| Scenario {
+        name: "Reference FMUs BouncingBall (anchor)",
+        reals: vec![],
+        ints: vec![],
+        outputs: [1, 3, 1, 3],
+    });
+    if let (Some(bb), Some(s)) = (&anchor, &anchor_scenario) {
         print!("| {} |", s.name);
         for (j, h) in [1e-3, 1e-4].into_iter().enumerate() {
-            let (med, lo, hi) = stats((0..runs).map(|_| run(bb, &s, h, steps)).collect());
+            let (med, lo, hi) = stats((0..runs).map(|_| run(bb, s, h, steps)).collect());
             base[j] = med;
             print!(" {med:.1} ({lo:.1}..{hi:.1}) |");
         }
@@ -437,11 +439,22 @@ fn main() {
             }
             print!("| {} |", s.name);
             for (j, h) in [1e-3, 1e-4].into_iter().enumerate() {
-                let (med, lo, hi) = stats((0..runs).map(|_| run(&ours, &s, h, steps)).collect());
+                // With an anchor, its runs alternate with ours, so that another tenant's
+                // load falls on both alike: the ratio is of the medians of this window.
+                let mut times = Vec::with_capacity(runs);
+                let mut anchor_times = Vec::with_capacity(runs);
+                for _ in 0..runs {
+                    if let (Some(bb), Some(a)) = (&anchor, &anchor_scenario) {
+                        anchor_times.push(run(bb, a, h, steps));
+                    }
+                    times.push(run(&ours, &s, h, steps));
+                }
+                let (med, lo, hi) = stats(times);
                 if base[j].is_nan() {
                     print!(" {med:.1} ({lo:.1}..{hi:.1}) |");
                 } else {
-                    print!(" {med:.1} ({lo:.1}..{hi:.1}), {:.2}x |", med / base[j]);
+                    let (anchor_med, _, _) = stats(anchor_times);
+                    print!(" {med:.1} ({lo:.1}..{hi:.1}), {:.2}x |", med / anchor_med);
                 }
             }
             println!();
