@@ -196,7 +196,7 @@ pub struct ContactModel {
     pub(crate) stick_propagator: super::exact::StickPropagator,
     /// Positions, speeds and elongations below this keep every energy term finite:
     /// `sqrt(f64::MAX / (8 max(m, k_n, k_t, m g, 1)))`.
-    finite_limit: f64,
+    pub(crate) finite_limit: f64,
     pub(crate) dynamics: Dynamics,
     explicit_step: f64,
     pub(crate) state: State,
@@ -411,22 +411,10 @@ impl ContactModel {
         if !(is_finite(force[0]) && is_finite(force[1])) {
             return Err(StepError::BadForce(force));
         }
-        if self.params.integrator == Integrator::Exact {
-            // The fast paths change only the motion's fields, so only those are kept for
-            // an overflow (not the whole 320-byte state: this is every step's cost).
-            let kept = Motion::of(&self.state);
+        // A fast step changes nothing unless it is taken whole (`exact::commit`).
+        if self.params.integrator == Integrator::Exact && super::exact::fast_step(self, h, force) {
             self.state.external_force = force;
-            if super::exact::fast_step(self, h, force) {
-                return match self.check_finite() {
-                    Ok(()) => Ok(None),
-                    Err(e) => {
-                        kept.restore(&mut self.state);
-                        Err(e)
-                    }
-                };
-            }
-            // A fast step that declines has changed nothing but the force.
-            self.state.external_force = kept.external_force;
+            return Ok(None);
         }
         self.advance_general(h, force, stop, sink)
     }
@@ -719,39 +707,4 @@ pub fn normal_damping_ratio(params: &Parameters) -> Result<f64, ModelError> {
 #[inline]
 pub fn is_finite(x: f64) -> bool {
     x - x == 0.0
-}
-
-/// The fields a fast step changes, kept to give them back when the step fails.
-#[derive(Clone, Copy)]
-struct Motion {
-    time: f64,
-    position: [f64; 2],
-    velocity: [f64; 2],
-    spring_elongation: f64,
-    external_work: f64,
-    external_force: [f64; 2],
-}
-
-impl Motion {
-    #[inline]
-    fn of(s: &State) -> Motion {
-        Motion {
-            time: s.time,
-            position: s.position,
-            velocity: s.velocity,
-            spring_elongation: s.spring_elongation,
-            external_work: s.external_work,
-            external_force: s.external_force,
-        }
-    }
-
-    #[inline]
-    fn restore(self, s: &mut State) {
-        s.time = self.time;
-        s.position = self.position;
-        s.velocity = self.velocity;
-        s.spring_elongation = self.spring_elongation;
-        s.external_work = self.external_work;
-        s.external_force = self.external_force;
-    }
 }

@@ -200,10 +200,39 @@ fn slip_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
         + s.velocity[0] * h
         + 0.5 * a[0] * h * h
         + q * (0.5 * x3_eq * h * h + int_int_y);
-    s.external_work += force[0] * (x1 - s.position[0]) + force[1] * (x3 - s.position[1]);
-    s.position = [x1, x3];
-    s.velocity = [v1, v_h];
-    s.spring_elongation = -sign * ratio * x3;
+    let work =
+        s.external_work + (force[0] * (x1 - s.position[0]) + force[1] * (x3 - s.position[1]));
+    commit(model, h, [x1, x3], [v1, v_h], -sign * ratio * x3, work)
+}
+
+/// Writes a fast step's result when the model's finiteness check would accept it at
+/// once (every value below the finite limit, where each term of the energy is finite);
+/// `false` leaves the state as it was, and the general path then takes the step (and
+/// refuses it if it overflows). So a fast step needs no copy of the state to undo.
+#[inline]
+fn commit(
+    model: &mut ContactModel,
+    h: f64,
+    position: [f64; 2],
+    velocity: [f64; 2],
+    spring: f64,
+    work: f64,
+) -> bool {
+    let l = model.finite_limit;
+    let within = position[0].abs() < l
+        && position[1].abs() < l
+        && velocity[0].abs() < l
+        && velocity[1].abs() < l
+        && spring.abs() < l
+        && work.abs() < f64::MAX / 8.0;
+    if !within {
+        return false;
+    }
+    let s = &mut model.state;
+    s.position = position;
+    s.velocity = velocity;
+    s.spring_elongation = spring;
+    s.external_work = work;
     s.time += h;
     true
 }
@@ -271,7 +300,8 @@ pub struct ForceTerms {
 /// The force's terms, from the per-instance cache (computed when the force changes).
 #[inline]
 fn cached_force_terms(model: &mut ContactModel, force: [f64; 2]) -> ForceTerms {
-    if model.stick_propagator.force.force != force {
+    let cached = model.stick_propagator.force.force;
+    if cached[0] != force[0] || cached[1] != force[1] {
         let d = &model.dynamics;
         let a = d.acceleration(force);
         let (n, t) = (&d.normal, &d.tangential);
@@ -345,12 +375,9 @@ fn stick_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     let v1 = pt[2] * u + pt[3] * vu;
     // As the general path does: x1 is its offset from the spring plus the spring.
     let x1 = (s.position[0] - s.spring_elongation) + spring;
-    s.external_work += force[0] * (x1 - s.position[0]) + force[1] * (x3 - s.position[1]);
-    s.position = [x1, x3];
-    s.velocity = [v1, v3];
-    s.spring_elongation = spring;
-    s.time += h;
-    true
+    let work =
+        s.external_work + (force[0] * (x1 - s.position[0]) + force[1] * (x3 - s.position[1]));
+    commit(model, h, [x1, x3], [v1, v3], spring, work)
 }
 
 /// Advances `model` by `h >= 0` (0: only the events due at this instant).
@@ -516,18 +543,19 @@ fn free_flight(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
             return false;
         }
     }
-    s.external_work += force[0] * dx[0] + force[1] * dx[1];
-    s.position = [s.position[0] + dx[0], x3 + dx[1]];
-    s.velocity = [s.velocity[0] + a[0] * h, v3 + a[1] * h];
-    s.time += h;
-    true
+    let work = s.external_work + (force[0] * dx[0] + force[1] * dx[1]);
+    let position = [s.position[0] + dx[0], x3 + dx[1]];
+    let velocity = [s.velocity[0] + a[0] * h, v3 + a[1] * h];
+    let spring = s.spring_elongation;
+    commit(model, h, position, velocity, spring, work)
 }
 
 /// A sticking contact exactly at its static equilibrium under this force stays there:
 /// the closed form would give the same state bit for bit, so only time moves.
 #[inline]
 fn at_rest(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
-    if model.state.phase != Phase::Stick || model.state.velocity != [0.0, 0.0] {
+    let v = model.state.velocity;
+    if model.state.phase != Phase::Stick || v[0] != 0.0 || v[1] != 0.0 {
         return false;
     }
     let terms = cached_force_terms(model, force);
