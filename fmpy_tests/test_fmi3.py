@@ -58,6 +58,7 @@ def test_layout_and_exports(fmu3, tmp_path):
         assert {"modelDescription.xml", "binaries/x86_64-linux/PointMassImpact.so",
                 "documentation/index.html", "documentation/reference_result.csv"} <= names
         assert not any(n.startswith("binaries/linux64") for n in names)
+        assert z.getinfo("binaries/x86_64-linux/PointMassImpact.so").compress_type == zipfile.ZIP_STORED
         z.extract("binaries/x86_64-linux/PointMassImpact.so", tmp_path)
         committed = (ROOT / "modelDescription" / "fmi3" / "modelDescription.xml").read_bytes()
         assert z.read("modelDescription.xml") == committed

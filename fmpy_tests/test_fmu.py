@@ -127,6 +127,9 @@ def test_reference_result_matches_a_fresh_run(fmu, tmp_path):
     with zipfile.ZipFile(fmu) as z:
         names = z.namelist()
         assert "binaries/linux64/PointMassImpact.so" in names and "documentation/index.html" in names
+        # Stored, not deflated: masters unzip the FMU at every instantiation.
+        assert z.getinfo("binaries/linux64/PointMassImpact.so").compress_type == zipfile.ZIP_STORED
+        assert z.getinfo("modelDescription.xml").compress_type == zipfile.ZIP_DEFLATED
         csv = z.read("documentation/reference_result.csv").decode()
     header = csv.splitlines()[0].split(",")
     rows = np.array([[float(x) for x in line.split(",")] for line in csv.splitlines()[1:]])

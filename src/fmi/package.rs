@@ -176,8 +176,13 @@ pub fn write_fmu_version(library: &Path, fmu: &Path, version: Version) -> std::i
     }
     let file = std::fs::File::create(fmu)?;
     let mut zip = zip::ZipWriter::new(file);
-    let options = zip::write::SimpleFileOptions::default()
+    let deflated = zip::write::SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated);
+    // The binary is stored, not deflated: a master unzips the FMU at every instantiation
+    // (fmpy's simulate_fmu does), and inflating 0.5 MB took 3.5 of its 5 ms; the text
+    // files stay deflated.
+    let stored = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Stored);
     let entries: [(&str, Vec<u8>); 4] = [
         ("modelDescription.xml", xml.into_bytes()),
         (binary_path, binary),
@@ -191,6 +196,11 @@ pub fn write_fmu_version(library: &Path, fmu: &Path, version: Version) -> std::i
         ),
     ];
     for (name, bytes) in entries {
+        let options = if name == binary_path {
+            stored
+        } else {
+            deflated
+        };
         zip.start_file(name, options)
             .map_err(std::io::Error::other)?;
         zip.write_all(&bytes)?;
