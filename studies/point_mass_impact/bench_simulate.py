@@ -1,7 +1,7 @@
 """fmpy `simulate_fmu`, PointMassImpact beside an anchor FMU (the Reference FMUs'
 BouncingBall, built locally): `python -m point_mass_impact.bench_simulate --anchor BB.fmu`.
 
-Each row is the median of `--runs` runs in this process: the default experiment and a 3 s
+Each row is the median of `--runs` runs in this process (ours and the anchor alternating): the default experiment and a 3 s
 bouncing run at output intervals 1e-3 and 1e-5 s, recording two outputs in both FMUs
 (ours: x3, v3; BouncingBall: h, v), and ours with fmpy's default of every output, with
 and without the String output `phase`.
@@ -16,13 +16,23 @@ from fmpy import read_model_description, simulate_fmu
 from .fmu import default_fmu
 
 
+def once(**kw):
+    start = time.perf_counter()
+    simulate_fmu(fmi_type="CoSimulation", **kw)
+    return time.perf_counter() - start
+
+
 def timed(runs, **kw):
-    values = []
+    return statistics.median(once(**kw) for _ in range(runs))
+
+
+def timed_pair(runs, first, second):
+    """Medians of two runs alternating, so that another tenant's load weighs on both."""
+    a, b = [], []
     for _ in range(runs):
-        start = time.perf_counter()
-        simulate_fmu(fmi_type="CoSimulation", **kw)
-        values.append(time.perf_counter() - start)
-    return statistics.median(values)
+        a.append(once(**first))
+        b.append(once(**second))
+    return statistics.median(a), statistics.median(b)
 
 
 def main(argv=None):
@@ -42,8 +52,8 @@ def main(argv=None):
                                    ("3 s bouncing, output every 1e-3 s", 3.0, 1e-3, bounce),
                                    ("3 s bouncing, output every 1e-5 s", 3.0, 1e-5, bounce)]:
         kw = {"output_interval": dt, "step_size": dt, "stop_time": stop}
-        a = timed(args.runs, filename=anchor, output=["h", "v"], **kw)
-        o = timed(args.runs, filename=ours, output=["x3", "v3"], start_values=start, **kw)
+        a, o = timed_pair(args.runs, dict(filename=anchor, output=["h", "v"], **kw),
+                          dict(filename=ours, output=["x3", "v3"], start_values=start, **kw))
         print(f"| {label}, two outputs | {o:.4f} | {a:.4f} | {o / a:.2f} |")
         if stop == 3.0 and dt == 1e-3:
             every = timed(args.runs, filename=ours, start_values=bounce, **kw)
