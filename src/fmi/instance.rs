@@ -686,13 +686,29 @@ impl Instance {
             type_name: ty.name,
             vr,
         };
-        // Every reference first: an unknown one leaves the output and the instance (its
-        // model not yet rebuilt) untouched.
-        if let Some(&vr) = vrs.iter().find(|&&vr| variables::real_getter(vr).is_none()) {
-            return Err(unknown(vr));
-        }
+        let first_unknown = || vrs.iter().find(|&&vr| variables::real_getter(vr).is_none());
         if matches!(self.data.fsm, InitializationMode) {
+            // Every reference first: an unknown one leaves the instance (its model not
+            // yet rebuilt) untouched.
+            if let Some(&vr) = first_unknown() {
+                return Err(unknown(vr));
+            }
             self.refresh(function)?;
+        }
+        // A few values (the per-step read) in one pass through the table into a local
+        // buffer, then copied: an unknown reference still leaves the output untouched.
+        const FEW: usize = 8;
+        let n = vrs.len();
+        if n <= FEW && out.len() == n {
+            let mut values = [0.0; FEW];
+            for (value, &vr) in values[..n].iter_mut().zip(vrs) {
+                *value = variables::real_getter(vr).ok_or_else(|| unknown(vr))?(&self.data);
+            }
+            out.copy_from_slice(&values[..n]);
+            return Ok(());
+        }
+        if let Some(&vr) = first_unknown() {
+            return Err(unknown(vr));
         }
         for (slot, &vr) in out.iter_mut().zip(vrs) {
             let get = variables::real_getter(vr).ok_or_else(|| unknown(vr))?;

@@ -181,8 +181,8 @@ pub fn write_fmu_version(library: &Path, fmu: &Path, version: Version) -> std::i
     // The binary is stored, not deflated: a master unzips the FMU at every instantiation
     // (fmpy's simulate_fmu does), and inflating 0.5 MB took 3.5 of its 5 ms; the text
     // files stay deflated.
-    let stored = zip::write::SimpleFileOptions::default()
-        .compression_method(zip::CompressionMethod::Stored);
+    let stored =
+        zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
     let entries: [(&str, Vec<u8>); 4] = [
         ("modelDescription.xml", xml.into_bytes()),
         (binary_path, binary),
