@@ -42,6 +42,7 @@ pub(super) fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
 
 /// Runs `body` on the instance behind `c`: NULL gives fmi2Error, an error is logged and
 /// moves the state machine, a panic is caught and gives fmi2Fatal.
+#[inline(always)]
 pub(super) fn call(
     c: Component,
     function: &'static str,

@@ -799,9 +799,34 @@ pub unsafe extern "C" fn fmi3DoStep(
         });
         Ok(Status::Ok)
     });
-    let Some(plan) = plan else {
-        return status;
-    };
+    match plan {
+        None => status,
+        Some(plan) => unsafe {
+            step_in_segments(
+                c,
+                plan,
+                event_handling_needed,
+                early_return,
+                last_successful_time,
+            )
+        },
+    }
+}
+
+/// A step that may end early or call intermediateUpdate, one `call` per segment (out of
+/// line: the plain step above is every step's cost).
+///
+/// # Safety
+/// As `fmi3DoStep`, with the output pointers checked non-NULL there.
+#[inline(never)]
+unsafe fn step_in_segments(
+    c: Instance3,
+    plan: Segment,
+    event_handling_needed: *mut Bool,
+    early_return: *mut Bool,
+    last_successful_time: *mut f64,
+) -> Status_ {
+    const F: &str = "fmi3DoStep";
     let mut first = true;
     loop {
         let mut event = None;

@@ -958,7 +958,7 @@ impl Instance {
     /// Advances by `h`, or to the first event `stop` names: `Some(FMU time)` of that
     /// event. A failure restores the state of the segment's start (the last successful
     /// time) and is a discard.
-    #[inline]
+    #[inline(always)]
     pub(super) fn advance_segment(
         &mut self,
         function: &'static str,
