@@ -4,7 +4,7 @@
 //! FMI 3.0 FMU), timing the loop.
 //!
 //!     cargo bench --bench c_abi -- [--fmu PATH] [--anchor BouncingBall.fmu] [--runs 21] [--steps 3000]
-//!                                  [--only 'part of a scenario name'] [--integrator exact|central]
+//!                                  [--only 'part of a scenario name'] [--integrator exact|central] [--h 1e-3]
 //!
 //! Either FMU may be FMI 2.0 or FMI 3.0 (read from its modelDescription.xml); the FMI 3.0
 //! route instantiates without event mode and early return, as a fixed-step master does.
@@ -393,6 +393,13 @@ fn main() {
     // the integrator ("exact" or "central").
     let only = arg("--only");
     let only_integrator = arg("--integrator");
+    // One communication step size only (e.g. for instruction counts per H).
+    let only_h: Option<f64> = arg("--h").map(|v| v.parse().unwrap());
+    let sizes: Vec<(usize, f64)> = [1e-3, 1e-4]
+        .into_iter()
+        .enumerate()
+        .filter(|&(_, h)| only_h.is_none_or(|o| o == h))
+        .collect();
     let ours = load(&fmu_path);
     let anchor = arg("--anchor").map(|p| load(&p));
     println!(
@@ -418,7 +425,7 @@ fn main() {
     });
     if let (Some(bb), Some(s)) = (&anchor, &anchor_scenario) {
         print!("| {} |", s.name);
-        for (j, h) in [1e-3, 1e-4].into_iter().enumerate() {
+        for &(j, h) in &sizes {
             let (med, lo, hi) = stats((0..runs).map(|_| run(bb, s, h, steps)).collect());
             base[j] = med;
             print!(" {med:.1} ({lo:.1}..{hi:.1}) |");
@@ -438,7 +445,7 @@ fn main() {
                 continue;
             }
             print!("| {} |", s.name);
-            for (j, h) in [1e-3, 1e-4].into_iter().enumerate() {
+            for &(j, h) in &sizes {
                 // With an anchor, its runs alternate with ours, so that another tenant's
                 // load falls on both alike: the ratio is of the medians of this window.
                 let mut times = Vec::with_capacity(runs);
