@@ -898,3 +898,28 @@ fn mid_impact_fast_steps_equal_the_general_path() {
         "{taken} {taken_mid_impact} {declined}"
     );
 }
+
+/// An incoming speed so small that a ratio of the impact record would overflow gives a
+/// ratio of 0, as an incoming speed of 0 does (found by libFuzzer: R_et_last was -inf
+/// after an impact at a subnormal v1 under a tangential force).
+#[test]
+fn an_impact_record_stays_finite_for_a_subnormal_incoming_speed() {
+    let p = Parameters::default();
+    // Tangential: v1 = 5e-324 in, 5 mm/s out under F1 = -10 N.
+    let mut m = ContactModel::new(p, [0.0, 0.0], [5e-324, -1.0]).unwrap();
+    m.advance(0.1, [-10.0, 0.0], &mut |_| {}).unwrap();
+    let r = m.state().last_impact;
+    assert_eq!(m.state().impact_count, 1);
+    assert!(r.takeoff_velocity[0].abs() > 1e-3, "{r:?}");
+    assert_eq!(r.tangential_ratio, 0.0);
+    assert!(r.normal_ratio > 0.0 && r.normal_ratio.is_finite(), "{r:?}");
+    // Normal: v3 = -5e-324 in, pressed in by F3 = -1e4 N then released (F3 = +1e4 N).
+    let mut m = ContactModel::new(p, [0.0, 0.0], [0.0, -5e-324]).unwrap();
+    m.advance(1e-4, [0.0, -1e4], &mut |_| {}).unwrap();
+    m.advance(0.1, [0.0, 1e4], &mut |_| {}).unwrap();
+    let r = m.state().last_impact;
+    assert_eq!(m.state().impact_count, 1);
+    assert!(r.takeoff_velocity[1] > 1e-3, "{r:?}");
+    assert_eq!(r.normal_ratio, 0.0);
+    assert!(r.tangential_ratio.is_finite());
+}

@@ -586,8 +586,8 @@ impl ContactModel {
         let direction = if u1 < 0.0 { -1.0 } else { 1.0 };
         let record = ImpactRecord {
             takeoff_velocity: [v1, v3],
-            normal_ratio: if u3 != 0.0 { -v3 / u3 } else { 0.0 },
-            tangential_ratio: if u1 != 0.0 { v1 / u1 } else { 0.0 },
+            normal_ratio: speed_ratio(-v3, u3),
+            tangential_ratio: speed_ratio(v1, u1),
             incidence_angle: u1.abs().atan2(-u3).clamp(0.0, std::f64::consts::FRAC_PI_2),
             reflection_angle: (direction * v1).atan2(v3),
             duration: self.state.time - td.time,
@@ -698,6 +698,18 @@ pub fn normal_damping_ratio(params: &Parameters) -> Result<f64, ModelError> {
         Ok(formulas::damping_ratio_from_restitution(
             params.normal_restitution,
         ))
+    }
+}
+
+/// `outgoing / incoming`, 0 when the incoming speed is 0 or so small against the outgoing
+/// one that the quotient overflows (a subnormal incoming speed, found by libFuzzer: the
+/// impact record's outputs stay finite).
+fn speed_ratio(outgoing: f64, incoming: f64) -> f64 {
+    let ratio = outgoing / incoming;
+    if incoming != 0.0 && ratio.is_finite() {
+        ratio
+    } else {
+        0.0
     }
 }
 

@@ -35,9 +35,11 @@ impl Phase {
 pub struct ImpactRecord {
     /// Take-off velocity `(v1, v3)` (m/s).
     pub takeoff_velocity: [f64; 2],
-    /// `R_en = -v3_out / v3_in` (0 when the incoming normal speed was 0).
+    /// `R_en = -v3_out / v3_in` (0 when the incoming normal speed was 0, or so small that
+    /// the quotient overflows).
     pub normal_ratio: f64,
-    /// `R_et = v1_out / v1_in` (0 when the incoming tangential speed was 0).
+    /// `R_et = v1_out / v1_in` (0 when the incoming tangential speed was 0, or so small
+    /// that the quotient overflows).
     pub tangential_ratio: f64,
     /// Incidence angle `alpha_1` from the normal (rad), in [0, pi/2].
     pub incidence_angle: f64,
