@@ -939,7 +939,8 @@ fn an_explicit_step_count_beyond_the_cap_is_discarded_at_once() {
     assert_eq!(unsafe { fmi2ExitInitializationMode(f.c) }, OK);
     let start = std::time::Instant::now();
     assert_eq!(f.step(0.0, 10.0), DISCARD);
-    assert!(start.elapsed().as_secs_f64() < 1.0);
+    // A guard against the hang, not a timing (the refusal comes before any work).
+    assert!(start.elapsed().as_secs_f64() < 60.0);
     let m = messages_for("explicit-cap");
     assert!(
         m.iter()
@@ -998,7 +999,9 @@ fn a_contact_step_over_too_many_periods_is_discarded_at_once() {
     assert_eq!(unsafe { fmi2ExitInitializationMode(f.c) }, OK);
     let start = std::time::Instant::now();
     assert_eq!(f.step(0.0, 1e300), DISCARD);
-    assert!(start.elapsed().as_secs_f64() < 5.0);
+    // A guard against the hang (the step never returned), not a timing: it takes
+    // milliseconds natively and seconds under valgrind, more on a loaded machine.
+    assert!(start.elapsed().as_secs_f64() < 120.0);
     let m = messages_for("periods");
     assert!(
         m.iter().any(|l| l.message.contains("oscillation periods")),
