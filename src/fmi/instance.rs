@@ -12,7 +12,6 @@ use super::data::{FsmState, InstanceData};
 use super::description::LOG_CATEGORIES;
 use super::error::{FmiError, Status};
 use super::variables::{self, Access, ApiType, BaseType, Variable};
-use crate::model::contact::is_finite;
 use crate::model::{Event, StopAt};
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
 use std::io::Write;
@@ -924,6 +923,8 @@ impl Instance {
         Ok(())
     }
 
+    /// Inlined into the export: the step is every step's cost.
+    #[inline(always)]
     pub fn do_step(&mut self, current: f64, h: f64) -> Result<(), FmiError> {
         const F: &str = "fmi2DoStep";
         self.check_step(F, mask::DO_STEP, current, h)?;
@@ -941,10 +942,11 @@ impl Instance {
     ) -> Result<(), FmiError> {
         self.check_state(function, allowed)?;
         let now = self.data.time();
-        if !is_finite(current) || (current - now).abs() > TIME_TOLERANCE * now.abs().max(1.0) {
+        // Written so that a NaN or infinite `current` fails the comparison.
+        if !((current - now).abs() <= TIME_TOLERANCE * now.abs().max(1.0)) {
             return Err(step_errors::time_mismatch(function, current, now));
         }
-        if !(h > 0.0 && is_finite(h)) {
+        if !(h > 0.0 && h < f64::INFINITY) {
             return Err(step_errors::bad_step_size(function, h));
         }
         if let Some(stop) = self.data.stop_time {
@@ -965,12 +967,29 @@ impl Instance {
         h: f64,
         stop: StopAt,
     ) -> Result<Option<f64>, FmiError> {
+        // A fast step has no event within it: no event sink to build, no stop to make.
+        if self.data.model.try_fast_step(h, self.data.input_force) {
+            self.data.last_successful_time = self.data.time();
+            self.data.last_step_status = Status::Ok as i32;
+            return Ok(None);
+        }
+        self.advance_general_segment(function, h, stop)
+    }
+
+    /// `advance_segment` on the core's general path, with the event sink that logs.
+    #[inline(never)]
+    fn advance_general_segment(
+        &mut self,
+        function: &'static str,
+        h: f64,
+        stop: StopAt,
+    ) -> Result<Option<f64>, FmiError> {
         let now = self.data.time();
         // A failed step leaves the model's state as it was (`advance_until`'s contract).
         let force = self.data.input_force;
         let (logger, env, name, log_events) =
             (self.logger, self.environment, &self.name, self.log.events);
-        let result = self.data.model.advance_until(h, force, stop, &mut |e| {
+        let result = self.data.model.advance_general(h, force, stop, &mut |e| {
             if log_events {
                 let mut buf = MessageBuffer {
                     bytes: [0; 320],

@@ -405,30 +405,49 @@ impl ContactModel {
         stop: StopAt,
         sink: &mut dyn FnMut(&Event),
     ) -> Result<Option<f64>, StepError> {
-        if !(h > 0.0 && is_finite(h)) {
-            return Err(StepError::BadStep(h));
-        }
-        if !(is_finite(force[0]) && is_finite(force[1])) {
-            return Err(StepError::BadForce(force));
-        }
-        // A fast step changes nothing unless it is taken whole (`exact::commit`).
-        if self.params.integrator == Integrator::Exact && super::exact::fast_step(self, h, force) {
-            self.state.external_force = force;
+        if self.try_fast_step(h, force) {
             return Ok(None);
         }
         self.advance_general(h, force, stop, sink)
     }
 
-    /// The step on the general path (root isolation, events; or the explicit scheme):
-    /// out of line, so that the fast steps' code stays small.
+    /// The step without an event search, when it applies: `true` when the whole step of
+    /// `h` was taken (exact integrator; no event can occur within it, proved from the
+    /// closed form), `false` with the state unchanged otherwise (then `advance_general`
+    /// takes the step, or refuses a bad `h` or force). A caller that tries this first
+    /// builds its event sink only when the step needs one.
+    #[inline]
+    pub fn try_fast_step(&mut self, h: f64, force: [f64; 2]) -> bool {
+        // A fast step changes nothing unless it is taken whole (`exact::commit`); it
+        // refuses a non-finite force itself, where the force's terms are cached.
+        if h > 0.0
+            && h < f64::INFINITY
+            && self.params.integrator == Integrator::Exact
+            && super::exact::fast_step(self, h, force)
+        {
+            self.state.external_force = force;
+            return true;
+        }
+        false
+    }
+
+    /// The step on the general path (root isolation, events; or the explicit scheme), as
+    /// `advance_until` after `try_fast_step` declined: out of line, so that the fast
+    /// steps' code stays small. A failed step leaves the state as it was.
     #[inline(never)]
-    fn advance_general(
+    pub fn advance_general(
         &mut self,
         h: f64,
         force: [f64; 2],
         stop: StopAt,
         sink: &mut dyn FnMut(&Event),
     ) -> Result<Option<f64>, StepError> {
+        if !(h > 0.0 && is_finite(h)) {
+            return Err(StepError::BadStep(h));
+        }
+        if !(is_finite(force[0]) && is_finite(force[1])) {
+            return Err(StepError::BadForce(force));
+        }
         if self.params.integrator == Integrator::CentralDifference {
             // A tiny dt_explicit against a long step would keep the host busy for ever.
             let steps = (h / self.explicit_step).ceil();

@@ -11,7 +11,7 @@
 //! finite incoming speed the damped normal oscillation about the gravity equilibrium
 //! `-m g cos(theta)/k_n` no longer reaches `x3 = 0`, so the mass stays in contact.
 
-use super::contact::{ContactModel, Event, StepError, StopAt};
+use super::contact::{ContactModel, Event, StepError, StopAt, is_finite};
 use super::motion::{EventKind, PhaseMotion};
 use super::state::Phase;
 
@@ -160,7 +160,9 @@ fn slip_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     if model.state.phase != Phase::Slip || !model.dynamics.friction.is_finite() {
         return false;
     }
-    let terms = cached_force_terms(model, force);
+    let Some(terms) = cached_force_terms(model, force) else {
+        return false;
+    };
     let d = &model.dynamics;
     let s = &model.state;
     let n = &d.normal;
@@ -297,11 +299,15 @@ pub struct ForceTerms {
     pub inverse_damped_frequency: [f64; 2],
 }
 
-/// The force's terms, from the per-instance cache (computed when the force changes).
+/// The force's terms, from the per-instance cache (computed when the force changes);
+/// `None` for a non-finite force (never cached, so a cached force is a finite one).
 #[inline]
-fn cached_force_terms(model: &mut ContactModel, force: [f64; 2]) -> ForceTerms {
+fn cached_force_terms(model: &mut ContactModel, force: [f64; 2]) -> Option<ForceTerms> {
     let cached = model.stick_propagator.force.force;
     if cached[0] != force[0] || cached[1] != force[1] {
+        if !(is_finite(force[0]) && is_finite(force[1])) {
+            return None;
+        }
         let d = &model.dynamics;
         let a = d.acceleration(force);
         let (n, t) = (&d.normal, &d.tangential);
@@ -315,7 +321,7 @@ fn cached_force_terms(model: &mut ContactModel, force: [f64; 2]) -> ForceTerms {
             inverse_damped_frequency: [1.0 / n.damped_frequency, 1.0 / t.damped_frequency],
         };
     }
-    model.stick_propagator.force
+    Some(model.stick_propagator.force)
 }
 
 /// A sticking step that no event can interrupt, proved from the closed form: each
@@ -332,7 +338,9 @@ fn stick_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     if model.state.phase != Phase::Stick {
         return false;
     }
-    let terms = cached_force_terms(model, force);
+    let Some(terms) = cached_force_terms(model, force) else {
+        return false;
+    };
     let d = &model.dynamics;
     let s = &model.state;
     let (n, t) = (&d.normal, &d.tangential);
@@ -528,7 +536,10 @@ fn free_flight(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     {
         return false;
     }
-    let a = cached_force_terms(model, force).acceleration;
+    let Some(terms) = cached_force_terms(model, force) else {
+        return false;
+    };
+    let a = terms.acceleration;
     let s = &mut model.state;
     let dx = [
         h * (s.velocity[0] + 0.5 * a[0] * h),
@@ -558,7 +569,9 @@ fn at_rest(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     if model.state.phase != Phase::Stick || v[0] != 0.0 || v[1] != 0.0 {
         return false;
     }
-    let terms = cached_force_terms(model, force);
+    let Some(terms) = cached_force_terms(model, force) else {
+        return false;
+    };
     let d = &model.dynamics;
     let s = &mut model.state;
     let resting = s.position[1] == terms.normal_equilibrium
