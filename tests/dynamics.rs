@@ -923,3 +923,104 @@ fn an_impact_record_stays_finite_for_a_subnormal_incoming_speed() {
     assert_eq!(r.normal_ratio, 0.0);
     assert!(r.tangential_ratio.is_finite());
 }
+
+/// A proof of stick carried over the next steps (`exact::StickProof`) gives the general
+/// path's state to rounding at every step, and is never carried over a change of state:
+/// contacts settling from random deviations about their equilibrium, kicked now and then
+/// (a change of velocity, of either sign, that may make the mass slip or leave at once)
+/// and now and then given a new force; every step compared with the general path's from
+/// the same state, and no fast step taken over an event.
+#[test]
+fn carried_stick_proofs_equal_the_general_path() {
+    use point_mass_impact::model::exact;
+    let mut rng = Rng(0x57c4);
+    let (mut carried, mut proved, mut kicked_events, mut forced_events) = (0, 0, 0, 0);
+    for _ in 0..300 {
+        let p = random_params(&mut rng);
+        let mut force = [rng.uniform(-1.0, 1.0), -p.mass * rng.uniform(1.0, 20.0)];
+        let Ok(probe) = ContactModel::new(p, [0.0, 0.0], [0.0, 0.0]) else {
+            continue;
+        };
+        let wn = probe.normal_oscillator().natural_frequency;
+        let x3_eq = (p.gravity_components().1 + force[1] / p.mass) / (wn * wn);
+        let deviation = x3_eq.abs() * rng.uniform(0.0, 0.5);
+        let x = [0.0, x3_eq + rng.uniform(-1.0, 1.0) * deviation];
+        let v = [rng.uniform(-1.0, 1.0) * 1e-3, rng.uniform(-1.0, 1.0)].map(|f| f * wn * deviation);
+        let Ok(mut model) = ContactModel::new(p, x, v) else {
+            continue;
+        };
+        let h = std::f64::consts::PI / wn * 10f64.powf(rng.uniform(-3.0, -0.5));
+        for step in 0..2000 {
+            if step % 97 == 96 {
+                // A kick: the proof's state is no longer the state.
+                let mut s = *model.state();
+                let kick = wn * x3_eq.abs() * rng.uniform(0.01, 3.0) * rng.pick(&[1.0, -1.0]);
+                s.velocity[rng.pick(&[0, 1])] += kick;
+                model.set_state(s);
+            }
+            let new_force = step % 131 == 130;
+            if new_force {
+                // Up to four times the friction cap at the equilibrium: a slip or not.
+                let cap = p.friction_angle.tan().min(2.0) * p.mass * wn * wn * x3_eq.abs();
+                force[0] = rng.uniform(-4.0, 4.0) * cap;
+            }
+            let s0 = *model.state();
+            let mut general = model;
+            let mut events = 0;
+            exact::advance(&mut general, h, force, &mut |_| events += 1).unwrap();
+            let before = exact::stick_proof(&model);
+            let carrying = s0.phase == Phase::Stick
+                && !new_force
+                && before.remaining > 0
+                && before.from
+                    == [
+                        s0.position[1],
+                        s0.velocity[1],
+                        s0.spring_elongation,
+                        s0.velocity[0],
+                    ];
+            let mut fast = model;
+            if exact::fast_step(&mut fast, h, force) {
+                assert_eq!(events, 0, "a fast step over an event at t = {}", s0.time);
+                if carrying {
+                    carried += 1;
+                    assert_eq!(exact::stick_proof(&fast).remaining, before.remaining - 1);
+                } else if exact::stick_proof(&fast).remaining > 0 {
+                    proved += 1;
+                }
+                let (a, b) = (fast.state(), general.state());
+                let speed = s0.velocity[0].abs() + s0.velocity[1].abs();
+                let sx = x3_eq.abs() + s0.position[1].abs() + speed / wn;
+                let sv = speed + sx * wn + h * (9.81 + force[0].abs() / p.mass);
+                let close = |x: f64, y: f64, scale: f64| (x - y).abs() <= 1e-12 * scale;
+                assert!(close(a.position[1], b.position[1], sx), "x3 {a:?} vs {b:?}");
+                assert!(close(a.velocity[1], b.velocity[1], sv), "v3 {a:?} vs {b:?}");
+                assert!(close(a.velocity[0], b.velocity[0], sv), "v1 {a:?} vs {b:?}");
+                assert!(
+                    close(a.spring_elongation, b.spring_elongation, sx + sv * h),
+                    "s {a:?} vs {b:?}"
+                );
+                assert_eq!((a.phase, a.time), (b.phase, b.time));
+                model = fast;
+            } else {
+                if events > 0 && step % 97 == 96 {
+                    kicked_events += 1;
+                }
+                if events > 0 && new_force {
+                    forced_events += 1;
+                }
+                model = general;
+            }
+            if model.state().impact_count > 0 {
+                break;
+            }
+        }
+    }
+    println!(
+        "carried stick proofs: {carried} steps, {proved} proofs made, events at {kicked_events} kicks and {forced_events} new forces"
+    );
+    assert!(
+        carried > 100_000 && proved > 1000 && kicked_events > 100 && forced_events >= 5,
+        "{carried} {proved} {kicked_events} {forced_events}"
+    );
+}

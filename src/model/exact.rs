@@ -55,18 +55,26 @@ pub fn fast_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     }
 }
 
+/// The relative margin by which a fast step's bounds must clear an event.
+const MARGIN: f64 = 1e-9;
+
 /// Whether the contact surely lasts through the step, from the bounds of the normal
-/// deviation over it (see `stick_step`): the smallest depth, or `None` if it may end.
+/// deviation over it (see `stick_step`) and a relative `margin`: the smallest depth, or
+/// `None` if it may end.
 #[inline]
-fn contact_held(d: &super::motion::Dynamics, x3_eq: f64, n: &Excursion) -> Option<f64> {
-    const MARGIN: f64 = 1e-9;
+fn contact_held(
+    d: &super::motion::Dynamics,
+    x3_eq: f64,
+    n: &Excursion,
+    margin: f64,
+) -> Option<f64> {
     let depth_min = -(x3_eq + n.highest);
     let held = match d.separation {
-        super::params::Separation::Overlap => depth_min > MARGIN * (x3_eq.abs() + n.amplitude),
+        super::params::Separation::Overlap => depth_min > margin * (x3_eq.abs() + n.amplitude),
         super::params::Separation::Force => {
             let push = d.normal_stiffness * depth_min;
             let pull = d.normal.damping * n.fastest;
-            push - pull > MARGIN * (d.normal_stiffness * (x3_eq.abs() + n.amplitude) + pull)
+            push - pull > margin * (d.normal_stiffness * (x3_eq.abs() + n.amplitude) + pull)
         }
     };
     (held && depth_min.is_finite()).then_some(depth_min)
@@ -183,7 +191,7 @@ fn slip_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     let event_free = |e_n: &Excursion| {
         let drift = sign * a[0] + sign * q * x3_eq - q.abs() * e_n.largest;
         let g_min = sign * s.velocity[0] + h * drift.min(0.0) - ratio * e_n.fastest;
-        contact_held(d, x3_eq, e_n).is_some() && g_min > 1e-9 * scale && g_min.is_finite()
+        contact_held(d, x3_eq, e_n, MARGIN).is_some() && g_min > MARGIN * scale && g_min.is_finite()
     };
     if !event_free(&Excursion::ever(r_n, n)) && !event_free(&Excursion::within(y0, v0, r_n, n, h)) {
         return false;
@@ -259,6 +267,32 @@ pub struct StickPropagator {
     pub normal: [f64; 4],
     pub tangential: [f64; 4],
     pub force: ForceTerms,
+    pub proof: StickProof,
+}
+
+/// A sticking contact proved event-free for all time ahead (see `stick_step`), carried to
+/// the next steps: the exact motion from the proved state never reaches an event, and the
+/// amplitudes only decay along it, so the proof holds for the states the steps then
+/// compute, up to their rounding. The proof is made with twice the margin a step needs,
+/// and reused for at most `REUSE` steps that start exactly from the state the previous
+/// one committed, under the same force (so no one else changed the state in between):
+/// the rounding of those steps moves the amplitudes by about `REUSE * 8 * 2^-53 * (1 +
+/// w0/w_d)` of the terms the margin is relative to, far inside the margin's other half
+/// for `w0/w_d <= 1000` (checked when the proof is made).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StickProof {
+    /// Steps that may still reuse the proof (0: none).
+    pub remaining: u32,
+    /// The (x3, v3, spring, v1) a step must start from to reuse it.
+    pub from: [f64; 4],
+}
+
+/// Steps that reuse one proof before it is made again.
+const REUSE: u32 = 64;
+
+/// The proof of stick the next fast step may reuse (for tests and diagnostics).
+pub fn stick_proof(model: &ContactModel) -> StickProof {
+    model.stick_propagator.proof
 }
 
 impl Default for StickPropagator {
@@ -275,6 +309,10 @@ impl Default for StickPropagator {
                 cap_ratio: 0.0,
                 cap_acceleration: 0.0,
                 inverse_damped_frequency: [0.0; 2],
+            },
+            proof: StickProof {
+                remaining: 0,
+                from: [f64::NAN; 4],
             },
         }
     }
@@ -308,6 +346,8 @@ fn cached_force_terms(model: &mut ContactModel, force: [f64; 2]) -> Option<Force
         if !(is_finite(force[0]) && is_finite(force[1])) {
             return None;
         }
+        // A proof of stick was made under the old force.
+        model.stick_propagator.proof.remaining = 0;
         let d = &model.dynamics;
         let a = d.acceleration(force);
         let (n, t) = (&d.normal, &d.tangential);
@@ -332,7 +372,9 @@ fn cached_force_terms(model: &mut ContactModel, force: [f64; 2]) -> Option<Force
 /// `k_t (|s_eq| + R_t)`; when those bounds for all time fail (mid-impact), the tighter
 /// ones within the step (`Excursion::within`) are tried. With the contact and the cap
 /// held by either, with a relative margin of 1e-9, the step is the closed form itself:
-/// a 2x2 map per oscillator, cached for the step size. `true` when the step was taken.
+/// a 2x2 map per oscillator, cached for the step size. A proof for all time with twice
+/// that margin is carried to the next steps (`StickProof`). `true` when the step was
+/// taken.
 #[inline]
 fn stick_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     if model.state.phase != Phase::Stick {
@@ -341,42 +383,28 @@ fn stick_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     let Some(terms) = cached_force_terms(model, force) else {
         return false;
     };
-    let d = &model.dynamics;
     let s = &model.state;
-    let (n, t) = (&d.normal, &d.tangential);
     let x3_eq = terms.normal_equilibrium;
     let s_eq = terms.spring_equilibrium;
     let (y, vy) = (s.position[1] - x3_eq, s.velocity[1]);
     let (u, vu) = (s.spring_elongation - s_eq, s.velocity[0]);
-    let [inverse_n, inverse_t] = terms.inverse_damped_frequency;
-    let (r_n, r_t) = (
-        amplitude(y, vy, n, inverse_n),
-        amplitude(u, vu, t, inverse_t),
-    );
-    if !(r_n.is_finite() && r_t.is_finite()) {
-        return false;
-    }
-    let event_free = |e_n: &Excursion, e_t: &Excursion| {
-        let Some(depth_min) = contact_held(d, x3_eq, e_n) else {
-            return false;
-        };
-        // phi = 90 deg: no cap, no slip event (as in the general path).
-        !d.friction.is_finite() || {
-            let spring = d.tangential_stiffness * (s_eq.abs() + e_t.largest);
-            let cap = d.friction * d.normal_stiffness * depth_min;
-            cap - spring > 1e-9 * (cap.abs() + spring)
+    let proof = model.stick_propagator.proof;
+    let start = [
+        s.position[1],
+        s.velocity[1],
+        s.spring_elongation,
+        s.velocity[0],
+    ];
+    let remaining = if proof.remaining > 0 && proof.from == start {
+        proof.remaining - 1
+    } else {
+        match prove_stick(model, &terms, h, [y, vy, u, vu]) {
+            Some(for_all_time) => for_all_time as u32 * REUSE,
+            None => return false,
         }
     };
-    if !event_free(&Excursion::ever(r_n, n), &Excursion::ever(r_t, t))
-        && !event_free(
-            &Excursion::within(y, vy, r_n, n, h),
-            &Excursion::within(u, vu, r_t, t, h),
-        )
-    {
-        return false;
-    }
     let (pn, pt) = cached_maps(model, h);
-    let s = &mut model.state;
+    let s = &model.state;
     let x3 = x3_eq + (pn[0] * y + pn[1] * vy);
     let v3 = pn[2] * y + pn[3] * vy;
     let spring = s_eq + (pt[0] * u + pt[1] * vu);
@@ -385,7 +413,65 @@ fn stick_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     let x1 = (s.position[0] - s.spring_elongation) + spring;
     let work =
         s.external_work + (force[0] * (x1 - s.position[0]) + force[1] * (x3 - s.position[1]));
-    commit(model, h, [x1, x3], [v1, v3], spring, work)
+    if !commit(model, h, [x1, x3], [v1, v3], spring, work) {
+        return false;
+    }
+    model.stick_propagator.proof = StickProof {
+        remaining,
+        from: [x3, v3, spring, v1],
+    };
+    true
+}
+
+/// The proof of `stick_step` for the deviations `[y, y', u, u']` from the equilibria:
+/// `None` if an event may occur within the step of `h`, else whether the proof holds for
+/// all time ahead with twice the margin (and may be carried to the next steps).
+#[inline]
+fn prove_stick(
+    model: &ContactModel,
+    terms: &ForceTerms,
+    h: f64,
+    [y, vy, u, vu]: [f64; 4],
+) -> Option<bool> {
+    let d = &model.dynamics;
+    let (n, t) = (&d.normal, &d.tangential);
+    let (x3_eq, s_eq) = (terms.normal_equilibrium, terms.spring_equilibrium);
+    let [inverse_n, inverse_t] = terms.inverse_damped_frequency;
+    let (r_n, r_t) = (
+        amplitude(y, vy, n, inverse_n),
+        amplitude(u, vu, t, inverse_t),
+    );
+    if !(r_n.is_finite() && r_t.is_finite()) {
+        return None;
+    }
+    let event_free = |e_n: &Excursion, e_t: &Excursion, margin: f64| {
+        let Some(depth_min) = contact_held(d, x3_eq, e_n, margin) else {
+            return false;
+        };
+        // phi = 90 deg: no cap, no slip event (as in the general path).
+        !d.friction.is_finite() || {
+            let spring = d.tangential_stiffness * (s_eq.abs() + e_t.largest);
+            let cap = d.friction * d.normal_stiffness * depth_min;
+            cap - spring > margin * (cap.abs() + spring)
+        }
+    };
+    // The bounds within the step are tighter than those for all time, so trying the
+    // latter with twice the margin first loses no step.
+    if event_free(
+        &Excursion::ever(r_n, n),
+        &Excursion::ever(r_t, t),
+        2.0 * MARGIN,
+    ) {
+        let rounding_bounded =
+            n.natural_frequency * inverse_n <= 1e3 && t.natural_frequency * inverse_t <= 1e3;
+        return Some(rounding_bounded);
+    }
+    event_free(
+        &Excursion::within(y, vy, r_n, n, h),
+        &Excursion::within(u, vu, r_t, t, h),
+        MARGIN,
+    )
+    .then_some(false)
 }
 
 /// Advances `model` by `h >= 0` (0: only the events due at this instant).
