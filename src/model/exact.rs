@@ -83,8 +83,8 @@ fn contact_held(
 /// How far an oscillator's deviation `y` can go within a step of `h`: with amplitude `R`
 /// (`y(t) = R e^{-bt} cos(w t - p)`), `|y| <= R`, `|y'| <= w0 R` and `|y''| <= w0^2 R` for
 /// every t >= 0, so over `[0, h]` also `y <= y0 + max(v0, 0) h + w0^2 R h^2 / 2`,
-/// `|y| <= |y0| + |v0| h + w0^2 R h^2 / 2` and `|y'| <= |v0| + w0^2 R h`: whichever is
-/// smaller. The step bound lets a contact step be proved event-free while the
+/// `y >= y0 + min(v0, 0) h - w0^2 R h^2 / 2`, `|y| <= |y0| + |v0| h + w0^2 R h^2 / 2` and
+/// `|y'| <= |v0| + w0^2 R h`: whichever is tighter. The step bound lets a contact step be proved event-free while the
 /// oscillation, over a longer time, could still reach an event (mid-impact).
 #[derive(Clone, Copy)]
 struct Excursion {
@@ -92,6 +92,8 @@ struct Excursion {
     amplitude: f64,
     /// The largest `y` within the step.
     highest: f64,
+    /// The smallest `y` within the step.
+    lowest: f64,
     /// The largest `|y|` within the step.
     largest: f64,
     /// The largest `|y'|` within the step.
@@ -99,12 +101,14 @@ struct Excursion {
 }
 
 impl Excursion {
-    /// The bounds for all time ahead: `R`, `R`, `w0 R` (a few operations: tried first).
+    /// The bounds for all time ahead: `R`, `-R`, `R`, `w0 R` (a few operations: tried
+    /// first).
     #[inline]
     fn ever(r: f64, o: &super::formulas::Oscillator) -> Excursion {
         Excursion {
             amplitude: r,
             highest: r,
+            lowest: -r,
             largest: r,
             fastest: o.natural_frequency * r,
         }
@@ -119,6 +123,7 @@ impl Excursion {
         Excursion {
             amplitude: r,
             highest: r.min(y + v.max(0.0) * h + curvature),
+            lowest: (-r).max(y + v.min(0.0) * h - curvature),
             largest: r.min(y.abs() + v.abs() * h + curvature),
             fastest: (o.natural_frequency * r).min(v.abs() + w2r * h),
         }
@@ -369,8 +374,9 @@ fn cached_force_terms(model: &mut ContactModel, force: [f64; 2]) -> Option<Force
 /// `R = sqrt(y0^2 + ((v0 + b y0)/w)^2)` (its rate within `w0 R`) for every t >= 0, so
 /// the depth stays above `-(x3_eq + R_n)`, the normal force above
 /// `k_n (-(x3_eq + R_n)) - eta_n w0_n R_n`, and the spring force below
-/// `k_t (|s_eq| + R_t)`; when those bounds for all time fail (mid-impact), the tighter
-/// ones within the step (`Excursion::within`) are tried. With the contact and the cap
+/// `k_t (|s_eq| + R_t)`; when those bounds for all time fail (mid-impact, or a spring
+/// loading from slack), the tighter ones within the step (`Excursion::within`: the
+/// spring within `s_eq + [lowest, highest]`) are tried. With the contact and the cap
 /// held by either, with a relative margin of 1e-9, the step is the closed form itself:
 /// a 2x2 map per oscillator, cached for the step size. A proof for all time with twice
 /// that margin is carried to the next steps (`StickProof`). `true` when the step was
@@ -450,7 +456,9 @@ fn prove_stick(
         };
         // phi = 90 deg: no cap, no slip event (as in the general path).
         !d.friction.is_finite() || {
-            let spring = d.tangential_stiffness * (s_eq.abs() + e_t.largest);
+            // The spring is s_eq + u with u within [lowest, highest].
+            let elongation = (s_eq + e_t.highest).abs().max((s_eq + e_t.lowest).abs());
+            let spring = d.tangential_stiffness * elongation;
             let cap = d.friction * d.normal_stiffness * depth_min;
             cap - spring > margin * (cap.abs() + spring)
         }
