@@ -12,6 +12,7 @@ use super::data::{FsmState, InstanceData};
 use super::description::LOG_CATEGORIES;
 use super::error::{FmiError, Status};
 use super::variables::{self, Access, ApiType, BaseType, Variable};
+use crate::model::contact::is_finite;
 use crate::model::{Event, StopAt};
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
 use std::io::Write;
@@ -946,7 +947,7 @@ impl Instance {
         if !((current - now).abs() <= TIME_TOLERANCE * now.abs().max(1.0)) {
             return Err(step_errors::time_mismatch(function, current, now));
         }
-        if !(h > 0.0 && h < f64::INFINITY) {
+        if !(h > 0.0 && is_finite(h)) {
             return Err(step_errors::bad_step_size(function, h));
         }
         if let Some(stop) = self.data.stop_time {

@@ -421,7 +421,7 @@ impl ContactModel {
         // A fast step changes nothing unless it is taken whole (`exact::commit`); it
         // refuses a non-finite force itself, where the force's terms are cached.
         if h > 0.0
-            && h < f64::INFINITY
+            && is_finite(h)
             && self.params.integrator == Integrator::Exact
             && super::exact::fast_step(self, h, force)
         {
