@@ -387,6 +387,22 @@ fn do_step_checks_its_arguments() {
     assert!(last_message("steps2").contains("does not match the instance's time 0"));
     let f = Fmu::initialized("steps3");
     assert_eq!(f.step(0.0, f64::NAN), ERROR);
+    // Huge and tiny numbers in exponent form, not hundreds of digits.
+    let f = Fmu::initialized("steps4");
+    assert_eq!(f.step(1e300, 1e-3), ERROR);
+    let m = last_message("steps4");
+    assert!(
+        m.contains("currentCommunicationPoint = 1e300 does not match"),
+        "{m}"
+    );
+    assert!(m.len() < 200, "{m}");
+    let f = Fmu::initialized("steps5");
+    assert_eq!(f.step(0.0, -1e-300), ERROR);
+    let m = last_message("steps5");
+    assert!(
+        m.contains("communicationStepSize = -1e-300 is out of range"),
+        "{m}"
+    );
     let f = Fmu::new("stop");
     unsafe {
         fmi2SetupExperiment(f.c, 0, 0.0, 0.0, 1, 0.01);
@@ -864,7 +880,8 @@ fn overflowing_starts_and_steps_are_refused() {
     assert_eq!(g.set(30, 1e300), OK); // F1_ext on the default 1 kg mass
     assert_eq!(g.step(0.0, 1e10), DISCARD);
     let m = messages_for("overflow-step");
-    assert!(m.iter().any(|l| l.message.contains("overflowed")), "{m:?}");
+    let overflow = m.iter().find(|l| l.message.contains("overflowed")).unwrap();
+    assert!(overflow.message.len() < 300, "{overflow:?}");
     // The state is the one before the step, and every output is finite.
     for vr in 1..=70u32 {
         let (s, v) = g.get(vr);

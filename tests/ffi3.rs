@@ -1331,6 +1331,13 @@ fn null_and_bad_arguments_are_refused_and_change_nothing() {
         last_message(f.env),
         "fmi3DoStep: argument eventHandlingNeeded is NULL"
     );
+    // A NULL state, named as FMI 3.0 spells the argument.
+    let f = Fmu::new();
+    assert_eq!(unsafe { fmi3SetFMUState(f.c, null_mut()) }, ERROR);
+    assert_eq!(
+        last_message(f.env),
+        "fmi3SetFMUState: argument FMUState is NULL"
+    );
     let f = Fmu::new();
     // Out of range, NaN, unknown references, wrong nValues: refused, nothing set.
     let r = [vr("R_en")];

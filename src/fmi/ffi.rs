@@ -396,10 +396,14 @@ pub(super) unsafe fn snapshot<'a>(
     function: &'static str,
 ) -> Result<&'a mut Snapshot, FmiError> {
     // SAFETY: a non-NULL state comes from fmi2GetFMUstate or fmi2DeSerializeFMUstate.
-    let s = unsafe { (state as *mut Snapshot).as_mut() }.ok_or(FmiError::NullArgument {
-        function,
-        argument: "FMUstate",
-    })?;
+    // Each version's spelling of the argument.
+    let argument = if function.starts_with("fmi3") {
+        "FMUState"
+    } else {
+        "FMUstate"
+    };
+    let s = unsafe { (state as *mut Snapshot).as_mut() }
+        .ok_or(FmiError::NullArgument { function, argument })?;
     if !s.is_valid() {
         return Err(FmiError::BadFmuState {
             function,

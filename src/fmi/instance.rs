@@ -1028,6 +1028,7 @@ impl Instance {
 /// The errors of a step, built out of line: the step itself is every step's cost.
 mod step_errors {
     use super::{FmiError, TIME_TOLERANCE};
+    use crate::model::contact::Readable;
 
     #[cold]
     #[inline(never)]
@@ -1035,7 +1036,9 @@ mod step_errors {
         FmiError::InvalidArgument {
             function,
             message: format!(
-                "currentCommunicationPoint = {current} does not match the instance's time {now} (relative tolerance {TIME_TOLERANCE})"
+                "currentCommunicationPoint = {} does not match the instance's time {} (relative tolerance {TIME_TOLERANCE})",
+                Readable(current),
+                Readable(now)
             ),
         }
     }
@@ -1046,7 +1049,7 @@ mod step_errors {
         FmiError::OutOfRange {
             function,
             variable: "communicationStepSize",
-            value: h.to_string(),
+            value: Readable(h).to_string(),
             range: "(0, inf) s".into(),
         }
     }
@@ -1056,7 +1059,11 @@ mod step_errors {
     pub(super) fn beyond_stop_time(function: &'static str, end: f64, stop: f64) -> FmiError {
         FmiError::InvalidArgument {
             function,
-            message: format!("step to {end} goes beyond stopTime = {stop}"),
+            message: format!(
+                "step to {} goes beyond stopTime = {}",
+                Readable(end),
+                Readable(stop)
+            ),
         }
     }
 
@@ -1067,9 +1074,10 @@ mod step_errors {
         e: &crate::model::StepError,
         now: f64,
     ) -> FmiError {
+        use crate::model::contact::Readable;
         FmiError::StepDiscarded {
             function,
-            message: format!("{e}; the state is kept at t = {now}"),
+            message: format!("{e}; the state is kept at t = {}", Readable(now)),
         }
     }
 }

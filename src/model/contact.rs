@@ -95,6 +95,22 @@ pub enum StepError {
     TooManyExplicitSteps { steps: f64, dt: f64 },
 }
 
+/// A number for a message: plain decimals for everyday magnitudes, exponent form beyond
+/// (a time of 1e300 s is not 301 digits).
+#[derive(Clone, Copy, Debug)]
+pub struct Readable(pub f64);
+
+impl fmt::Display for Readable {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let x = self.0;
+        if x == 0.0 || !x.is_finite() || (1e-4..1e16).contains(&x.abs()) {
+            write!(f, "{x}")
+        } else {
+            write!(f, "{x:e}")
+        }
+    }
+}
+
 impl fmt::Display for StepError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
@@ -114,12 +130,14 @@ impl fmt::Display for StepError {
             ),
             StepError::TooManyPeriods { periods, time } => write!(
                 f,
-                "the contact at t = {time} would span {periods:e} oscillation periods in this step, more than {:e}; take shorter communication steps",
+                "the contact at t = {} would span {periods:e} oscillation periods in this step, more than {:e}; take shorter communication steps",
+                Readable(*time),
                 super::exact::MAX_PERIODS_PER_STEP
             ),
             StepError::Overflow { time } => write!(
                 f,
-                "the state or its energy overflowed the floating-point range by t = {time} (forces or speeds too large for the mass)"
+                "the state or its energy overflowed the floating-point range by t = {} (forces or speeds too large for the mass)",
+                Readable(*time)
             ),
             StepError::Unresolved { time, refusals } => write!(
                 f,
