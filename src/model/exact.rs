@@ -203,7 +203,7 @@ fn slip_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     }
     let (pn, _) = cached_maps(model, h);
     let beta = model.dynamics.normal.decay_rate;
-    let s = &mut model.state;
+    let s = &model.state;
     let y_h = pn[0] * y0 + pn[1] * v0;
     let v_h = pn[2] * y0 + pn[3] * v0;
     let w2 = w0 * w0;
