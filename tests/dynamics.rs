@@ -863,27 +863,8 @@ fn mid_impact_fast_steps_equal_the_general_path() {
                 if x3_eq + y.hypot(q) > 0.0 {
                     taken_mid_impact += 1;
                 }
-                let (a, b) = (fast.state(), general.state());
-                let speed = s0.velocity[0].abs() + s0.velocity[1].abs();
-                let sx = x3_eq.abs() + s0.position[1].abs() + speed / wn;
-                let sv = speed + sx * wn + h * (9.81 + force[0].abs() / p.mass);
-                let close = |x: f64, y: f64, scale: f64| (x - y).abs() <= 1e-12 * scale;
-                assert!(close(a.position[1], b.position[1], sx), "x3 {a:?} vs {b:?}");
-                assert!(close(a.velocity[1], b.velocity[1], sv), "v3 {a:?} vs {b:?}");
-                assert!(close(a.velocity[0], b.velocity[0], sv), "v1 {a:?} vs {b:?}");
-                assert!(
-                    close(
-                        a.position[0],
-                        b.position[0],
-                        s0.position[0].abs() + sx + sv * h
-                    ),
-                    "x1 {a:?} vs {b:?}"
-                );
-                assert!(
-                    close(a.spring_elongation, b.spring_elongation, sx + sv * h),
-                    "s {a:?} vs {b:?}"
-                );
-                assert_eq!((a.phase, a.time), (b.phase, b.time));
+                let scales = (x3_eq, wn, 9.81 + force[0].abs() / p.mass);
+                assert_same_step(fast.state(), general.state(), &s0, h, scales);
             } else {
                 declined += 1;
             }
@@ -897,6 +878,31 @@ fn mid_impact_fast_steps_equal_the_general_path() {
         taken_mid_impact > 10_000 && declined > 1000,
         "{taken} {taken_mid_impact} {declined}"
     );
+}
+
+/// A fast step's state `a` against the general path's `b` from `s0` over `h`: equal to
+/// 1e-12 of the step's length and speed scales, from the normal equilibrium, the normal
+/// natural frequency and a bound on the tangential acceleration (`scales`).
+fn assert_same_step(a: &State, b: &State, s0: &State, h: f64, scales: (f64, f64, f64)) {
+    let (x3_eq, wn, acceleration) = scales;
+    let speed = s0.velocity[0].abs() + s0.velocity[1].abs();
+    let sx = x3_eq.abs() + s0.position[1].abs() + speed / wn;
+    let sv = speed + sx * wn + h * acceleration;
+    let close = |x: f64, y: f64, scale: f64| (x - y).abs() <= 1e-12 * scale;
+    assert!(close(a.position[1], b.position[1], sx), "x3 {a:?} vs {b:?}");
+    assert!(close(a.velocity[1], b.velocity[1], sv), "v3 {a:?} vs {b:?}");
+    assert!(close(a.velocity[0], b.velocity[0], sv), "v1 {a:?} vs {b:?}");
+    let x1_scale = s0.position[0].abs() + sx + sv * h;
+    assert!(
+        close(a.position[0], b.position[0], x1_scale),
+        "x1 {a:?} vs {b:?}"
+    );
+    let s_scale = sx + sv * h;
+    assert!(
+        close(a.spring_elongation, b.spring_elongation, s_scale),
+        "s {a:?} vs {b:?}"
+    );
+    assert_eq!((a.phase, a.time), (b.phase, b.time));
 }
 
 /// An incoming speed so small that a ratio of the impact record would overflow gives a
@@ -988,19 +994,8 @@ fn carried_stick_proofs_equal_the_general_path() {
                 } else if exact::stick_proof(&fast).remaining > 0 {
                     proved += 1;
                 }
-                let (a, b) = (fast.state(), general.state());
-                let speed = s0.velocity[0].abs() + s0.velocity[1].abs();
-                let sx = x3_eq.abs() + s0.position[1].abs() + speed / wn;
-                let sv = speed + sx * wn + h * (9.81 + force[0].abs() / p.mass);
-                let close = |x: f64, y: f64, scale: f64| (x - y).abs() <= 1e-12 * scale;
-                assert!(close(a.position[1], b.position[1], sx), "x3 {a:?} vs {b:?}");
-                assert!(close(a.velocity[1], b.velocity[1], sv), "v3 {a:?} vs {b:?}");
-                assert!(close(a.velocity[0], b.velocity[0], sv), "v1 {a:?} vs {b:?}");
-                assert!(
-                    close(a.spring_elongation, b.spring_elongation, sx + sv * h),
-                    "s {a:?} vs {b:?}"
-                );
-                assert_eq!((a.phase, a.time), (b.phase, b.time));
+                let scales = (x3_eq, wn, 9.81 + force[0].abs() / p.mass);
+                assert_same_step(fast.state(), general.state(), &s0, h, scales);
                 model = fast;
             } else {
                 if events > 0 && step % 97 == 96 {

@@ -21,11 +21,14 @@
 //! - every Float64 read after a successful step or discrete-state update is finite.
 #![allow(dead_code)]
 
-use point_mass_impact::fmi::data::{FsmState, InstanceData};
+#[path = "shared.rs"]
+mod shared;
+use shared::{Input, blob_to_deserialize, data, image};
+
 use point_mass_impact::fmi::description::COMMITTED_INSTANTIATION_TOKEN;
 use point_mass_impact::fmi::ffi3::*;
-use point_mass_impact::fmi::instance::{Instance, IntermediateUpdate3, LogMessage3};
-use point_mass_impact::fmi::serialize::{SIZE, serialize};
+use point_mass_impact::fmi::instance::{IntermediateUpdate3, LogMessage3};
+use point_mass_impact::fmi::serialize::SIZE;
 use point_mass_impact::fmi::variables::{BaseType, VARIABLES};
 use std::ffi::{CString, c_char, c_int, c_void};
 use std::ptr::{null, null_mut};
@@ -49,71 +52,6 @@ enum Shadow {
     Unknown,
 }
 use Shadow::*;
-
-/// Reads the input as numbers; past its end every read gives zeros.
-struct Input<'a> {
-    bytes: &'a [u8],
-    at: usize,
-}
-
-impl Input<'_> {
-    fn u8(&mut self) -> u8 {
-        let b = self.bytes.get(self.at).copied().unwrap_or(0);
-        self.at += 1;
-        b
-    }
-    fn done(&self) -> bool {
-        self.at >= self.bytes.len()
-    }
-    fn u32(&mut self) -> u32 {
-        u32::from_le_bytes([self.u8(), self.u8(), self.u8(), self.u8()])
-    }
-    fn below(&mut self, n: usize) -> usize {
-        self.u8() as usize % n.max(1)
-    }
-    fn chance(&mut self, percent: u8) -> bool {
-        self.u8() % 100 < percent
-    }
-    /// A real: often a special value, else a scaled ordinary one.
-    fn real(&mut self) -> f64 {
-        match self.u8() % 16 {
-            0 => f64::NAN,
-            1 => f64::INFINITY,
-            2 => f64::NEG_INFINITY,
-            3 => f64::MIN_POSITIVE / 4.0,
-            4 => -0.0,
-            5 => 1e300,
-            6 => -1e300,
-            7 => f64::from_bits(u64::from(self.u32()) << 32 | u64::from(self.u32())),
-            _ => {
-                let mantissa = self.u32() as f64 / u32::MAX as f64 * 2.0 - 1.0;
-                mantissa * 10f64.powi(self.below(13) as i32 - 6)
-            }
-        }
-    }
-    fn integer(&mut self) -> i64 {
-        match self.u8() % 7 {
-            0 => i64::MIN,
-            1 => i64::MAX,
-            2 => i64::from(i32::MIN),
-            3 => -1,
-            _ => self.below(7) as i64,
-        }
-    }
-    /// A value reference: usually one of the base type's, sometimes any number.
-    fn vr(&mut self, base: BaseType) -> u32 {
-        if self.chance(85) {
-            let of_type: Vec<u32> = VARIABLES
-                .iter()
-                .filter(|v| v.base_type() == base)
-                .map(|v| v.vr)
-                .collect();
-            of_type[self.below(of_type.len())]
-        } else {
-            self.u32() % 200
-        }
-    }
-}
 
 /// What the intermediateUpdate callback does, chosen per instance (its
 /// instanceEnvironment): nothing, or ask for an early return at the time it is given, at
@@ -174,22 +112,6 @@ pub struct Run {
     /// fmi3DoStep calls that succeeded, and those that returned early.
     pub steps: u64,
     pub early_returns: u64,
-}
-
-fn data(c: *mut c_void) -> InstanceData {
-    // SAFETY: `c` is a live instance this run created; only its data is copied.
-    unsafe { (*(c as *const Instance)).data }
-}
-
-/// The instance's data as bytes, with the state machine and step status set aside (a
-/// refused call may move those, as the standard says).
-fn image(c: *mut c_void) -> Vec<u8> {
-    let mut d = data(c);
-    d.fsm = FsmState::Instantiated;
-    d.last_step_status = 0;
-    let mut out = vec![0u8; SIZE];
-    serialize(&d, &mut out);
-    out
 }
 
 /// The states from which a call may succeed, per the FMI 3.0 co-simulation state machine.
@@ -532,14 +454,12 @@ impl Run {
             }
             2 => {
                 let vr = pick(input, BaseType::Integer);
-                let v: Vec<i32> = (0..n.max(n_values))
-                    .map(|_| input.integer() as i32)
-                    .collect();
+                let v: Vec<i32> = (0..n.max(n_values)).map(|_| input.int64() as i32).collect();
                 unsafe { fmi3SetInt32(c, vr.as_ptr(), n, v.as_ptr(), n_values) }
             }
             3 => {
                 let vr = pick(input, BaseType::Integer);
-                let v: Vec<i64> = (0..n.max(n_values)).map(|_| input.integer()).collect();
+                let v: Vec<i64> = (0..n.max(n_values)).map(|_| input.int64()).collect();
                 unsafe { fmi3SetInt64(c, vr.as_ptr(), n, v.as_ptr(), n_values) }
             }
             4 => {
@@ -777,23 +697,7 @@ impl Run {
 
     fn deserialize(&mut self, input: &mut Input, k: usize, before: &[u8]) {
         let c = self.slots[k].c;
-        let mut blob = if self.blobs.is_empty() || input.chance(10) {
-            (0..input.below(64)).map(|_| input.u8()).collect()
-        } else {
-            self.blobs[input.below(self.blobs.len())].clone()
-        };
-        let pristine = !blob.is_empty() && input.chance(40);
-        if !pristine {
-            match input.below(4) {
-                0 if !blob.is_empty() => {
-                    let i = input.u32() as usize % blob.len();
-                    blob[i] ^= 1 << input.below(8);
-                }
-                1 => blob.truncate(input.below(blob.len() + 1)),
-                2 => blob.extend((0..input.below(17)).map(|_| input.u8())),
-                _ => {}
-            }
-        }
+        let blob = blob_to_deserialize(input, &self.blobs);
         let mut state = null_mut();
         let s = unsafe { fmi3DeserializeFMUState(c, blob.as_ptr(), blob.len(), &mut state) };
         let shadow = self.slots[k].shadow;
