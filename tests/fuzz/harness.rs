@@ -17,13 +17,13 @@
 
 #[path = "shared.rs"]
 mod shared;
-use shared::{Input, blob_to_deserialize, data, image};
+use shared::{Input, blob_to_deserialize, image, references};
 
 use point_mass_impact::fmi::description::COMMITTED_GUID;
 use point_mass_impact::fmi::ffi::testing::{callbacks, discard};
 use point_mass_impact::fmi::ffi::*;
 use point_mass_impact::fmi::serialize::SIZE;
-use point_mass_impact::fmi::variables::{BaseType, VARIABLES};
+use point_mass_impact::fmi::variables::BaseType;
 use std::ffi::{CString, c_char, c_int, c_void};
 use std::ptr::{null, null_mut};
 
@@ -494,30 +494,11 @@ impl Run {
 
     fn step(&mut self, input: &mut Input, k: usize, before: &[u8]) {
         let c = self.slots[k].c;
-        let now = data(c).time();
-        let point = if input.chance(85) { now } else { input.real() };
-        let h = match input.below(8) {
-            0 => input.real(),
-            1 => 1e-9,
-            2 => 10.0,
-            _ => 10f64.powi(-(input.below(6) as i32)),
-        };
-        // The central-difference integrator may take up to 10^7 steps in one call (its cap,
-        // tested on its own): keep fuzzed steps to 10^4 of them, so runs stay fast.
-        let d = data(c);
-        let h = if d.params.integrator == point_mass_impact::model::Integrator::CentralDifference {
-            h.min(1e4 * d.model.explicit_step())
-        } else {
-            h
-        };
+        let (point, h) = input.step_arguments(c, 1);
         let s = unsafe { fmi2DoStep(c, point, h, input.u8() as c_int % 2) };
         self.check(k, "step", s, before, StepComplete);
         if s == OK {
-            let reals: Vec<u32> = VARIABLES
-                .iter()
-                .filter(|v| v.base_type() == BaseType::Real)
-                .map(|v| v.vr)
-                .collect();
+            let reals = references(BaseType::Real);
             let mut out = vec![0.0; reals.len()];
             assert_eq!(
                 unsafe { fmi2GetReal(c, reals.as_ptr(), reals.len(), out.as_mut_ptr()) },

@@ -23,13 +23,13 @@
 
 #[path = "shared.rs"]
 mod shared;
-use shared::{Input, blob_to_deserialize, data, image};
+use shared::{Input, blob_to_deserialize, data, image, references};
 
 use point_mass_impact::fmi::description::COMMITTED_INSTANTIATION_TOKEN;
 use point_mass_impact::fmi::ffi3::*;
 use point_mass_impact::fmi::instance::{IntermediateUpdate3, LogMessage3};
 use point_mass_impact::fmi::serialize::SIZE;
-use point_mass_impact::fmi::variables::{BaseType, VARIABLES};
+use point_mass_impact::fmi::variables::BaseType;
 use std::ffi::{CString, c_char, c_int, c_void};
 use std::ptr::{null, null_mut};
 
@@ -552,11 +552,7 @@ impl Run {
 
     /// Every Float64 output after a successful step or update is finite.
     fn outputs_finite(&self, c: *mut c_void, call: &str) {
-        let reals: Vec<u32> = VARIABLES
-            .iter()
-            .filter(|v| v.base_type() == BaseType::Real)
-            .map(|v| v.vr)
-            .collect();
+        let reals = references(BaseType::Real);
         let mut out = vec![0.0; reals.len()];
         let s = unsafe {
             fmi3GetFloat64(
@@ -577,22 +573,9 @@ impl Run {
     fn step(&mut self, input: &mut Input, k: usize, before: &[u8]) {
         let c = self.slots[k].c;
         let now = data(c).time();
-        let point = if input.chance(85) { now } else { input.real() };
         // Long steps more often than in harness.rs: they hold the events an early return
         // stops at.
-        let h = match input.below(8) {
-            0 => input.real(),
-            1 => 1e-9,
-            2 | 3 => 10.0,
-            _ => 10f64.powi(-(input.below(6) as i32)),
-        };
-        // As in harness.rs: keep the central-difference integrator to 10^4 explicit steps.
-        let d = data(c);
-        let h = if d.params.integrator == point_mass_impact::model::Integrator::CentralDifference {
-            h.min(1e4 * d.model.explicit_step())
-        } else {
-            h
-        };
+        let (point, h) = input.step_arguments(c, 2);
         let (mut needed, mut terminate, mut early) = (7u8, 7u8, 7u8);
         let mut last = f64::NAN;
         let null_out = input.chance(3);

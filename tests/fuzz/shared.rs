@@ -73,16 +73,42 @@ impl Input<'_> {
     /// A value reference: usually one of the type's, sometimes any number.
     pub fn vr(&mut self, base: BaseType) -> u32 {
         if self.chance(85) {
-            let of_type: Vec<u32> = VARIABLES
-                .iter()
-                .filter(|v| v.base_type() == base)
-                .map(|v| v.vr)
-                .collect();
+            let of_type = references(base);
             of_type[self.below(of_type.len())]
         } else {
             self.u32() % 200
         }
     }
+
+    /// A step's communication point (mostly the instance's time) and size: one in
+    /// `long_odds` of 8 is 10 s, and a central-difference step is kept to 10^4 explicit
+    /// steps (its cap of 10^7 in one call is tested on its own), so runs stay fast.
+    pub fn step_arguments(&mut self, c: *mut c_void, long_odds: usize) -> (f64, f64) {
+        let now = data(c).time();
+        let point = if self.chance(85) { now } else { self.real() };
+        let h = match self.below(8) {
+            0 => self.real(),
+            1 => 1e-9,
+            k if k < 2 + long_odds => 10.0,
+            _ => 10f64.powi(-(self.below(6) as i32)),
+        };
+        let d = data(c);
+        let h = if d.params.integrator == point_mass_impact::model::Integrator::CentralDifference {
+            h.min(1e4 * d.model.explicit_step())
+        } else {
+            h
+        };
+        (point, h)
+    }
+}
+
+/// The value references of one base type, in the table's order.
+pub fn references(base: BaseType) -> Vec<u32> {
+    VARIABLES
+        .iter()
+        .filter(|v| v.base_type() == base)
+        .map(|v| v.vr)
+        .collect()
 }
 
 pub fn data(c: *mut c_void) -> InstanceData {
