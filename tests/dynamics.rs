@@ -930,7 +930,7 @@ fn an_impact_record_stays_finite_for_a_subnormal_incoming_speed() {
     assert!(r.tangential_ratio.is_finite());
 }
 
-/// A proof of stick carried over the next steps (`exact::StickProof`) gives the general
+/// A proof of stick carried over the next steps (`exact::CarriedProof`) gives the general
 /// path's state to rounding at every step, and is never carried over a change of state:
 /// contacts settling from random deviations about their equilibrium, kicked now and then
 /// (a change of velocity, of either sign, that may make the mass slip or leave at once)
@@ -1016,6 +1016,107 @@ fn carried_stick_proofs_equal_the_general_path() {
     );
     assert!(
         carried > 100_000 && proved > 1000 && kicked_events > 100 && forced_events >= 5,
+        "{carried} {proved} {kicked_events} {forced_events}"
+    );
+}
+
+/// A proof of slip carried over the next steps (`exact::CarriedProof`, made when the slide
+/// accelerates whatever the normal deviation) gives the general path's state to rounding
+/// at every step, and is never carried over a change of state or force: contacts pushed
+/// along the plane by a force beyond the cap (an accelerating slide) or below it (a slide
+/// that slows to stick), kicked now and then (either velocity, either sign) and now and
+/// then given a new force; every step compared with the general path's from the same
+/// state, and no fast step taken over an event.
+#[test]
+fn carried_slip_proofs_equal_the_general_path() {
+    use point_mass_impact::model::exact;
+    let mut rng = Rng(0x511d);
+    let (mut carried, mut proved, mut slipping, mut kicked_events, mut forced_events) =
+        (0, 0, 0, 0, 0);
+    for _ in 0..300 {
+        let mut p = random_params(&mut rng);
+        p.friction_angle = rng.uniform(0.05, 1.4);
+        let Ok(probe) = ContactModel::new(p, [0.0, 0.0], [0.0, 0.0]) else {
+            continue;
+        };
+        let wn = probe.normal_oscillator().natural_frequency;
+        let press = -p.mass * rng.uniform(1.0, 20.0);
+        let x3_eq = (p.gravity_components().1 + press / p.mass) / (wn * wn);
+        let cap = p.friction_angle.tan() * p.mass * wn * wn * x3_eq.abs();
+        // Beyond the cap the slide accelerates, below it the slide slows.
+        let push = |rng: &mut Rng| rng.uniform(0.2, 4.0) * rng.pick(&[1.0, -1.0]) * cap;
+        let mut force = [push(&mut rng), press];
+        let deviation = x3_eq.abs() * rng.uniform(0.0, 0.3);
+        let x = [0.0, x3_eq + rng.uniform(-1.0, 1.0) * deviation];
+        let speed = wn * x3_eq.abs() * 10f64.powf(rng.uniform(-1.0, 1.0));
+        let v = [speed * rng.pick(&[1.0, -1.0]), rng.uniform(-1.0, 1.0) * wn * deviation];
+        let Ok(mut model) = ContactModel::new(p, x, v) else {
+            continue;
+        };
+        let h = std::f64::consts::PI / wn * 10f64.powf(rng.uniform(-3.0, -0.5));
+        for step in 0..2000 {
+            if step % 97 == 96 {
+                // A kick: the proof's state is no longer the state.
+                let mut s = *model.state();
+                let kick = wn * x3_eq.abs() * rng.uniform(0.01, 3.0) * rng.pick(&[1.0, -1.0]);
+                s.velocity[rng.pick(&[0, 1])] += kick;
+                model.set_state(s);
+            }
+            let new_force = step % 131 == 130;
+            if new_force {
+                force[0] = push(&mut rng);
+            }
+            let s0 = *model.state();
+            let mut general = model;
+            let mut events = 0;
+            exact::advance(&mut general, h, force, &mut |_| events += 1).unwrap();
+            let before = exact::slip_proof(&model);
+            let carrying = s0.phase == Phase::Slip
+                && !new_force
+                && before.remaining > 0
+                && before.from
+                    == [
+                        s0.position[1],
+                        s0.velocity[1],
+                        s0.velocity[0],
+                        s0.slip_direction * h,
+                    ];
+            if s0.phase == Phase::Slip {
+                slipping += 1;
+            }
+            let mut fast = model;
+            if exact::fast_step(&mut fast, h, force) {
+                assert_eq!(events, 0, "a fast step over an event at t = {}", s0.time);
+                if s0.phase == Phase::Slip {
+                    if carrying {
+                        carried += 1;
+                        assert_eq!(exact::slip_proof(&fast).remaining, before.remaining - 1);
+                    } else if exact::slip_proof(&fast).remaining > 0 {
+                        proved += 1;
+                    }
+                }
+                let scales = (x3_eq, wn, 9.81 + force[0].abs() / p.mass);
+                assert_same_step(fast.state(), general.state(), &s0, h, scales);
+                model = fast;
+            } else {
+                if events > 0 && step % 97 == 96 {
+                    kicked_events += 1;
+                }
+                if events > 0 && new_force {
+                    forced_events += 1;
+                }
+                model = general;
+            }
+            if model.state().impact_count > 0 {
+                break;
+            }
+        }
+    }
+    println!(
+        "carried slip proofs: {carried} of {slipping} slipping steps, {proved} proofs made, events at {kicked_events} kicks and {forced_events} new forces"
+    );
+    assert!(
+        carried > 50_000 && proved > 1000 && kicked_events > 100 && forced_events >= 5,
         "{carried} {proved} {kicked_events} {forced_events}"
     );
 }

@@ -147,15 +147,40 @@ fn amplitude(
 #[inline]
 fn cached_maps(model: &mut ContactModel, h: f64) -> ([f64; 4], [f64; 4]) {
     if model.stick_propagator.h != h {
-        let p = &mut model.stick_propagator;
-        p.h = h;
-        p.normal = oscillator_map(&model.dynamics.normal, h);
-        p.tangential = oscillator_map(&model.dynamics.tangential, h);
+        refresh_maps(model, h);
     }
     (
         model.stick_propagator.normal,
         model.stick_propagator.tangential,
     )
+}
+
+/// Fills the cache of `cached_maps` for `h` (out of line: once per step size).
+#[cold]
+#[inline(never)]
+fn refresh_maps(model: &mut ContactModel, h: f64) {
+    let p = &mut model.stick_propagator;
+    p.h = h;
+    p.normal = oscillator_map(&model.dynamics.normal, h);
+    p.tangential = oscillator_map(&model.dynamics.tangential, h);
+    p.normal_integrals = integrals_map(&model.dynamics.normal, &p.normal, h);
+}
+
+/// The integrals over `h` of an oscillator's deviation, `int y` and `int int y`, as linear
+/// maps of `(y0, v0)` (`[c0, c1, d0, d1]`: `int y = c0 y0 + c1 v0`, `int int y = d0 y0 +
+/// d1 v0`), from its map `p` over `h` and its equation `y'' + 2 b y' + w0^2 y = 0`:
+/// `int y = -((v_h - v0) + 2 b (y_h - y0)) / w0^2`,
+/// `int int y = -((y_h - y0) - v0 h + 2 b (int y - y0 h)) / w0^2`.
+pub fn integrals_map(osc: &super::formulas::Oscillator, p: &[f64; 4], h: f64) -> [f64; 4] {
+    let (b2, w2) = (
+        2.0 * osc.decay_rate,
+        osc.natural_frequency * osc.natural_frequency,
+    );
+    let c0 = -(p[2] + b2 * (p[0] - 1.0)) / w2;
+    let c1 = -((p[3] - 1.0) + b2 * p[1]) / w2;
+    let d0 = -((p[0] - 1.0) + b2 * (c0 - h)) / w2;
+    let d1 = -((p[1] - h) + b2 * c1) / w2;
+    [c0, c1, d0, d1]
 }
 
 /// A slipping step that no event can interrupt. In slip the spring sits on the cap and
@@ -165,9 +190,10 @@ fn cached_maps(model: &mut ContactModel, h: f64) -> ([f64; 4], [f64; 4]) {
 /// `sign v1 + h min(0, sign a1 + sign q x3_eq - |q| R_n) - (mu k_n / k_t) w0 R_n`; when
 /// that is positive (margin 1e-9) and the contact is held (by the bounds for all time,
 /// or else by those within the step, `Excursion::within`), the step is the closed form:
-/// the normal map, and the integrals of its deviation from the oscillator's equation,
-/// `int y = -((v_h - v_0) + 2 b (y_h - y_0)) / w0^2` and
-/// `int int y = -((y_h - y_0) - v_0 h + 2 b (int y - y_0 h)) / w0^2`.
+/// the normal map, and the integrals of its deviation (`integrals_map`, cached with the
+/// map for the step size). An accelerating
+/// slide's proof for all time is carried to the next steps (`CarriedProof`, as in
+/// `stick_step`; see `prove_slip`).
 #[inline]
 fn slip_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     if model.state.phase != Phase::Slip || !model.dynamics.friction.is_finite() {
@@ -176,39 +202,30 @@ fn slip_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     let Some(terms) = cached_force_terms(model, force) else {
         return false;
     };
-    let d = &model.dynamics;
     let s = &model.state;
-    let n = &d.normal;
-    let a = terms.acceleration;
-    let w0 = n.natural_frequency;
     let x3_eq = terms.normal_equilibrium;
     let (y0, v0) = (s.position[1] - x3_eq, s.velocity[1]);
-    let r_n = amplitude(y0, v0, n, terms.inverse_damped_frequency[0]);
-    if !r_n.is_finite() {
-        return false;
-    }
     let sign = s.slip_direction;
-    let q = sign * terms.cap_acceleration;
-    let ratio = terms.cap_ratio;
-    let scale = s.velocity[0].abs()
-        + h * (a[0].abs() + (q * x3_eq).abs() + q.abs() * r_n)
-        + ratio * w0 * r_n;
-    let event_free = |e_n: &Excursion| {
-        let drift = sign * a[0] + sign * q * x3_eq - q.abs() * e_n.largest;
-        let g_min = sign * s.velocity[0] + h * drift.min(0.0) - ratio * e_n.fastest;
-        contact_held(d, x3_eq, e_n, MARGIN).is_some() && g_min > MARGIN * scale && g_min.is_finite()
+    // The direction rides on h's sign: a proof holds for one step size and direction.
+    let start = [s.position[1], s.velocity[1], s.velocity[0], sign * h];
+    let proof = model.stick_propagator.slip_proof;
+    let remaining = if proof.remaining > 0 && proof.from == start {
+        proof.remaining - 1
+    } else {
+        match prove_slip(model, &terms, h, [y0, v0]) {
+            Some(for_all_time) => for_all_time as u32 * REUSE,
+            None => return false,
+        }
     };
-    if !event_free(&Excursion::ever(r_n, n)) && !event_free(&Excursion::within(y0, v0, r_n, n, h)) {
-        return false;
-    }
     let (pn, _) = cached_maps(model, h);
-    let beta = model.dynamics.normal.decay_rate;
+    let [c0, c1, d0, d1] = model.stick_propagator.normal_integrals;
+    let a = terms.acceleration;
+    let q = sign * terms.cap_acceleration;
     let s = &model.state;
     let y_h = pn[0] * y0 + pn[1] * v0;
     let v_h = pn[2] * y0 + pn[3] * v0;
-    let w2 = w0 * w0;
-    let int_y = -((v_h - v0) + 2.0 * beta * (y_h - y0)) / w2;
-    let int_int_y = -((y_h - y0) - v0 * h + 2.0 * beta * (int_y - y0 * h)) / w2;
+    let int_y = c0 * y0 + c1 * v0;
+    let int_int_y = d0 * y0 + d1 * v0;
     let x3 = x3_eq + y_h;
     let v1 = s.velocity[0] + a[0] * h + q * (x3_eq * h + int_y);
     let x1 = s.position[0]
@@ -217,7 +234,69 @@ fn slip_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
         + q * (0.5 * x3_eq * h * h + int_int_y);
     let work =
         s.external_work + (force[0] * (x1 - s.position[0]) + force[1] * (x3 - s.position[1]));
-    commit(model, h, [x1, x3], [v1, v_h], -sign * ratio * x3, work)
+    if !commit(
+        model,
+        h,
+        [x1, x3],
+        [v1, v_h],
+        -sign * terms.cap_ratio * x3,
+        work,
+    ) {
+        return false;
+    }
+    model.stick_propagator.slip_proof = CarriedProof {
+        remaining,
+        from: [x3, v_h, v1, sign * h],
+    };
+    true
+}
+
+/// The proof of `slip_step` for the normal deviation `[y, y']` from its equilibrium:
+/// `None` if an event may occur within the step of `h`, else whether it holds for all time
+/// ahead with twice the margin (and may be carried to the next steps). For all time: when
+/// the slide accelerates whatever the normal deviation (`sign a1 + sign q x3_eq - |q| R_n
+/// > 0`), `sign v1` only grows along the exact motion and `R_n` only decays, so the bound
+/// `sign v1 - (mu k_n / k_t) w0 R_n` and the contact's hold, proved once, hold for every
+/// later state; the rounding of the carried steps is bounded as in `CarriedProof`, and the
+/// acceleration is required to clear zero by the margin too. Out of line: a carried proof
+/// skips it.
+#[inline(never)]
+fn prove_slip(
+    model: &ContactModel,
+    terms: &ForceTerms,
+    h: f64,
+    [y0, v0]: [f64; 2],
+) -> Option<bool> {
+    let d = &model.dynamics;
+    let s = &model.state;
+    let n = &d.normal;
+    let a = terms.acceleration;
+    let w0 = n.natural_frequency;
+    let x3_eq = terms.normal_equilibrium;
+    let inverse_n = terms.inverse_damped_frequency[0];
+    let r_n = amplitude(y0, v0, n, inverse_n);
+    if !r_n.is_finite() {
+        return None;
+    }
+    let sign = s.slip_direction;
+    let q = sign * terms.cap_acceleration;
+    let ratio = terms.cap_ratio;
+    let scale = s.velocity[0].abs()
+        + h * (a[0].abs() + (q * x3_eq).abs() + q.abs() * r_n)
+        + ratio * w0 * r_n;
+    let drift = |e_n: &Excursion| sign * a[0] + sign * q * x3_eq - q.abs() * e_n.largest;
+    let event_free = |e_n: &Excursion, margin: f64| {
+        let g_min = sign * s.velocity[0] + h * drift(e_n).min(0.0) - ratio * e_n.fastest;
+        contact_held(d, x3_eq, e_n, margin).is_some() && g_min > margin * scale && g_min.is_finite()
+    };
+    let ever = Excursion::ever(r_n, n);
+    let accelerating =
+        drift(&ever) > 2.0 * MARGIN * (a[0].abs() + (q * x3_eq).abs() + q.abs() * r_n);
+    if accelerating && event_free(&ever, 2.0 * MARGIN) {
+        return Some(w0 * inverse_n <= 1e3);
+    }
+    (event_free(&ever, MARGIN) || event_free(&Excursion::within(y0, v0, r_n, n, h), MARGIN))
+        .then_some(false)
 }
 
 /// Writes a fast step's result when the model's finiteness check would accept it at
@@ -271,12 +350,17 @@ pub struct StickPropagator {
     pub h: f64,
     pub normal: [f64; 4],
     pub tangential: [f64; 4],
+    /// The normal deviation's integrals over `h` (`integrals_map`), for slip.
+    pub normal_integrals: [f64; 4],
     pub force: ForceTerms,
-    pub proof: StickProof,
+    /// The proof of stick carried (`stick_step`).
+    pub proof: CarriedProof,
+    /// The proof of slip carried (`slip_step`).
+    pub slip_proof: CarriedProof,
 }
 
-/// A sticking contact proved event-free for all time ahead (see `stick_step`), carried to
-/// the next steps: the exact motion from the proved state never reaches an event, and the
+/// A sticking or slipping contact proved event-free for all time ahead (see `stick_step`
+/// and `prove_slip`), carried to the next steps: the exact motion from the proved state never reaches an event, and the
 /// amplitudes only decay along it, so the proof holds for the states the steps then
 /// compute, up to their rounding. The proof is made with twice the margin a step needs,
 /// and reused for at most `REUSE` steps that start exactly from the state the previous
@@ -285,19 +369,32 @@ pub struct StickPropagator {
 /// w0/w_d)` of the terms the margin is relative to, far inside the margin's other half
 /// for `w0/w_d <= 1000` (checked when the proof is made).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct StickProof {
+pub struct CarriedProof {
     /// Steps that may still reuse the proof (0: none).
     pub remaining: u32,
-    /// The (x3, v3, spring, v1) a step must start from to reuse it.
+    /// The state a step must start from to reuse it: (x3, v3, spring, v1) in stick,
+    /// (x3, v3, v1, slip direction x h) in slip.
     pub from: [f64; 4],
+}
+
+impl CarriedProof {
+    const NONE: CarriedProof = CarriedProof {
+        remaining: 0,
+        from: [f64::NAN; 4],
+    };
 }
 
 /// Steps that reuse one proof before it is made again.
 const REUSE: u32 = 64;
 
 /// The proof of stick the next fast step may reuse (for tests and diagnostics).
-pub fn stick_proof(model: &ContactModel) -> StickProof {
+pub fn stick_proof(model: &ContactModel) -> CarriedProof {
     model.stick_propagator.proof
+}
+
+/// The proof of slip the next fast step may reuse (for tests and diagnostics).
+pub fn slip_proof(model: &ContactModel) -> CarriedProof {
+    model.stick_propagator.slip_proof
 }
 
 impl Default for StickPropagator {
@@ -306,6 +403,7 @@ impl Default for StickPropagator {
             h: f64::NAN,
             normal: [0.0; 4],
             tangential: [0.0; 4],
+            normal_integrals: [0.0; 4],
             force: ForceTerms {
                 force: [f64::NAN; 2],
                 acceleration: [0.0; 2],
@@ -315,10 +413,8 @@ impl Default for StickPropagator {
                 cap_acceleration: 0.0,
                 inverse_damped_frequency: [0.0; 2],
             },
-            proof: StickProof {
-                remaining: 0,
-                from: [f64::NAN; 4],
-            },
+            proof: CarriedProof::NONE,
+            slip_proof: CarriedProof::NONE,
         }
     }
 }
@@ -351,8 +447,9 @@ fn cached_force_terms(model: &mut ContactModel, force: [f64; 2]) -> Option<Force
         if !(is_finite(force[0]) && is_finite(force[1])) {
             return None;
         }
-        // A proof of stick was made under the old force.
+        // The proofs were made under the old force.
         model.stick_propagator.proof.remaining = 0;
+        model.stick_propagator.slip_proof.remaining = 0;
         let d = &model.dynamics;
         let a = d.acceleration(force);
         let (n, t) = (&d.normal, &d.tangential);
@@ -379,7 +476,7 @@ fn cached_force_terms(model: &mut ContactModel, force: [f64; 2]) -> Option<Force
 /// spring within `s_eq + [lowest, highest]`) are tried. With the contact and the cap
 /// held by either, with a relative margin of 1e-9, the step is the closed form itself:
 /// a 2x2 map per oscillator, cached for the step size. A proof for all time with twice
-/// that margin is carried to the next steps (`StickProof`). `true` when the step was
+/// that margin is carried to the next steps (`CarriedProof`). `true` when the step was
 /// taken.
 #[inline]
 fn stick_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
@@ -422,7 +519,7 @@ fn stick_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     if !commit(model, h, [x1, x3], [v1, v3], spring, work) {
         return false;
     }
-    model.stick_propagator.proof = StickProof {
+    model.stick_propagator.proof = CarriedProof {
         remaining,
         from: [x3, v3, spring, v1],
     };
