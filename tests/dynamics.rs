@@ -1049,7 +1049,10 @@ fn carried_slip_proofs_equal_the_general_path() {
         let deviation = x3_eq.abs() * rng.uniform(0.0, 0.3);
         let x = [0.0, x3_eq + rng.uniform(-1.0, 1.0) * deviation];
         let speed = wn * x3_eq.abs() * 10f64.powf(rng.uniform(-1.0, 1.0));
-        let v = [speed * rng.pick(&[1.0, -1.0]), rng.uniform(-1.0, 1.0) * wn * deviation];
+        let v = [
+            speed * rng.pick(&[1.0, -1.0]),
+            rng.uniform(-1.0, 1.0) * wn * deviation,
+        ];
         let Ok(mut model) = ContactModel::new(p, x, v) else {
             continue;
         };

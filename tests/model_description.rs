@@ -261,9 +261,16 @@ fn the_per_step_read_is_each_real_variables_get() {
     let mut stored = Vec::new();
     for v in VARIABLES {
         match v.access {
-            Access::Real { get, stored: place, .. } => {
+            Access::Real {
+                get, stored: place, ..
+            } => {
                 let read = real_read(v.vr).expect("a Real has a read");
-                assert_eq!(read.read(&data).to_bits(), get(&data).to_bits(), "{}", v.name);
+                assert_eq!(
+                    read.read(&data).to_bits(),
+                    get(&data).to_bits(),
+                    "{}",
+                    v.name
+                );
                 if place.is_some() {
                     stored.push(v.name);
                 }
