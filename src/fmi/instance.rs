@@ -973,11 +973,17 @@ impl Instance {
     ) -> Result<Option<f64>, FmiError> {
         // A fast step has no event within it: no event sink to build, no stop to make.
         if self.data.model.try_fast_step(h, self.data.input_force) {
-            self.data.last_successful_time = self.data.time();
-            self.data.last_step_status = Status::Ok as i32;
+            self.step_succeeded();
             return Ok(None);
         }
         self.advance_general_segment(function, h, stop)
+    }
+
+    /// A step's bookkeeping once the model has taken it.
+    #[inline(always)]
+    fn step_succeeded(&mut self) {
+        self.data.last_successful_time = self.data.time();
+        self.data.last_step_status = Status::Ok as i32;
     }
 
     /// `advance_segment` on the core's general path, with the event sink that logs.
@@ -1012,8 +1018,7 @@ impl Instance {
         });
         match result {
             Ok(stopped) => {
-                self.data.last_successful_time = self.data.time();
-                self.data.last_step_status = Status::Ok as i32;
+                self.step_succeeded();
                 Ok(stopped.map(|_| self.data.last_successful_time))
             }
             Err(e) => {
@@ -1077,7 +1082,6 @@ mod step_errors {
         e: &crate::model::StepError,
         now: f64,
     ) -> FmiError {
-        use crate::model::contact::Readable;
         FmiError::StepDiscarded {
             function,
             message: format!("{e}; the state is kept at t = {}", Readable(now)),

@@ -84,8 +84,9 @@ fn contact_held(
 /// (`y(t) = R e^{-bt} cos(w t - p)`), `|y| <= R`, `|y'| <= w0 R` and `|y''| <= w0^2 R` for
 /// every t >= 0, so over `[0, h]` also `y <= y0 + max(v0, 0) h + w0^2 R h^2 / 2`,
 /// `y >= y0 + min(v0, 0) h - w0^2 R h^2 / 2`, `|y| <= |y0| + |v0| h + w0^2 R h^2 / 2` and
-/// `|y'| <= |v0| + w0^2 R h`: whichever is tighter. The step bound lets a contact step be proved event-free while the
-/// oscillation, over a longer time, could still reach an event (mid-impact).
+/// `|y'| <= |v0| + w0^2 R h`: whichever is tighter. The step bound lets a contact step be
+/// proved event-free while the oscillation, over a longer time, could still reach an event
+/// (mid-impact).
 #[derive(Clone, Copy)]
 struct Excursion {
     /// `R`.
