@@ -77,9 +77,12 @@ fn stepping_allocates_nothing() {
             gravity: 0.0,
             ..base
         },
+        // Steeper than the friction angle: an accelerating slide, whose proof is carried.
+        Parameters { slope: 0.6, ..base },
     ];
     let mut events = 0usize;
     let mut phases = [false; 4];
+    let mut carried_slip = false;
     for p in variants {
         let mut m = ContactModel::new(p, [0.0, 0.02], [3.0, -2.0]).unwrap();
         for i in 0..3000 {
@@ -89,9 +92,11 @@ fn stepping_allocates_nothing() {
             let after = allocations();
             assert_eq!(after, before, "advance allocated ({p:?}, step {i})");
             phases[m.state().phase as usize] = true;
+            carried_slip |= exact::slip_proof(&m).remaining > 0;
         }
     }
     assert!(events > 10);
+    assert!(carried_slip, "a slip proof was carried while counting");
     assert!(
         phases[0] && phases[1] && phases[2],
         "flight, stick and slip visited: {phases:?}"
