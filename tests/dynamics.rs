@@ -930,20 +930,115 @@ fn an_impact_record_stays_finite_for_a_subnormal_incoming_speed() {
     assert!(r.tangential_ratio.is_finite());
 }
 
+/// What a carried-proof test counts.
+#[derive(Default)]
+struct CarriedCounts {
+    /// Steps of the phase taken on a carried proof.
+    carried: usize,
+    /// Fast steps of the phase that made a proof to carry.
+    proved: usize,
+    /// Steps that began in the phase.
+    in_phase: usize,
+    /// Kicks, and new forces, followed by an event within the step.
+    kicked_events: usize,
+    forced_events: usize,
+}
+
+/// Which proof a carried-proof test follows: the phase it is made in, how to read it,
+/// and the state a step must start from to reuse it.
+struct Carried {
+    phase: Phase,
+    proof: fn(&ContactModel) -> point_mass_impact::model::exact::CarriedProof,
+    from: fn(&State, f64) -> [f64; 4],
+}
+
+/// Steps `model` 2000 times by `h` under `force`, kicked every 97 steps (either velocity,
+/// either sign: the proof's state is no longer the state) and given a new tangential force
+/// (`new_force`) every 131; every step compared with the general path's from the same
+/// state, no fast step taken over an event, and a proof reused exactly when the step
+/// starts from its state under the same force. `scales` are the normal equilibrium and
+/// natural frequency.
+#[allow(clippy::too_many_arguments)]
+fn run_carried(
+    rng: &mut Rng,
+    mut model: ContactModel,
+    h: f64,
+    mut force: [f64; 2],
+    (x3_eq, wn): (f64, f64),
+    mass: f64,
+    kind: &Carried,
+    new_force: &mut dyn FnMut(&mut Rng) -> f64,
+    counts: &mut CarriedCounts,
+) {
+    use point_mass_impact::model::exact;
+    for step in 0..2000 {
+        if step % 97 == 96 {
+            let mut s = *model.state();
+            let kick = wn * x3_eq.abs() * rng.uniform(0.01, 3.0) * rng.pick(&[1.0, -1.0]);
+            s.velocity[rng.pick(&[0, 1])] += kick;
+            model.set_state(s);
+        }
+        let renewed = step % 131 == 130;
+        if renewed {
+            force[0] = new_force(rng);
+        }
+        let s0 = *model.state();
+        let mut general = model;
+        let mut events = 0;
+        exact::advance(&mut general, h, force, &mut |_| events += 1).unwrap();
+        let before = (kind.proof)(&model);
+        let in_phase = s0.phase == kind.phase;
+        let carrying =
+            in_phase && !renewed && before.remaining > 0 && before.from == (kind.from)(&s0, h);
+        counts.in_phase += usize::from(in_phase);
+        let mut fast = model;
+        if exact::fast_step(&mut fast, h, force) {
+            assert_eq!(events, 0, "a fast step over an event at t = {}", s0.time);
+            if carrying {
+                counts.carried += 1;
+                assert_eq!((kind.proof)(&fast).remaining, before.remaining - 1);
+            } else if in_phase && (kind.proof)(&fast).remaining > 0 {
+                counts.proved += 1;
+            }
+            let scales = (x3_eq, wn, 9.81 + force[0].abs() / mass);
+            assert_same_step(fast.state(), general.state(), &s0, h, scales);
+            model = fast;
+        } else {
+            counts.kicked_events += usize::from(events > 0 && step % 97 == 96);
+            counts.forced_events += usize::from(events > 0 && renewed);
+            model = general;
+        }
+        if model.state().impact_count > 0 {
+            break;
+        }
+    }
+}
+
 /// A proof of stick carried over the next steps (`exact::CarriedProof`) gives the general
 /// path's state to rounding at every step, and is never carried over a change of state:
 /// contacts settling from random deviations about their equilibrium, kicked now and then
-/// (a change of velocity, of either sign, that may make the mass slip or leave at once)
-/// and now and then given a new force; every step compared with the general path's from
-/// the same state, and no fast step taken over an event.
+/// (a change of velocity that may make the mass slip or leave at once) and now and then
+/// given a new force (`run_carried`).
 #[test]
 fn carried_stick_proofs_equal_the_general_path() {
     use point_mass_impact::model::exact;
+    let stick = Carried {
+        phase: Phase::Stick,
+        proof: exact::stick_proof,
+        from: |s, _| {
+            [
+                s.position[1],
+                s.velocity[1],
+                s.spring_elongation,
+                s.velocity[0],
+            ]
+        },
+    };
     let mut rng = Rng(0x57c4);
-    let (mut carried, mut proved, mut kicked_events, mut forced_events) = (0, 0, 0, 0);
+    let mut counts = CarriedCounts::default();
     for _ in 0..300 {
         let p = random_params(&mut rng);
-        let mut force = [rng.uniform(-1.0, 1.0), -p.mass * rng.uniform(1.0, 20.0)];
+        let force = [rng.uniform(-1.0, 1.0), -p.mass * rng.uniform(1.0, 20.0)];
         let Ok(probe) = ContactModel::new(p, [0.0, 0.0], [0.0, 0.0]) else {
             continue;
         };
@@ -952,71 +1047,38 @@ fn carried_stick_proofs_equal_the_general_path() {
         let deviation = x3_eq.abs() * rng.uniform(0.0, 0.5);
         let x = [0.0, x3_eq + rng.uniform(-1.0, 1.0) * deviation];
         let v = [rng.uniform(-1.0, 1.0) * 1e-3, rng.uniform(-1.0, 1.0)].map(|f| f * wn * deviation);
-        let Ok(mut model) = ContactModel::new(p, x, v) else {
+        let Ok(model) = ContactModel::new(p, x, v) else {
             continue;
         };
         let h = std::f64::consts::PI / wn * 10f64.powf(rng.uniform(-3.0, -0.5));
-        for step in 0..2000 {
-            if step % 97 == 96 {
-                // A kick: the proof's state is no longer the state.
-                let mut s = *model.state();
-                let kick = wn * x3_eq.abs() * rng.uniform(0.01, 3.0) * rng.pick(&[1.0, -1.0]);
-                s.velocity[rng.pick(&[0, 1])] += kick;
-                model.set_state(s);
-            }
-            let new_force = step % 131 == 130;
-            if new_force {
-                // Up to four times the friction cap at the equilibrium: a slip or not.
-                let cap = p.friction_angle.tan().min(2.0) * p.mass * wn * wn * x3_eq.abs();
-                force[0] = rng.uniform(-4.0, 4.0) * cap;
-            }
-            let s0 = *model.state();
-            let mut general = model;
-            let mut events = 0;
-            exact::advance(&mut general, h, force, &mut |_| events += 1).unwrap();
-            let before = exact::stick_proof(&model);
-            let carrying = s0.phase == Phase::Stick
-                && !new_force
-                && before.remaining > 0
-                && before.from
-                    == [
-                        s0.position[1],
-                        s0.velocity[1],
-                        s0.spring_elongation,
-                        s0.velocity[0],
-                    ];
-            let mut fast = model;
-            if exact::fast_step(&mut fast, h, force) {
-                assert_eq!(events, 0, "a fast step over an event at t = {}", s0.time);
-                if carrying {
-                    carried += 1;
-                    assert_eq!(exact::stick_proof(&fast).remaining, before.remaining - 1);
-                } else if exact::stick_proof(&fast).remaining > 0 {
-                    proved += 1;
-                }
-                let scales = (x3_eq, wn, 9.81 + force[0].abs() / p.mass);
-                assert_same_step(fast.state(), general.state(), &s0, h, scales);
-                model = fast;
-            } else {
-                if events > 0 && step % 97 == 96 {
-                    kicked_events += 1;
-                }
-                if events > 0 && new_force {
-                    forced_events += 1;
-                }
-                model = general;
-            }
-            if model.state().impact_count > 0 {
-                break;
-            }
-        }
+        // Up to four times the friction cap at the equilibrium: a slip or not.
+        let cap = p.friction_angle.tan().min(2.0) * p.mass * wn * wn * x3_eq.abs();
+        let mut new_force = |rng: &mut Rng| rng.uniform(-4.0, 4.0) * cap;
+        let scales = (x3_eq, wn);
+        run_carried(
+            &mut rng,
+            model,
+            h,
+            force,
+            scales,
+            p.mass,
+            &stick,
+            &mut new_force,
+            &mut counts,
+        );
     }
+    let c = counts;
     println!(
-        "carried stick proofs: {carried} steps, {proved} proofs made, events at {kicked_events} kicks and {forced_events} new forces"
+        "carried stick proofs: {} of {} sticking steps, {} proofs made, events at {} kicks and {} new forces",
+        c.carried, c.in_phase, c.proved, c.kicked_events, c.forced_events
     );
     assert!(
-        carried > 100_000 && proved > 1000 && kicked_events > 100 && forced_events >= 5,
-        "{carried} {proved} {kicked_events} {forced_events}"
+        c.carried > 100_000 && c.proved > 1000 && c.kicked_events > 100 && c.forced_events >= 5,
+        "{} {} {} {}",
+        c.carried,
+        c.proved,
+        c.kicked_events,
+        c.forced_events
     );
 }
 
@@ -1024,15 +1086,26 @@ fn carried_stick_proofs_equal_the_general_path() {
 /// accelerates whatever the normal deviation) gives the general path's state to rounding
 /// at every step, and is never carried over a change of state or force: contacts pushed
 /// along the plane by a force beyond the cap (an accelerating slide) or below it (a slide
-/// that slows to stick), kicked now and then (either velocity, either sign) and now and
-/// then given a new force; every step compared with the general path's from the same
-/// state, and no fast step taken over an event.
+/// that slows to stick), kicked now and then and now and then given a new force
+/// (`run_carried`).
 #[test]
 fn carried_slip_proofs_equal_the_general_path() {
     use point_mass_impact::model::exact;
+    let slip = Carried {
+        phase: Phase::Slip,
+        proof: exact::slip_proof,
+        // The direction rides on h's sign, as in `exact::slip_step`.
+        from: |s, h| {
+            [
+                s.position[1],
+                s.velocity[1],
+                s.velocity[0],
+                s.slip_direction * h,
+            ]
+        },
+    };
     let mut rng = Rng(0x511d);
-    let (mut carried, mut proved, mut slipping, mut kicked_events, mut forced_events) =
-        (0, 0, 0, 0, 0);
+    let mut counts = CarriedCounts::default();
     for _ in 0..300 {
         let mut p = random_params(&mut rng);
         p.friction_angle = rng.uniform(0.05, 1.4);
@@ -1044,8 +1117,8 @@ fn carried_slip_proofs_equal_the_general_path() {
         let x3_eq = (p.gravity_components().1 + press / p.mass) / (wn * wn);
         let cap = p.friction_angle.tan() * p.mass * wn * wn * x3_eq.abs();
         // Beyond the cap the slide accelerates, below it the slide slows.
-        let push = |rng: &mut Rng| rng.uniform(0.2, 4.0) * rng.pick(&[1.0, -1.0]) * cap;
-        let mut force = [push(&mut rng), press];
+        let mut push = |rng: &mut Rng| rng.uniform(0.2, 4.0) * rng.pick(&[1.0, -1.0]) * cap;
+        let force = [push(&mut rng), press];
         let deviation = x3_eq.abs() * rng.uniform(0.0, 0.3);
         let x = [0.0, x3_eq + rng.uniform(-1.0, 1.0) * deviation];
         let speed = wn * x3_eq.abs() * 10f64.powf(rng.uniform(-1.0, 1.0));
@@ -1053,73 +1126,34 @@ fn carried_slip_proofs_equal_the_general_path() {
             speed * rng.pick(&[1.0, -1.0]),
             rng.uniform(-1.0, 1.0) * wn * deviation,
         ];
-        let Ok(mut model) = ContactModel::new(p, x, v) else {
+        let Ok(model) = ContactModel::new(p, x, v) else {
             continue;
         };
         let h = std::f64::consts::PI / wn * 10f64.powf(rng.uniform(-3.0, -0.5));
-        for step in 0..2000 {
-            if step % 97 == 96 {
-                // A kick: the proof's state is no longer the state.
-                let mut s = *model.state();
-                let kick = wn * x3_eq.abs() * rng.uniform(0.01, 3.0) * rng.pick(&[1.0, -1.0]);
-                s.velocity[rng.pick(&[0, 1])] += kick;
-                model.set_state(s);
-            }
-            let new_force = step % 131 == 130;
-            if new_force {
-                force[0] = push(&mut rng);
-            }
-            let s0 = *model.state();
-            let mut general = model;
-            let mut events = 0;
-            exact::advance(&mut general, h, force, &mut |_| events += 1).unwrap();
-            let before = exact::slip_proof(&model);
-            let carrying = s0.phase == Phase::Slip
-                && !new_force
-                && before.remaining > 0
-                && before.from
-                    == [
-                        s0.position[1],
-                        s0.velocity[1],
-                        s0.velocity[0],
-                        s0.slip_direction * h,
-                    ];
-            if s0.phase == Phase::Slip {
-                slipping += 1;
-            }
-            let mut fast = model;
-            if exact::fast_step(&mut fast, h, force) {
-                assert_eq!(events, 0, "a fast step over an event at t = {}", s0.time);
-                if s0.phase == Phase::Slip {
-                    if carrying {
-                        carried += 1;
-                        assert_eq!(exact::slip_proof(&fast).remaining, before.remaining - 1);
-                    } else if exact::slip_proof(&fast).remaining > 0 {
-                        proved += 1;
-                    }
-                }
-                let scales = (x3_eq, wn, 9.81 + force[0].abs() / p.mass);
-                assert_same_step(fast.state(), general.state(), &s0, h, scales);
-                model = fast;
-            } else {
-                if events > 0 && step % 97 == 96 {
-                    kicked_events += 1;
-                }
-                if events > 0 && new_force {
-                    forced_events += 1;
-                }
-                model = general;
-            }
-            if model.state().impact_count > 0 {
-                break;
-            }
-        }
+        let scales = (x3_eq, wn);
+        run_carried(
+            &mut rng,
+            model,
+            h,
+            force,
+            scales,
+            p.mass,
+            &slip,
+            &mut push,
+            &mut counts,
+        );
     }
+    let c = counts;
     println!(
-        "carried slip proofs: {carried} of {slipping} slipping steps, {proved} proofs made, events at {kicked_events} kicks and {forced_events} new forces"
+        "carried slip proofs: {} of {} slipping steps, {} proofs made, events at {} kicks and {} new forces",
+        c.carried, c.in_phase, c.proved, c.kicked_events, c.forced_events
     );
     assert!(
-        carried > 50_000 && proved > 1000 && kicked_events > 100 && forced_events >= 5,
-        "{carried} {proved} {kicked_events} {forced_events}"
+        c.carried > 50_000 && c.proved > 1000 && c.kicked_events > 100 && c.forced_events >= 5,
+        "{} {} {} {}",
+        c.carried,
+        c.proved,
+        c.kicked_events,
+        c.forced_events
     );
 }
