@@ -944,6 +944,29 @@ struct CarriedCounts {
     forced_events: usize,
 }
 
+impl CarriedCounts {
+    /// Prints the counts, and asserts that at least `min_carried` steps reused a proof,
+    /// that over 1000 proofs were made, and that kicks and new forces did cause events.
+    fn check(&self, what: &str, min_carried: usize) {
+        let c = self;
+        println!(
+            "carried {what} proofs: {} of {} steps in the phase, {} proofs made, events at {} kicks and {} new forces",
+            c.carried, c.in_phase, c.proved, c.kicked_events, c.forced_events
+        );
+        assert!(
+            c.carried > min_carried
+                && c.proved > 1000
+                && c.kicked_events > 100
+                && c.forced_events >= 5,
+            "{what}: {} {} {} {}",
+            c.carried,
+            c.proved,
+            c.kicked_events,
+            c.forced_events
+        );
+    }
+}
+
 /// Which proof a carried-proof test follows: the phase it is made in, how to read it,
 /// and the state a step must start from to reuse it.
 struct Carried {
@@ -1067,19 +1090,7 @@ fn carried_stick_proofs_equal_the_general_path() {
             &mut counts,
         );
     }
-    let c = counts;
-    println!(
-        "carried stick proofs: {} of {} sticking steps, {} proofs made, events at {} kicks and {} new forces",
-        c.carried, c.in_phase, c.proved, c.kicked_events, c.forced_events
-    );
-    assert!(
-        c.carried > 100_000 && c.proved > 1000 && c.kicked_events > 100 && c.forced_events >= 5,
-        "{} {} {} {}",
-        c.carried,
-        c.proved,
-        c.kicked_events,
-        c.forced_events
-    );
+    counts.check("stick", 100_000);
 }
 
 /// A proof of slip carried over the next steps (`exact::CarriedProof`, made when the slide
@@ -1143,17 +1154,5 @@ fn carried_slip_proofs_equal_the_general_path() {
             &mut counts,
         );
     }
-    let c = counts;
-    println!(
-        "carried slip proofs: {} of {} slipping steps, {} proofs made, events at {} kicks and {} new forces",
-        c.carried, c.in_phase, c.proved, c.kicked_events, c.forced_events
-    );
-    assert!(
-        c.carried > 50_000 && c.proved > 1000 && c.kicked_events > 100 && c.forced_events >= 5,
-        "{} {} {} {}",
-        c.carried,
-        c.proved,
-        c.kicked_events,
-        c.forced_events
-    );
+    counts.check("slip", 50_000);
 }
