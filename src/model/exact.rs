@@ -192,9 +192,8 @@ pub fn integrals_map(osc: &super::formulas::Oscillator, p: &[f64; 4], h: f64) ->
 /// that is positive (margin 1e-9) and the contact is held (by the bounds for all time,
 /// or else by those within the step, `Excursion::within`), the step is the closed form:
 /// the normal map, and the integrals of its deviation (`integrals_map`, cached with the
-/// map for the step size). An accelerating
-/// slide's proof for all time is carried to the next steps (`CarriedProof`, as in
-/// `stick_step`; see `prove_slip`).
+/// map for the step size). An accelerating slide's proof for all time is carried to the
+/// next steps (`CarriedProof`, as in `stick_step`; see `prove_slip`).
 #[inline]
 fn slip_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     if model.state.phase != Phase::Slip || !model.dynamics.friction.is_finite() {
@@ -210,13 +209,9 @@ fn slip_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     // The direction rides on h's sign: a proof holds for one step size and direction.
     let start = [s.position[1], s.velocity[1], s.velocity[0], sign * h];
     let proof = model.stick_propagator.slip_proof;
-    let remaining = if proof.remaining > 0 && proof.from == start {
-        proof.remaining - 1
-    } else {
-        match prove_slip(model, &terms, h, [y0, v0]) {
-            Some(for_all_time) => for_all_time as u32 * REUSE,
-            None => return false,
-        }
+    let Some(remaining) = proof.carry_or_prove(start, || prove_slip(model, &terms, h, [y0, v0]))
+    else {
+        return false;
     };
     let (pn, _) = cached_maps(model, h);
     let [c0, c1, d0, d1] = model.stick_propagator.normal_integrals;
@@ -282,17 +277,16 @@ fn prove_slip(
     let sign = s.slip_direction;
     let q = sign * terms.cap_acceleration;
     let ratio = terms.cap_ratio;
-    let scale = s.velocity[0].abs()
-        + h * (a[0].abs() + (q * x3_eq).abs() + q.abs() * r_n)
-        + ratio * w0 * r_n;
+    // What the drift of `sign v1` is made of, the scale its sign is judged against.
+    let drift_scale = a[0].abs() + (q * x3_eq).abs() + q.abs() * r_n;
+    let scale = s.velocity[0].abs() + h * drift_scale + ratio * w0 * r_n;
     let drift = |e_n: &Excursion| sign * a[0] + sign * q * x3_eq - q.abs() * e_n.largest;
     let event_free = |e_n: &Excursion, margin: f64| {
         let g_min = sign * s.velocity[0] + h * drift(e_n).min(0.0) - ratio * e_n.fastest;
         contact_held(d, x3_eq, e_n, margin).is_some() && g_min > margin * scale && g_min.is_finite()
     };
     let ever = Excursion::ever(r_n, n);
-    let accelerating =
-        drift(&ever) > 2.0 * MARGIN * (a[0].abs() + (q * x3_eq).abs() + q.abs() * r_n);
+    let accelerating = drift(&ever) > 2.0 * MARGIN * drift_scale;
     if accelerating && event_free(&ever, 2.0 * MARGIN) {
         return Some(w0 * inverse_n <= 1e3);
     }
@@ -361,9 +355,9 @@ pub struct StickPropagator {
 }
 
 /// A sticking or slipping contact proved event-free for all time ahead (see `stick_step`
-/// and `prove_slip`), carried to the next steps: the exact motion from the proved state never reaches an event, and the
-/// amplitudes only decay along it, so the proof holds for the states the steps then
-/// compute, up to their rounding. The proof is made with twice the margin a step needs,
+/// and `prove_slip`), carried to the next steps: the exact motion from the proved state
+/// never reaches an event, and the amplitudes only decay along it, so the proof holds for
+/// the states the steps then compute, up to their rounding. The proof is made with twice the margin a step needs,
 /// and reused for at most `REUSE` steps that start exactly from the state the previous
 /// one committed, under the same force (so no one else changed the state in between):
 /// the rounding of those steps moves the amplitudes by about `REUSE * 8 * 2^-53 * (1 +
@@ -383,6 +377,19 @@ impl CarriedProof {
         remaining: 0,
         from: [f64::NAN; 4],
     };
+
+    /// The steps that may reuse the proof after a step from `start`: one fewer than this
+    /// proof's when the step starts where the proof was left, else (a new proof being
+    /// needed) `REUSE` when `prove` holds for all time, 0 when only for the step, `None`
+    /// when an event may occur within it.
+    #[inline(always)]
+    fn carry_or_prove(self, start: [f64; 4], prove: impl FnOnce() -> Option<bool>) -> Option<u32> {
+        if self.remaining > 0 && self.from == start {
+            Some(self.remaining - 1)
+        } else {
+            prove().map(|for_all_time| for_all_time as u32 * REUSE)
+        }
+    }
 }
 
 /// Steps that reuse one proof before it is made again.
@@ -499,13 +506,10 @@ fn stick_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
         s.spring_elongation,
         s.velocity[0],
     ];
-    let remaining = if proof.remaining > 0 && proof.from == start {
-        proof.remaining - 1
-    } else {
-        match prove_stick(model, &terms, h, [y, vy, u, vu]) {
-            Some(for_all_time) => for_all_time as u32 * REUSE,
-            None => return false,
-        }
+    let Some(remaining) =
+        proof.carry_or_prove(start, || prove_stick(model, &terms, h, [y, vy, u, vu]))
+    else {
+        return false;
     };
     let (pn, pt) = cached_maps(model, h);
     let s = &model.state;
