@@ -90,9 +90,6 @@ pub enum Access {
     Real {
         get: fn(&InstanceData) -> f64,
         set: Option<fn(&mut InstanceData, f64)>,
-        /// Where the value is stored, when it is a stored one: the per-step read loads it
-        /// without calling `get` (the same value: tested).
-        stored: Option<StoredReal>,
     },
     Integer {
         get: fn(&InstanceData) -> i32,
@@ -249,7 +246,6 @@ macro_rules! real_param {
             display_unit: None,
             range: Some($range),
             access: Access::Real {
-                stored: None,
                 get: |d| d.params.$field,
                 set: Some(|d, v| d.params.$field = v),
             },
@@ -292,7 +288,7 @@ macro_rules! calculated {
 }
 
 macro_rules! start_state {
-    ($name:literal, $vr:literal, $unit:literal, $desc:literal, $pos:ident, $idx:literal, $field:ident) => {
+    ($name:literal, $vr:literal, $unit:literal, $desc:literal, $pos:ident, $idx:literal, $current:expr) => {
         Variable {
             name: $name,
             vr: $vr,
@@ -304,10 +300,7 @@ macro_rules! start_state {
             display_unit: None,
             range: Some(Range::closed(f64::NEG_INFINITY, f64::INFINITY)),
             access: Access::Real {
-                stored: Some(StoredReal::at(
-                    core::mem::offset_of!(InstanceData, model.state.$field) + $idx * 8,
-                )),
-                get: |d| d.model.state().$field[$idx],
+                get: $current,
                 set: Some(|d, v| d.$pos[$idx] = v),
             },
         }
@@ -327,7 +320,6 @@ macro_rules! input {
             display_unit: None,
             range: Some(Range::closed(f64::NEG_INFINITY, f64::INFINITY)),
             access: Access::Real {
-                stored: None,
                 get: |d| d.input_force[$idx],
                 // The model sees the new force from the next step on (and in its outputs).
                 set: Some(|d, v| {
@@ -380,7 +372,6 @@ const TABLE: &[Variable] = &[
         display_unit: None,
         range: None,
         access: Access::Real {
-            stored: None,
             get: |d| d.time(),
             set: None,
         },
@@ -554,7 +545,7 @@ const TABLE: &[Variable] = &[
         "position along the plane (downhill)",
         start_position,
         0,
-        position
+        |d| d.model.state().position[0]
     ),
     start_state!(
         "x3",
@@ -563,7 +554,7 @@ const TABLE: &[Variable] = &[
         "position along the plane's outward normal; < 0 is penetration",
         start_position,
         1,
-        position
+        |d| d.model.state().position[1]
     ),
     start_state!(
         "v1",
@@ -572,7 +563,7 @@ const TABLE: &[Variable] = &[
         "velocity along the plane",
         start_velocity,
         0,
-        velocity
+        |d| d.model.state().velocity[0]
     ),
     start_state!(
         "v3",
@@ -581,7 +572,7 @@ const TABLE: &[Variable] = &[
         "velocity along the normal",
         start_velocity,
         1,
-        velocity
+        |d| d.model.state().velocity[1]
     ),
     input!(
         "F1_ext",
@@ -624,7 +615,6 @@ const TABLE: &[Variable] = &[
         Some("N"),
         "normal contact force on the mass (+x3)",
         Access::Real {
-            stored: None,
             get: |d| d.model.contact_forces().normal(),
             set: None
         }
@@ -636,7 +626,6 @@ const TABLE: &[Variable] = &[
         Some("N"),
         "tangential contact force on the mass (+x1)",
         Access::Real {
-            stored: None,
             get: |d| d.model.contact_forces().tangential(),
             set: None
         }
@@ -648,7 +637,6 @@ const TABLE: &[Variable] = &[
         Some("N"),
         "normal spring force on the mass (+x3)",
         Access::Real {
-            stored: None,
             get: |d| d.model.contact_forces().normal_spring,
             set: None
         }
@@ -660,7 +648,6 @@ const TABLE: &[Variable] = &[
         Some("N"),
         "normal dashpot force on the mass (+x3)",
         Access::Real {
-            stored: None,
             get: |d| d.model.contact_forces().normal_dashpot,
             set: None
         }
@@ -672,7 +659,6 @@ const TABLE: &[Variable] = &[
         Some("N"),
         "tangential spring force on the mass (+x1)",
         Access::Real {
-            stored: None,
             get: |d| d.model.contact_forces().tangential_spring,
             set: None
         }
@@ -684,7 +670,6 @@ const TABLE: &[Variable] = &[
         Some("N"),
         "tangential dashpot force on the mass (+x1)",
         Access::Real {
-            stored: None,
             get: |d| d.model.contact_forces().tangential_dashpot,
             set: None
         }
@@ -706,7 +691,6 @@ const TABLE: &[Variable] = &[
         Some("1"),
         "last impact's normal ratio -v3_out/v3_in",
         Access::Real {
-            stored: None,
             get: |d| d.model.state().last_impact.normal_ratio,
             set: None
         }
@@ -718,7 +702,6 @@ const TABLE: &[Variable] = &[
         Some("1"),
         "last impact's tangential ratio v1_out/v1_in (< 0: rebound toward the incident side)",
         Access::Real {
-            stored: None,
             get: |d| d.model.state().last_impact.tangential_ratio,
             set: None
         }
@@ -732,7 +715,6 @@ const TABLE: &[Variable] = &[
             Some("rad"),
             "last impact's incidence angle from the normal",
             Access::Real {
-                stored: None,
                 get: |d| d.model.state().last_impact.incidence_angle,
                 set: None
             }
@@ -747,7 +729,6 @@ const TABLE: &[Variable] = &[
             Some("rad"),
             "last impact's reflection angle from the normal (< 0: toward the incident side)",
             Access::Real {
-                stored: None,
                 get: |d| d.model.state().last_impact.reflection_angle,
                 set: None
             }
@@ -760,7 +741,6 @@ const TABLE: &[Variable] = &[
         Some("s"),
         "last impact's contact duration",
         Access::Real {
-            stored: None,
             get: |d| d.model.state().last_impact.duration,
             set: None
         }
@@ -772,7 +752,6 @@ const TABLE: &[Variable] = &[
         Some("J"),
         "mechanical energy dissipated since the start (external work accounted for)",
         Access::Real {
-            stored: None,
             get: |d| d.model.energy_dissipated(),
             set: None
         }
@@ -784,7 +763,6 @@ const TABLE: &[Variable] = &[
         Some("1"),
         "tangential damping ratio in use (changes per impact under rule rigid_body_per_impact)",
         Access::Real {
-            stored: None,
             get: |d| d.model.state().tangential_damping_ratio,
             set: None
         }
@@ -803,7 +781,6 @@ const TABLE: &[Variable] = &[
         Some("1"),
         "normal damping ratio from R_en: eq. (1)/(15), or the force-zero restitution inverted (separation = force, normal_damping = restitution)",
         Access::Real {
-            stored: None,
             get: |d| d.derived.normal_zeta,
             set: None
         }
@@ -814,7 +791,6 @@ const TABLE: &[Variable] = &[
         Some("1"),
         "tangential damping ratio chosen by the rule at initialization",
         Access::Real {
-            stored: None,
             get: |d| d.derived.tangential_zeta,
             set: None
         }
@@ -825,7 +801,6 @@ const TABLE: &[Variable] = &[
         Some("N.s/m"),
         "normal damping coefficient, eq. (1)",
         Access::Real {
-            stored: None,
             get: |d| d.derived.normal_damping,
             set: None
         }
@@ -836,7 +811,6 @@ const TABLE: &[Variable] = &[
         Some("N.s/m"),
         "tangential damping coefficient zeta_t_used * 2 sqrt(m k_t)",
         Access::Real {
-            stored: None,
             get: |d| d.derived.tangential_damping,
             set: None
         }
@@ -847,7 +821,6 @@ const TABLE: &[Variable] = &[
         Some("s"),
         "contact time of an impact without gravity: pi/omega_dn (eq. 12) under overlap, omega_dn t_f/omega_dn at the force-zero end",
         Access::Real {
-            stored: None,
             get: |d| d.derived.contact_time,
             set: None
         }
@@ -858,7 +831,6 @@ const TABLE: &[Variable] = &[
         Some("1"),
         "frequency ratio w = omega_dt t_c/pi (omega_dt/omega_dn under overlap)",
         Access::Real {
-            stored: None,
             get: |d| d.derived.frequency_ratio,
             set: None
         }
@@ -869,7 +841,6 @@ const TABLE: &[Variable] = &[
         Some("1"),
         "sticking tangential ratio of eq. (19) at the end of contact in use",
         Access::Real {
-            stored: None,
             get: |d| d.derived.sticking_ratio,
             set: None
         }
@@ -880,7 +851,6 @@ const TABLE: &[Variable] = &[
         Some("1"),
         "f(zeta_n, zeta_t) of eq. (22) with w = omega_dt t_c/pi; its limit +inf at zeta_t = 0 is given as the largest double",
         Access::Real {
-            stored: None,
             get: |d| d.derived.table_function,
             set: None
         }
@@ -921,77 +891,25 @@ static INDEX: [[u8; MAX_VR]; 4] = {
 /// A Real variable's read function.
 pub type RealGetter = fn(&InstanceData) -> f64;
 
-/// The place of a stored `f64` in `InstanceData`: made only by `start_state!` from
-/// `offset_of!` of an `f64` field (the constant checks below hold for every one), so
-/// that `read` is sound.
-#[derive(Clone, Copy)]
-pub struct StoredReal(usize);
-
-impl StoredReal {
-    const fn at(offset: usize) -> StoredReal {
-        assert!(
-            offset % std::mem::align_of::<f64>() == 0
-                && offset + std::mem::size_of::<f64>() <= std::mem::size_of::<InstanceData>()
-        );
-        StoredReal(offset)
-    }
-
-    /// The value stored there.
-    #[inline(always)]
-    pub fn read(self, data: &InstanceData) -> f64 {
-        // SAFETY: `self.0` is the offset of an aligned `f64` field inside `InstanceData`
-        // (`StoredReal::at`, used only with `offset_of!` of such a field), and `data` is
-        // a valid reference, so the read is in bounds, aligned and initialised.
-        unsafe {
-            (data as *const InstanceData)
-                .cast::<u8>()
-                .add(self.0)
-                .cast::<f64>()
-                .read()
-        }
-    }
-}
-
-/// How the per-step read reaches a Real value reference: a load for a stored value, else
-/// a call.
-#[derive(Clone, Copy)]
-pub enum RealRead {
-    Stored(StoredReal),
-    Computed(RealGetter),
-}
-
-impl RealRead {
-    #[inline(always)]
-    pub fn read(self, data: &InstanceData) -> f64 {
-        match self {
-            RealRead::Stored(place) => place.read(data),
-            RealRead::Computed(get) => get(data),
-        }
-    }
-}
-
-/// Each Real variable's read by value reference, derived from the table at compile time:
-/// fmi2GetReal and fmi3GetFloat64, the calls a master makes every step, reach a state in
-/// one load and any other value in one call.
-static REAL_READS: [Option<RealRead>; MAX_VR] = {
-    let mut reads: [Option<RealRead>; MAX_VR] = [None; MAX_VR];
+/// Each Real variable's read function by value reference, derived from the table at
+/// compile time: fmi2GetReal and fmi3GetFloat64, the calls a master makes every step,
+/// reach the value in one load and one call.
+static REAL_GETTERS: [Option<RealGetter>; MAX_VR] = {
+    let mut getters: [Option<RealGetter>; MAX_VR] = [None; MAX_VR];
     let mut i = 0;
     while i < TABLE.len() {
-        if let Access::Real { get, stored, .. } = TABLE[i].access {
-            reads[TABLE[i].vr as usize] = Some(match stored {
-                Some(place) => RealRead::Stored(place),
-                None => RealRead::Computed(get),
-            });
+        if let Access::Real { get, .. } = TABLE[i].access {
+            getters[TABLE[i].vr as usize] = Some(get);
         }
         i += 1;
     }
-    reads
+    getters
 };
 
-/// The read of a Real value reference (`None`: not a Real).
+/// The read function of a Real value reference (`None`: not a Real).
 #[inline]
-pub fn real_read(vr: u32) -> Option<RealRead> {
-    REAL_READS.get(vr as usize).copied().flatten()
+pub fn real_getter(vr: u32) -> Option<RealGetter> {
+    REAL_GETTERS.get(vr as usize).copied().flatten()
 }
 
 /// The variable of a value reference of a base type.
