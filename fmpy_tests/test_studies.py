@@ -292,3 +292,20 @@ def test_each_runner_gets_its_own_messages(fmu):
         assert "R_en = 1.5" in run_plan(first, bad_first)["error"][0]
         assert "zeta_t = 1.5" in run_plan(second, bad_second)["error"][0]
         assert all("zeta_t" not in m for _, _, m in first.messages)
+
+
+def test_simulate_fmu_phases_cover_the_run_and_unwrap(fmu):
+    """bench_simulate --phases: every part of a simulate_fmu run is timed, the parts fit
+    in the total, and fmpy's functions are its own again afterwards."""
+    import fmpy.simulation
+    from point_mass_impact import bench_simulate as bench
+
+    before = [getattr(owner, name) for _, owner, name in bench.PHASES]
+    kw = dict(filename=str(fmu), output=["x3", "v3"], output_interval=1e-4, step_size=1e-4, stop_time=0.01)
+    m = bench.phases(2, {"a": kw, "b": kw})
+    for key in ("a", "b"):
+        parts = [m[key][label] for label, _, _ in bench.PHASES]
+        assert all(p > 0 for p in parts), m[key]
+        assert sum(parts) <= m[key]["total"]
+    assert [getattr(owner, name) for _, owner, name in bench.PHASES] == before
+    assert fmpy.simulation.simulateCS is before[4]

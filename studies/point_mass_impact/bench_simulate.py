@@ -5,12 +5,23 @@ Each row is the median of `--runs` runs in this process (ours and the anchor alt
 bouncing run at output intervals 1e-3 and 1e-5 s, recording two outputs in both FMUs
 (ours: x3, v3; BouncingBall: h, v), and ours with fmpy's default of every output, with
 and without the String output `phase`.
+
+With `--phases`, the default experiment's runs are also timed by part (fmpy's own
+functions, wrapped for the run): reading the model description, unzipping, loading and
+instantiating, the simulation loop, freeing, removing the unzipped copy; the table shows
+where the two FMUs' totals differ.
 """
 
 import argparse
+import collections
+import contextlib
 import statistics
 import time
 
+import fmpy
+import fmpy.fmi2
+import fmpy.model_description
+import fmpy.simulation
 from fmpy import read_model_description, simulate_fmu
 
 from .fmu import default_fmu
@@ -35,11 +46,64 @@ def timed_pair(runs, first, second):
     return statistics.median(a), statistics.median(b)
 
 
+# The parts of one simulate_fmu run, as (label, module, function name): fmpy looks each
+# up in that module at call time, so wrapping it there times every call the run makes.
+PHASES = [
+    ("platforms", fmpy, "supported_platforms"),
+    ("read_model_description", fmpy.model_description, "read_model_description"),
+    ("extract", fmpy.simulation, "extract"),
+    ("instantiate (load + fmi2Instantiate)", fmpy.simulation, "instantiate_fmu"),
+    ("simulateCS (init, steps, terminate)", fmpy.simulation, "simulateCS"),
+    ("freeInstance (+ unload)", fmpy.fmi2.FMU2Slave, "freeInstance"),
+    ("rmtree", fmpy.simulation.shutil, "rmtree"),
+]
+
+
+@contextlib.contextmanager
+def timed_phases(spent):
+    """Adds the time of each of PHASES' calls to `spent[label]` while in the block."""
+    saved = []
+
+    def wrap(label, f):
+        def timed_call(*args, **kwargs):
+            start = time.perf_counter()
+            try:
+                return f(*args, **kwargs)
+            finally:
+                spent[label] += time.perf_counter() - start
+        return timed_call
+
+    try:
+        for label, owner, name in PHASES:
+            f = getattr(owner, name)
+            saved.append((owner, name, f))
+            setattr(owner, name, wrap(label, f))
+        yield spent
+    finally:
+        for owner, name, f in saved:
+            setattr(owner, name, f)
+
+
+def phases(runs, runs_kw):
+    """Median seconds of each part and of the whole, per FMU: {key: {label: s}}. The FMUs'
+    runs alternate; `runs_kw` maps a key to simulate_fmu's arguments."""
+    samples = {key: collections.defaultdict(list) for key in runs_kw}
+    for _ in range(runs):
+        for key, kw in runs_kw.items():
+            spent = collections.defaultdict(float)
+            with timed_phases(spent):
+                spent["total"] = once(**kw)
+            for label, s in spent.items():
+                samples[key][label].append(s)
+    return {key: {label: statistics.median(v) for label, v in d.items()} for key, d in samples.items()}
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(prog="python -m point_mass_impact.bench_simulate")
     p.add_argument("--anchor", required=True, help="BouncingBall.fmu (FMI 2.0)")
     p.add_argument("--fmu", default=str(default_fmu()))
     p.add_argument("--runs", type=int, default=7)
+    p.add_argument("--phases", action="store_true", help="also time the default experiment by part")
     args = p.parse_args(argv)
     ours, anchor = args.fmu, args.anchor
     names = [v.name for v in read_model_description(ours).modelVariables if v.causality == "output"]
@@ -60,6 +124,15 @@ def main(argv=None):
             reals = timed(args.runs, filename=ours, output=no_string, start_values=bounce, **kw)
             print(f"| {label}, ours with every output ({len(names)}) | {every:.4f} | {a:.4f} | {every / a:.2f} |")
             print(f"| {label}, ours with every output but phase | {reals:.4f} | {a:.4f} | {reals / a:.2f} |")
+    if args.phases:
+        kw = {"output_interval": 1e-5, "step_size": 1e-5, "stop_time": 0.01}
+        m = phases(args.runs, {"anchor": dict(filename=anchor, output=["h", "v"], **kw),
+                               "ours": dict(filename=ours, output=["x3", "v3"], **kw)})
+        print("\nour default experiment by part, median of the runs (ms)")
+        print("| part | ours | anchor | ours - anchor |\n|---|---:|---:|---:|")
+        for label in ["total"] + [label for label, _, _ in PHASES]:
+            o, a = m["ours"][label] * 1e3, m["anchor"][label] * 1e3
+            print(f"| {label} | {o:.3f} | {a:.3f} | {o - a:+.3f} |")
 
 
 if __name__ == "__main__":
