@@ -247,9 +247,9 @@ fn fmi3_xml_names_every_variable_with_its_fmi3_type() {
     );
 }
 
-/// The per-step read (`real_getter`, the table fmi2GetReal and fmi3GetFloat64 go
-/// through) gives what each Real variable's `get` gives, bit for bit, for a model away
-/// from its start, and nothing for a reference that is not a Real.
+/// The per-step read (`real_read`, a load for the states) gives what each Real variable's
+/// `get` gives, bit for bit, for a model away from its start, and nothing for a reference
+/// that is not a Real; the stored ones are exactly the state's x1, x3, v1, v3.
 #[test]
 fn the_per_step_read_is_each_real_variables_get() {
     let mut data = InstanceData::default();
@@ -258,19 +258,34 @@ fn the_per_step_read_is_each_real_variables_get() {
     state.velocity = [-7.0, 0.125];
     state.time = 0.5;
     data.model.set_state(state);
+    let mut stored = Vec::new();
     for v in VARIABLES {
         match v.access {
-            Access::Real { get, .. } => {
-                let read = real_getter(v.vr).expect("a Real has a read");
-                assert_eq!(read(&data).to_bits(), get(&data).to_bits(), "{}", v.name);
+            Access::Real {
+                get, stored: place, ..
+            } => {
+                let read = real_read(v.vr).expect("a Real has a read");
+                assert_eq!(
+                    read.read(&data).to_bits(),
+                    get(&data).to_bits(),
+                    "{}",
+                    v.name
+                );
+                if place.is_some() {
+                    stored.push((v.name, read.read(&data)));
+                }
             }
             _ => {
                 let real = VARIABLES
                     .iter()
                     .any(|r| r.vr == v.vr && r.base_type() == BaseType::Real);
-                assert_eq!(real_getter(v.vr).is_some(), real, "{}", v.name);
+                assert_eq!(real_read(v.vr).is_some(), real, "{}", v.name);
             }
         }
     }
-    assert!(real_getter(u32::MAX).is_none() && real_getter(127).is_none());
+    assert_eq!(
+        stored,
+        [("x1", 1.25), ("x3", -3.5e-3), ("v1", -7.0), ("v3", 0.125)]
+    );
+    assert!(real_read(u32::MAX).is_none() && real_read(127).is_none());
 }

@@ -686,7 +686,7 @@ impl Instance {
             type_name: ty.name,
             vr,
         };
-        let first_unknown = || vrs.iter().find(|&&vr| variables::real_getter(vr).is_none());
+        let first_unknown = || vrs.iter().find(|&&vr| variables::real_read(vr).is_none());
         if matches!(self.data.fsm, InitializationMode) {
             // Every reference first: an unknown one leaves the instance (its model not
             // yet rebuilt) untouched.
@@ -702,7 +702,9 @@ impl Instance {
         if n <= FEW && out.len() == n {
             let mut values = [0.0; FEW];
             for (value, &vr) in values[..n].iter_mut().zip(vrs) {
-                *value = variables::real_getter(vr).ok_or_else(|| unknown(vr))?(&self.data);
+                *value = variables::real_read(vr)
+                    .ok_or_else(|| unknown(vr))?
+                    .read(&self.data);
             }
             out.copy_from_slice(&values[..n]);
             return Ok(());
@@ -711,8 +713,9 @@ impl Instance {
             return Err(unknown(vr));
         }
         for (slot, &vr) in out.iter_mut().zip(vrs) {
-            let get = variables::real_getter(vr).ok_or_else(|| unknown(vr))?;
-            *slot = get(&self.data);
+            *slot = variables::real_read(vr)
+                .ok_or_else(|| unknown(vr))?
+                .read(&self.data);
         }
         Ok(())
     }

@@ -90,6 +90,9 @@ pub enum Access {
     Real {
         get: fn(&InstanceData) -> f64,
         set: Option<fn(&mut InstanceData, f64)>,
+        /// Where the value is stored, when it is a stored one: the per-step read loads it
+        /// without calling `get` (the same value: tested).
+        stored: Option<StoredReal>,
     },
     Integer {
         get: fn(&InstanceData) -> i32,
@@ -246,6 +249,7 @@ macro_rules! real_param {
             display_unit: None,
             range: Some($range),
             access: Access::Real {
+                stored: None,
                 get: |d| d.params.$field,
                 set: Some(|d, v| d.params.$field = v),
             },
@@ -288,7 +292,7 @@ macro_rules! calculated {
 }
 
 macro_rules! start_state {
-    ($name:literal, $vr:literal, $unit:literal, $desc:literal, $pos:ident, $idx:literal, $current:expr) => {
+    ($name:literal, $vr:literal, $unit:literal, $desc:literal, $start:ident, $kind:ident, $axis:ident) => {
         Variable {
             name: $name,
             vr: $vr,
@@ -300,8 +304,9 @@ macro_rules! start_state {
             display_unit: None,
             range: Some(Range::closed(f64::NEG_INFINITY, f64::INFINITY)),
             access: Access::Real {
-                get: $current,
-                set: Some(|d, v| d.$pos[$idx] = v),
+                stored: Some(StoredReal::$kind(Axis::$axis)),
+                get: |d| StoredReal::$kind(Axis::$axis).read(d),
+                set: Some(|d, v| d.$start[Axis::$axis as usize] = v),
             },
         }
     };
@@ -320,6 +325,7 @@ macro_rules! input {
             display_unit: None,
             range: Some(Range::closed(f64::NEG_INFINITY, f64::INFINITY)),
             access: Access::Real {
+                stored: None,
                 get: |d| d.input_force[$idx],
                 // The model sees the new force from the next step on (and in its outputs).
                 set: Some(|d, v| {
@@ -372,6 +378,7 @@ const TABLE: &[Variable] = &[
         display_unit: None,
         range: None,
         access: Access::Real {
+            stored: None,
             get: |d| d.time(),
             set: None,
         },
@@ -544,8 +551,8 @@ const TABLE: &[Variable] = &[
         "m",
         "position along the plane (downhill)",
         start_position,
-        0,
-        |d| d.model.state().position[0]
+        position,
+        Along
     ),
     start_state!(
         "x3",
@@ -553,8 +560,8 @@ const TABLE: &[Variable] = &[
         "m",
         "position along the plane's outward normal; < 0 is penetration",
         start_position,
-        1,
-        |d| d.model.state().position[1]
+        position,
+        Normal
     ),
     start_state!(
         "v1",
@@ -562,8 +569,8 @@ const TABLE: &[Variable] = &[
         "m/s",
         "velocity along the plane",
         start_velocity,
-        0,
-        |d| d.model.state().velocity[0]
+        velocity,
+        Along
     ),
     start_state!(
         "v3",
@@ -571,8 +578,8 @@ const TABLE: &[Variable] = &[
         "m/s",
         "velocity along the normal",
         start_velocity,
-        1,
-        |d| d.model.state().velocity[1]
+        velocity,
+        Normal
     ),
     input!(
         "F1_ext",
@@ -615,6 +622,7 @@ const TABLE: &[Variable] = &[
         Some("N"),
         "normal contact force on the mass (+x3)",
         Access::Real {
+            stored: None,
             get: |d| d.model.contact_forces().normal(),
             set: None
         }
@@ -626,6 +634,7 @@ const TABLE: &[Variable] = &[
         Some("N"),
         "tangential contact force on the mass (+x1)",
         Access::Real {
+            stored: None,
             get: |d| d.model.contact_forces().tangential(),
             set: None
         }
@@ -637,6 +646,7 @@ const TABLE: &[Variable] = &[
         Some("N"),
         "normal spring force on the mass (+x3)",
         Access::Real {
+            stored: None,
             get: |d| d.model.contact_forces().normal_spring,
             set: None
         }
@@ -648,6 +658,7 @@ const TABLE: &[Variable] = &[
         Some("N"),
         "normal dashpot force on the mass (+x3)",
         Access::Real {
+            stored: None,
             get: |d| d.model.contact_forces().normal_dashpot,
             set: None
         }
@@ -659,6 +670,7 @@ const TABLE: &[Variable] = &[
         Some("N"),
         "tangential spring force on the mass (+x1)",
         Access::Real {
+            stored: None,
             get: |d| d.model.contact_forces().tangential_spring,
             set: None
         }
@@ -670,6 +682,7 @@ const TABLE: &[Variable] = &[
         Some("N"),
         "tangential dashpot force on the mass (+x1)",
         Access::Real {
+            stored: None,
             get: |d| d.model.contact_forces().tangential_dashpot,
             set: None
         }
@@ -691,6 +704,7 @@ const TABLE: &[Variable] = &[
         Some("1"),
         "last impact's normal ratio -v3_out/v3_in",
         Access::Real {
+            stored: None,
             get: |d| d.model.state().last_impact.normal_ratio,
             set: None
         }
@@ -702,6 +716,7 @@ const TABLE: &[Variable] = &[
         Some("1"),
         "last impact's tangential ratio v1_out/v1_in (< 0: rebound toward the incident side)",
         Access::Real {
+            stored: None,
             get: |d| d.model.state().last_impact.tangential_ratio,
             set: None
         }
@@ -715,6 +730,7 @@ const TABLE: &[Variable] = &[
             Some("rad"),
             "last impact's incidence angle from the normal",
             Access::Real {
+                stored: None,
                 get: |d| d.model.state().last_impact.incidence_angle,
                 set: None
             }
@@ -729,6 +745,7 @@ const TABLE: &[Variable] = &[
             Some("rad"),
             "last impact's reflection angle from the normal (< 0: toward the incident side)",
             Access::Real {
+                stored: None,
                 get: |d| d.model.state().last_impact.reflection_angle,
                 set: None
             }
@@ -741,6 +758,7 @@ const TABLE: &[Variable] = &[
         Some("s"),
         "last impact's contact duration",
         Access::Real {
+            stored: None,
             get: |d| d.model.state().last_impact.duration,
             set: None
         }
@@ -752,6 +770,7 @@ const TABLE: &[Variable] = &[
         Some("J"),
         "mechanical energy dissipated since the start (external work accounted for)",
         Access::Real {
+            stored: None,
             get: |d| d.model.energy_dissipated(),
             set: None
         }
@@ -763,6 +782,7 @@ const TABLE: &[Variable] = &[
         Some("1"),
         "tangential damping ratio in use (changes per impact under rule rigid_body_per_impact)",
         Access::Real {
+            stored: None,
             get: |d| d.model.state().tangential_damping_ratio,
             set: None
         }
@@ -781,6 +801,7 @@ const TABLE: &[Variable] = &[
         Some("1"),
         "normal damping ratio from R_en: eq. (1)/(15), or the force-zero restitution inverted (separation = force, normal_damping = restitution)",
         Access::Real {
+            stored: None,
             get: |d| d.derived.normal_zeta,
             set: None
         }
@@ -791,6 +812,7 @@ const TABLE: &[Variable] = &[
         Some("1"),
         "tangential damping ratio chosen by the rule at initialization",
         Access::Real {
+            stored: None,
             get: |d| d.derived.tangential_zeta,
             set: None
         }
@@ -801,6 +823,7 @@ const TABLE: &[Variable] = &[
         Some("N.s/m"),
         "normal damping coefficient, eq. (1)",
         Access::Real {
+            stored: None,
             get: |d| d.derived.normal_damping,
             set: None
         }
@@ -811,6 +834,7 @@ const TABLE: &[Variable] = &[
         Some("N.s/m"),
         "tangential damping coefficient zeta_t_used * 2 sqrt(m k_t)",
         Access::Real {
+            stored: None,
             get: |d| d.derived.tangential_damping,
             set: None
         }
@@ -821,6 +845,7 @@ const TABLE: &[Variable] = &[
         Some("s"),
         "contact time of an impact without gravity: pi/omega_dn (eq. 12) under overlap, omega_dn t_f/omega_dn at the force-zero end",
         Access::Real {
+            stored: None,
             get: |d| d.derived.contact_time,
             set: None
         }
@@ -831,6 +856,7 @@ const TABLE: &[Variable] = &[
         Some("1"),
         "frequency ratio w = omega_dt t_c/pi (omega_dt/omega_dn under overlap)",
         Access::Real {
+            stored: None,
             get: |d| d.derived.frequency_ratio,
             set: None
         }
@@ -841,6 +867,7 @@ const TABLE: &[Variable] = &[
         Some("1"),
         "sticking tangential ratio of eq. (19) at the end of contact in use",
         Access::Real {
+            stored: None,
             get: |d| d.derived.sticking_ratio,
             set: None
         }
@@ -851,6 +878,7 @@ const TABLE: &[Variable] = &[
         Some("1"),
         "f(zeta_n, zeta_t) of eq. (22) with w = omega_dt t_c/pi; its limit +inf at zeta_t = 0 is given as the largest double",
         Access::Real {
+            stored: None,
             get: |d| d.derived.table_function,
             set: None
         }
@@ -891,25 +919,89 @@ static INDEX: [[u8; MAX_VR]; 4] = {
 /// A Real variable's read function.
 pub type RealGetter = fn(&InstanceData) -> f64;
 
-/// Each Real variable's read function by value reference, derived from the table at
-/// compile time: fmi2GetReal and fmi3GetFloat64, the calls a master makes every step,
-/// reach the value in one load and one call.
-static REAL_GETTERS: [Option<RealGetter>; MAX_VR] = {
-    let mut getters: [Option<RealGetter>; MAX_VR] = [None; MAX_VR];
+/// A state value the per-step read loads from where the model keeps it, with no call:
+/// the state's (x1, x3) position or (v1, v3) velocity, and which of the pair.
+#[derive(Clone, Copy)]
+pub struct StoredReal {
+    velocity: bool,
+    axis: Axis,
+}
+
+/// Which of a state pair's components: along the plane or along its normal.
+#[derive(Clone, Copy)]
+pub enum Axis {
+    Along = 0,
+    Normal = 1,
+}
+
+impl StoredReal {
+    pub const fn position(axis: Axis) -> StoredReal {
+        StoredReal {
+            velocity: false,
+            axis,
+        }
+    }
+
+    pub const fn velocity(axis: Axis) -> StoredReal {
+        StoredReal {
+            velocity: true,
+            axis,
+        }
+    }
+
+    /// The value stored there.
+    #[inline(always)]
+    pub fn read(self, data: &InstanceData) -> f64 {
+        let state = &data.model.state;
+        let pair = if self.velocity {
+            &state.velocity
+        } else {
+            &state.position
+        };
+        pair[self.axis as usize]
+    }
+}
+
+/// How the per-step read reaches a Real value reference: a load for a stored value, else
+/// a call.
+#[derive(Clone, Copy)]
+pub enum RealRead {
+    Stored(StoredReal),
+    Computed(RealGetter),
+}
+
+impl RealRead {
+    #[inline(always)]
+    pub fn read(self, data: &InstanceData) -> f64 {
+        match self {
+            RealRead::Stored(place) => place.read(data),
+            RealRead::Computed(get) => get(data),
+        }
+    }
+}
+
+/// Each Real variable's read by value reference, derived from the table at compile time:
+/// fmi2GetReal and fmi3GetFloat64, the calls a master makes every step, reach a state in
+/// one load and any other value in one call.
+static REAL_READS: [Option<RealRead>; MAX_VR] = {
+    let mut reads: [Option<RealRead>; MAX_VR] = [None; MAX_VR];
     let mut i = 0;
     while i < TABLE.len() {
-        if let Access::Real { get, .. } = TABLE[i].access {
-            getters[TABLE[i].vr as usize] = Some(get);
+        if let Access::Real { get, stored, .. } = TABLE[i].access {
+            reads[TABLE[i].vr as usize] = Some(match stored {
+                Some(place) => RealRead::Stored(place),
+                None => RealRead::Computed(get),
+            });
         }
         i += 1;
     }
-    getters
+    reads
 };
 
-/// The read function of a Real value reference (`None`: not a Real).
+/// The read of a Real value reference (`None`: not a Real).
 #[inline]
-pub fn real_getter(vr: u32) -> Option<RealGetter> {
-    REAL_GETTERS.get(vr as usize).copied().flatten()
+pub fn real_read(vr: u32) -> Option<RealRead> {
+    REAL_READS.get(vr as usize).copied().flatten()
 }
 
 /// The variable of a value reference of a base type.
