@@ -655,10 +655,54 @@ fn calls_from_intermediate_update_are_refused_and_fail_the_step() {
     assert!(texts.contains(&"fmi3Reset: not allowed in state intermediate update mode"));
     assert!(texts.contains(&"fmi3DoStep: not allowed in state intermediate update mode"));
     assert!(last_message(f.env).contains("a call from intermediateUpdate at t = "));
-    // The state is that of the first event, and the instance is in error.
-    approx::assert_relative_eq!(last, (2.0 / 9.81_f64).sqrt(), max_relative = 1e-12);
+    // The refused step changed nothing (the ball was at the first event when the call
+    // failed), and the instance is in error.
+    assert_eq!(last, 0.0);
+    assert_eq!(
+        (f.get("x3"), f.get("v3"), f.get_int("n_impacts")),
+        (1.0, 0.0, 0)
+    );
     assert_eq!(unsafe { fmi3EnterEventMode(f.c) }, ERROR);
     assert!(last_message(f.env).contains("not allowed in state error"));
+}
+
+/// A step in segments (intermediateUpdate, no early return) whose later segment is
+/// discarded leaves the instance as it was before the call, as fmi3Discard says, though
+/// the first segment went through an impact (a fuzzing finding: the state was left at
+/// the separation).
+#[test]
+fn a_step_discarded_after_an_event_changes_nothing() {
+    let f = Fmu::with(Flags {
+        event_mode: false,
+        early_return: false,
+        update: Some(record_update),
+    });
+    f.init();
+    // The default impact under an outward force: the contact ends within the step, then
+    // the flight over 1e300 s overflows, so the step is discarded.
+    f.set("F3_ext", 3e5);
+    let before: Vec<f64> = ["x1", "x3", "v1", "v3", "R_et_last", "E_dissipated"]
+        .iter()
+        .map(|n| f.get(n))
+        .collect();
+    let (st, _, early, last) = f.step(0.0, 1e300);
+    assert_eq!(st, DISCARD, "{}", last_message(f.env));
+    assert!(!early);
+    let calls = UPDATES
+        .lock()
+        .unwrap()
+        .iter()
+        .filter(|u| u.0 == f.env)
+        .count();
+    assert!(calls >= 1, "the first segment ended at an event");
+    assert_eq!(last, 0.0);
+    let after: Vec<f64> = ["x1", "x3", "v1", "v3", "R_et_last", "E_dissipated"]
+        .iter()
+        .map(|n| f.get(n))
+        .collect();
+    assert_eq!(after, before);
+    assert_eq!(f.get_int("n_impacts"), 0);
+    assert!(f.get_bool("contact"));
 }
 
 /// Every function in every state an instance can reach: refused exactly where the

@@ -8,7 +8,7 @@
 
 #![allow(non_snake_case)]
 
-use super::data::FsmState;
+use super::data::{FsmState, InstanceData};
 use super::description::{COMMITTED_INSTANTIATION_TOKEN, MODEL_NAME};
 use super::error::{FmiError, Status};
 use super::ffi::{FmuState, call, fmu_state, ok, out, slice, slice_mut, string};
@@ -745,6 +745,9 @@ struct Segment {
     stop: crate::model::StopAt,
     options: Fmi3Options,
     environment: *mut c_void,
+    /// The instance's data when the step began: a step refused after a segment went
+    /// through goes back to it.
+    start: InstanceData,
 }
 
 /// # Safety
@@ -796,6 +799,7 @@ pub unsafe extern "C" fn fmi3DoStep(
             stop,
             options: i.fmi3,
             environment: i.environment,
+            start: i.data,
         });
         Ok(Status::Ok)
     });
@@ -842,6 +846,11 @@ unsafe fn step_in_segments(
             } else {
                 Ok(None)
             };
+            // A first segment refused has changed nothing; a later one has the earlier
+            // segments to undo.
+            if result.is_err() && !first {
+                i.back_to_step_start(&plan.start);
+            }
             // SAFETY: checked non-NULL above; the master's variable outlives the call.
             unsafe { *last_successful_time = i.data.time() };
             event = result?;
@@ -879,10 +888,13 @@ unsafe fn step_in_segments(
                     i.data.fsm = FsmState::StepMode;
                 }
                 if std::mem::take(&mut i.callback_failed) {
+                    i.back_to_step_start(&plan.start);
+                    // SAFETY: checked non-NULL above.
+                    unsafe { *last_successful_time = i.data.time() };
                     return Err(FmiError::InvalidArgument {
                         function: F,
                         message: format!(
-                            "a call from intermediateUpdate at t = {time} failed (logged before this); the step stops at that time"
+                            "a call from intermediateUpdate at t = {time} failed (logged before this); the step is refused and the instance left at its start"
                         ),
                     });
                 }

@@ -3,6 +3,7 @@
 //! same instance, table and data as FMI 2.0's.
 
 use super::data::FsmState::*;
+use super::data::InstanceData;
 use super::error::{FmiError, Status};
 use super::instance::{Instance, mask3};
 use super::variables::ApiType;
@@ -18,6 +19,17 @@ pub struct DiscreteUpdate {
 }
 
 impl Instance {
+    /// Back to `start`, the data a step in segments began from, when a later segment or
+    /// the check after intermediateUpdate refuses the step: fmi3Discard leaves "the FMU in
+    /// the same state as before the call", and an fmi3Error here does the same. The state
+    /// machine and the step status are the refusal's.
+    pub(super) fn back_to_step_start(&mut self, start: &InstanceData) {
+        let (fsm, status) = (self.data.fsm, self.data.last_step_status);
+        self.data = *start;
+        self.data.fsm = fsm;
+        self.data.last_step_status = status;
+    }
+
     pub fn enter_initialization_mode3(
         &mut self,
         tolerance: Option<f64>,
