@@ -357,12 +357,12 @@ pub struct StickPropagator {
 /// A sticking or slipping contact proved event-free for all time ahead (see `stick_step`
 /// and `prove_slip`), carried to the next steps: the exact motion from the proved state
 /// never reaches an event, and the amplitudes only decay along it, so the proof holds for
-/// the states the steps then compute, up to their rounding. The proof is made with twice the margin a step needs,
-/// and reused for at most `REUSE` steps that start exactly from the state the previous
-/// one committed, under the same force (so no one else changed the state in between):
-/// the rounding of those steps moves the amplitudes by about `REUSE * 8 * 2^-53 * (1 +
-/// w0/w_d)` of the terms the margin is relative to, far inside the margin's other half
-/// for `w0/w_d <= 1000` (checked when the proof is made).
+/// the states the steps then compute, up to their rounding. The proof is made with twice
+/// the margin a step needs, and reused for at most `REUSE` steps that start exactly from
+/// the state the previous one committed, under the same force (so no one else changed
+/// the state in between): the rounding of those steps moves the amplitudes by about
+/// `REUSE * 8 * 2^-53 * (1 + w0/w_d)` of the terms the margin is relative to, far inside
+/// the margin's other half for `w0/w_d <= 1000` (checked when the proof is made).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CarriedProof {
     /// Steps that may still reuse the proof (0: none).
