@@ -1156,3 +1156,45 @@ fn carried_slip_proofs_equal_the_general_path() {
     }
     counts.check("slip", 50_000);
 }
+
+/// One step many binades longer than the flight before a touch-down (9.2e77 s, a fuzzing
+/// finding) meets the plane where the height is zero: before, the touch-down came out
+/// 23 s late, 5.8 m deep, and the impact threw the mass off at 370 m/s (R_en 1437),
+/// a million events of such impacts following. Now the first impacts restitute R_en,
+/// and the step ends as any contact step over more than 10^7 periods does: refused,
+/// the state kept.
+#[test]
+fn a_touchdown_in_an_enormous_step_is_where_the_height_is_zero() {
+    let (x3, v3, a3) = (2.4823181427958, 0.24061449506579902, -0.0005098038889723378);
+    let start = [3.381591571205443, x3];
+    let velocity = [0.3315685381182301, v3];
+    let mut m = ContactModel::new(Parameters::default(), start, velocity).unwrap();
+    let before = *m.state();
+    let mut events = Vec::new();
+    let result = m.advance(9.189387346053997e77, [0.0, a3], &mut |e| events.push(*e));
+    assert!(
+        matches!(result, Err(StepError::TooManyPeriods { .. })),
+        "{result:?}"
+    );
+    assert_eq!(*m.state(), before, "a refused step keeps the state");
+    // The flight's closed form: x3 + v3 t + a3 t^2 / 2 = 0 on the way down.
+    let root = (-v3 - (v3 * v3 - 2.0 * a3 * x3).sqrt()) / a3;
+    let Some(Event::Touchdown { time, .. }) = events.first() else {
+        panic!("a touch-down first: {events:?}")
+    };
+    assert_relative_eq!(*time, root, max_relative = 1e-12);
+    let ratios: Vec<f64> = events
+        .iter()
+        .filter_map(|e| match e {
+            Event::Separation { record, .. } => Some(record.normal_ratio),
+            _ => None,
+        })
+        .collect();
+    assert!(ratios.len() >= 2, "{events:?}");
+    let r_en = Parameters::default().normal_restitution;
+    // Under the small pressing force each bounce restitutes a little less than R_en.
+    assert!(
+        ratios.iter().all(|&r| r > 0.5 * r_en && r <= r_en),
+        "{ratios:?}"
+    );
+}

@@ -485,6 +485,21 @@ impl Signal {
                 mid
             };
         }
+        // Newton only halves its distance to a root far below a wide bracket (a step of
+        // 1e77 s with the touch-down at 954 s needs some 250 halvings): finish by
+        // bisection, so that the crossing is always the root to a few ulps. Each halving is
+        // sure, and two doubles are at most about 2,100 halvings apart.
+        while b - a > 4.0 * (b.next_up() - b) {
+            let mid = 0.5 * a + 0.5 * b;
+            if mid <= a || mid >= b {
+                break;
+            }
+            if self.eval(mid) > 0.0 {
+                a = mid;
+            } else {
+                b = mid;
+            }
+        }
         b
     }
 }
@@ -588,5 +603,26 @@ mod tests {
                 .first_crossing(0.0, 2.0)
                 .is_some_and(|t| (t - 1.0).abs() < 1e-15)
         );
+    }
+
+    /// A crossing near the start of a horizon many binades longer (a fuzzing finding: a
+    /// flight's touch-down at 954 s in a step of 9.2e77 s came out at 977 s, 5.8 m deep,
+    /// because Newton ran out of iterations halving its way down) is the root to a few
+    /// ulps, whatever the horizon; each crossing is where f turns from > 0 to <= 0.
+    #[test]
+    fn a_crossing_far_below_the_horizon_is_the_root() {
+        let (x3, v3, a) = (2.4823181427958, 0.24061449506579902, -0.0005098038889723378);
+        let f = Signal::quadratic(x3, v3, 0.5 * a);
+        // The root where the height falls through zero, from the stable formula.
+        let root = (-v3 - (v3 * v3 - 2.0 * a * x3).sqrt()) / a;
+        for horizon in [2000.0, 1e20, 1e77, 9.189387346053997e77, 1e300] {
+            let t = f.first_crossing(0.0, horizon).expect("a crossing");
+            let ulp = t.next_up() - t;
+            assert!(
+                f.eval(t) <= 0.0 && f.eval(t - 4.0 * ulp) > 0.0,
+                "{horizon}: {t}"
+            );
+            approx::assert_relative_eq!(t, root, max_relative = 1e-13);
+        }
     }
 }
