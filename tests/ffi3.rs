@@ -681,10 +681,13 @@ fn a_step_discarded_after_an_event_changes_nothing() {
     // The default impact under an outward force: the contact ends within the step, then
     // the flight over 1e300 s overflows, so the step is discarded.
     f.set("F3_ext", 3e5);
-    let before: Vec<f64> = ["x1", "x3", "v1", "v3", "R_et_last", "E_dissipated"]
-        .iter()
-        .map(|n| f.get(n))
-        .collect();
+    let outputs = || -> Vec<f64> {
+        ["x1", "x3", "v1", "v3", "R_et_last", "E_dissipated"]
+            .iter()
+            .map(|n| f.get(n))
+            .collect()
+    };
+    let before = outputs();
     let (st, _, early, last) = f.step(0.0, 1e300);
     assert_eq!(st, DISCARD, "{}", last_message(f.env));
     assert!(!early);
@@ -696,11 +699,7 @@ fn a_step_discarded_after_an_event_changes_nothing() {
         .count();
     assert!(calls >= 1, "the first segment ended at an event");
     assert_eq!(last, 0.0);
-    let after: Vec<f64> = ["x1", "x3", "v1", "v3", "R_et_last", "E_dissipated"]
-        .iter()
-        .map(|n| f.get(n))
-        .collect();
-    assert_eq!(after, before);
+    assert_eq!(outputs(), before);
     assert_eq!(f.get_int("n_impacts"), 0);
     assert!(f.get_bool("contact"));
 }
