@@ -14,6 +14,7 @@ use super::error::{FmiError, Status};
 use super::ffi::{FmuState, call, fmu_state, ok, out, slice, slice_mut, string};
 use super::instance::{Fmi3Options, Instance, IntermediateUpdate3, LogMessage3, mask3};
 use super::variables::ApiType;
+use crate::model::contact::is_finite;
 use std::ffi::{CString, c_char, c_int, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
@@ -841,10 +842,13 @@ unsafe fn step_in_segments(
             } else {
                 plan.target_model_time - i.data.model.state().time
             };
-            let result = if h > 0.0 {
+            let result = if !(h > 0.0) {
+                Ok(None)
+            } else if is_finite(h) {
                 i.advance_segment(F, h, plan.stop)
             } else {
-                Ok(None)
+                // The step's end overflowed: the general path refuses such an h.
+                i.advance_general_segment(F, h, plan.stop)
             };
             // A first segment refused has changed nothing; a later one has the earlier
             // segments to undo.

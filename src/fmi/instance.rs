@@ -701,10 +701,11 @@ impl Instance {
         let n = vrs.len();
         if n <= FEW && out.len() == n {
             let mut values = [0.0; FEW];
+            let stored = variables::StoredReal::gather(&self.data);
             for (value, &vr) in values[..n].iter_mut().zip(vrs) {
                 *value = variables::real_read(vr)
                     .ok_or_else(|| unknown(vr))?
-                    .read(&self.data);
+                    .read_with(&self.data, &stored);
             }
             out.copy_from_slice(&values[..n]);
             return Ok(());
@@ -961,9 +962,9 @@ impl Instance {
         Ok(())
     }
 
-    /// Advances by `h`, or to the first event `stop` names: `Some(FMU time)` of that
-    /// event. A failure restores the state of the segment's start (the last successful
-    /// time) and is a discard.
+    /// Advances by `h` (positive and finite, as `check_step` requires), or to the first
+    /// event `stop` names: `Some(FMU time)` of that event. A failure restores the state
+    /// of the segment's start (the last successful time) and is a discard.
     #[inline(always)]
     pub(super) fn advance_segment(
         &mut self,
@@ -972,7 +973,12 @@ impl Instance {
         stop: StopAt,
     ) -> Result<Option<f64>, FmiError> {
         // A fast step has no event within it: no event sink to build, no stop to make.
-        if self.data.model.try_fast_step(h, self.data.input_force) {
+        // `check_step` has refused an h that is not positive and finite.
+        if self
+            .data
+            .model
+            .try_fast_step_of_valid_h(h, self.data.input_force)
+        {
             self.step_succeeded();
             return Ok(None);
         }
@@ -988,7 +994,7 @@ impl Instance {
 
     /// `advance_segment` on the core's general path, with the event sink that logs.
     #[inline(never)]
-    fn advance_general_segment(
+    pub(super) fn advance_general_segment(
         &mut self,
         function: &'static str,
         h: f64,

@@ -112,6 +112,26 @@ pub enum Access {
     },
 }
 
+impl Access {
+    /// A Real computed by `get` whenever it is read, and read-only.
+    const fn computed(get: fn(&InstanceData) -> f64) -> Access {
+        Access::Real {
+            get,
+            set: None,
+            stored: None,
+        }
+    }
+
+    /// A Real read by `get` and written by `set`, not one of the stored states.
+    const fn settable(get: fn(&InstanceData) -> f64, set: fn(&mut InstanceData, f64)) -> Access {
+        Access::Real {
+            get,
+            set: Some(set),
+            stored: None,
+        }
+    }
+}
+
 /// FMI base types (value references are unique within each).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum BaseType {
@@ -248,11 +268,7 @@ macro_rules! real_param {
             unit: $unit,
             display_unit: None,
             range: Some($range),
-            access: Access::Real {
-                stored: None,
-                get: |d| d.params.$field,
-                set: Some(|d, v| d.params.$field = v),
-            },
+            access: Access::settable(|d| d.params.$field, |d, v| d.params.$field = v),
         }
     };
 }
@@ -324,15 +340,14 @@ macro_rules! input {
             unit: Some("N"),
             display_unit: None,
             range: Some(Range::closed(f64::NEG_INFINITY, f64::INFINITY)),
-            access: Access::Real {
-                stored: None,
-                get: |d| d.input_force[$idx],
-                // The model sees the new force from the next step on (and in its outputs).
-                set: Some(|d, v| {
+            // The model sees the new force from the next step on (and in its outputs).
+            access: Access::settable(
+                |d| d.input_force[$idx],
+                |d, v| {
                     d.input_force[$idx] = v;
                     d.model.state.external_force[$idx] = v
-                }),
-            },
+                },
+            ),
         }
     };
 }
@@ -377,11 +392,7 @@ const TABLE: &[Variable] = &[
         unit: Some("s"),
         display_unit: None,
         range: None,
-        access: Access::Real {
-            stored: None,
-            get: |d| d.time(),
-            set: None,
-        },
+        access: Access::computed(|d| d.time()),
     },
     real_param!(
         "m",
@@ -621,11 +632,7 @@ const TABLE: &[Variable] = &[
         Continuous,
         Some("N"),
         "normal contact force on the mass (+x3)",
-        Access::Real {
-            stored: None,
-            get: |d| d.model.contact_forces().normal(),
-            set: None
-        }
+        Access::computed(|d| d.model.contact_forces().normal())
     ),
     output!(
         "F_t",
@@ -633,11 +640,7 @@ const TABLE: &[Variable] = &[
         Continuous,
         Some("N"),
         "tangential contact force on the mass (+x1)",
-        Access::Real {
-            stored: None,
-            get: |d| d.model.contact_forces().tangential(),
-            set: None
-        }
+        Access::computed(|d| d.model.contact_forces().tangential())
     ),
     output!(
         "e_n",
@@ -645,11 +648,7 @@ const TABLE: &[Variable] = &[
         Continuous,
         Some("N"),
         "normal spring force on the mass (+x3)",
-        Access::Real {
-            stored: None,
-            get: |d| d.model.contact_forces().normal_spring,
-            set: None
-        }
+        Access::computed(|d| d.model.contact_forces().normal_spring)
     ),
     output!(
         "d_n",
@@ -657,11 +656,7 @@ const TABLE: &[Variable] = &[
         Continuous,
         Some("N"),
         "normal dashpot force on the mass (+x3)",
-        Access::Real {
-            stored: None,
-            get: |d| d.model.contact_forces().normal_dashpot,
-            set: None
-        }
+        Access::computed(|d| d.model.contact_forces().normal_dashpot)
     ),
     output!(
         "e_t",
@@ -669,11 +664,7 @@ const TABLE: &[Variable] = &[
         Continuous,
         Some("N"),
         "tangential spring force on the mass (+x1)",
-        Access::Real {
-            stored: None,
-            get: |d| d.model.contact_forces().tangential_spring,
-            set: None
-        }
+        Access::computed(|d| d.model.contact_forces().tangential_spring)
     ),
     output!(
         "d_t",
@@ -681,11 +672,7 @@ const TABLE: &[Variable] = &[
         Continuous,
         Some("N"),
         "tangential dashpot force on the mass (+x1)",
-        Access::Real {
-            stored: None,
-            get: |d| d.model.contact_forces().tangential_dashpot,
-            set: None
-        }
+        Access::computed(|d| d.model.contact_forces().tangential_dashpot)
     ),
     output!(
         "n_impacts",
@@ -703,11 +690,7 @@ const TABLE: &[Variable] = &[
         Discrete,
         Some("1"),
         "last impact's normal ratio -v3_out/v3_in",
-        Access::Real {
-            stored: None,
-            get: |d| d.model.state().last_impact.normal_ratio,
-            set: None
-        }
+        Access::computed(|d| d.model.state().last_impact.normal_ratio)
     ),
     output!(
         "R_et_last",
@@ -715,11 +698,7 @@ const TABLE: &[Variable] = &[
         Discrete,
         Some("1"),
         "last impact's tangential ratio v1_out/v1_in (< 0: rebound toward the incident side)",
-        Access::Real {
-            stored: None,
-            get: |d| d.model.state().last_impact.tangential_ratio,
-            set: None
-        }
+        Access::computed(|d| d.model.state().last_impact.tangential_ratio)
     ),
     Variable {
         display_unit: Some("deg"),
@@ -729,11 +708,7 @@ const TABLE: &[Variable] = &[
             Discrete,
             Some("rad"),
             "last impact's incidence angle from the normal",
-            Access::Real {
-                stored: None,
-                get: |d| d.model.state().last_impact.incidence_angle,
-                set: None
-            }
+            Access::computed(|d| d.model.state().last_impact.incidence_angle)
         )
     },
     Variable {
@@ -744,11 +719,7 @@ const TABLE: &[Variable] = &[
             Discrete,
             Some("rad"),
             "last impact's reflection angle from the normal (< 0: toward the incident side)",
-            Access::Real {
-                stored: None,
-                get: |d| d.model.state().last_impact.reflection_angle,
-                set: None
-            }
+            Access::computed(|d| d.model.state().last_impact.reflection_angle)
         )
     },
     output!(
@@ -757,11 +728,7 @@ const TABLE: &[Variable] = &[
         Discrete,
         Some("s"),
         "last impact's contact duration",
-        Access::Real {
-            stored: None,
-            get: |d| d.model.state().last_impact.duration,
-            set: None
-        }
+        Access::computed(|d| d.model.state().last_impact.duration)
     ),
     output!(
         "E_dissipated",
@@ -769,11 +736,7 @@ const TABLE: &[Variable] = &[
         Continuous,
         Some("J"),
         "mechanical energy dissipated since the start (external work accounted for)",
-        Access::Real {
-            stored: None,
-            get: |d| d.model.energy_dissipated(),
-            set: None
-        }
+        Access::computed(|d| d.model.energy_dissipated())
     ),
     output!(
         "zeta_t_impact",
@@ -781,11 +744,7 @@ const TABLE: &[Variable] = &[
         Discrete,
         Some("1"),
         "tangential damping ratio in use (changes per impact under rule rigid_body_per_impact)",
-        Access::Real {
-            stored: None,
-            get: |d| d.model.state().tangential_damping_ratio,
-            set: None
-        }
+        Access::computed(|d| d.model.state().tangential_damping_ratio)
     ),
     output!(
         "phase",
@@ -800,88 +759,56 @@ const TABLE: &[Variable] = &[
         60,
         Some("1"),
         "normal damping ratio from R_en: eq. (1)/(15), or the force-zero restitution inverted (separation = force, normal_damping = restitution)",
-        Access::Real {
-            stored: None,
-            get: |d| d.derived.normal_zeta,
-            set: None
-        }
+        Access::computed(|d| d.derived.normal_zeta)
     ),
     calculated!(
         "zeta_t_used",
         61,
         Some("1"),
         "tangential damping ratio chosen by the rule at initialization",
-        Access::Real {
-            stored: None,
-            get: |d| d.derived.tangential_zeta,
-            set: None
-        }
+        Access::computed(|d| d.derived.tangential_zeta)
     ),
     calculated!(
         "eta_n",
         62,
         Some("N.s/m"),
         "normal damping coefficient, eq. (1)",
-        Access::Real {
-            stored: None,
-            get: |d| d.derived.normal_damping,
-            set: None
-        }
+        Access::computed(|d| d.derived.normal_damping)
     ),
     calculated!(
         "eta_t",
         63,
         Some("N.s/m"),
         "tangential damping coefficient zeta_t_used * 2 sqrt(m k_t)",
-        Access::Real {
-            stored: None,
-            get: |d| d.derived.tangential_damping,
-            set: None
-        }
+        Access::computed(|d| d.derived.tangential_damping)
     ),
     calculated!(
         "t_c",
         64,
         Some("s"),
         "contact time of an impact without gravity: pi/omega_dn (eq. 12) under overlap, omega_dn t_f/omega_dn at the force-zero end",
-        Access::Real {
-            stored: None,
-            get: |d| d.derived.contact_time,
-            set: None
-        }
+        Access::computed(|d| d.derived.contact_time)
     ),
     calculated!(
         "w",
         65,
         Some("1"),
         "frequency ratio w = omega_dt t_c/pi (omega_dt/omega_dn under overlap)",
-        Access::Real {
-            stored: None,
-            get: |d| d.derived.frequency_ratio,
-            set: None
-        }
+        Access::computed(|d| d.derived.frequency_ratio)
     ),
     calculated!(
         "R_et_stick",
         66,
         Some("1"),
         "sticking tangential ratio of eq. (19) at the end of contact in use",
-        Access::Real {
-            stored: None,
-            get: |d| d.derived.sticking_ratio,
-            set: None
-        }
+        Access::computed(|d| d.derived.sticking_ratio)
     ),
     calculated!(
         "f_22",
         67,
         Some("1"),
         "f(zeta_n, zeta_t) of eq. (22) with w = omega_dt t_c/pi; its limit +inf at zeta_t = 0 is given as the largest double",
-        Access::Real {
-            stored: None,
-            get: |d| d.derived.table_function,
-            set: None
-        }
+        Access::computed(|d| d.derived.table_function)
     ),
     calculated!(
         "region",
@@ -923,8 +850,8 @@ pub type RealGetter = fn(&InstanceData) -> f64;
 /// the state's (x1, x3) position or (v1, v3) velocity, and which of the pair.
 #[derive(Clone, Copy)]
 pub struct StoredReal {
-    velocity: bool,
-    axis: Axis,
+    /// Its place in `StoredReal::gather`'s array: x1, x3, v1, v3.
+    index: u8,
 }
 
 /// Which of a state pair's components: along the plane or along its normal.
@@ -936,72 +863,105 @@ pub enum Axis {
 
 impl StoredReal {
     pub const fn position(axis: Axis) -> StoredReal {
-        StoredReal {
-            velocity: false,
-            axis,
-        }
+        StoredReal { index: axis as u8 }
     }
 
     pub const fn velocity(axis: Axis) -> StoredReal {
         StoredReal {
-            velocity: true,
-            axis,
+            index: 2 + axis as u8,
         }
+    }
+
+    /// The four stored values, x1, x3, v1, v3: gathered once for a read of several.
+    #[inline(always)]
+    pub fn gather(data: &InstanceData) -> [f64; 4] {
+        let s = &data.model.state;
+        [s.position[0], s.position[1], s.velocity[0], s.velocity[1]]
+    }
+
+    /// This value, from the gathered four.
+    #[inline(always)]
+    pub fn pick(self, stored: &[f64; 4]) -> f64 {
+        stored[usize::from(self.index & 3)]
     }
 
     /// The value stored there.
     #[inline(always)]
     pub fn read(self, data: &InstanceData) -> f64 {
-        let state = &data.model.state;
-        let pair = if self.velocity {
-            &state.velocity
-        } else {
-            &state.position
-        };
-        pair[self.axis as usize]
+        self.pick(&Self::gather(data))
     }
 }
 
 /// How the per-step read reaches a Real value reference: a load for a stored value, else
-/// a call.
+/// a call of its getter.
 #[derive(Clone, Copy)]
-pub enum RealRead {
-    Stored(StoredReal),
-    Computed(RealGetter),
+pub struct RealRead {
+    /// `READ_*`, or the stored value's place in `StoredReal::gather`'s array.
+    code: u8,
+    /// The value reference (below `MAX_VR`), for the getter.
+    vr: u8,
 }
+
+/// `RealRead::code` of a Real computed by its getter.
+const READ_COMPUTED: u8 = 4;
+/// `RealRead::code` of a value reference that is not a Real's.
+const READ_NONE: u8 = 5;
 
 impl RealRead {
     #[inline(always)]
     pub fn read(self, data: &InstanceData) -> f64 {
-        match self {
-            RealRead::Stored(place) => place.read(data),
-            RealRead::Computed(get) => get(data),
+        self.read_with(data, &StoredReal::gather(data))
+    }
+
+    /// `read` with the stored values gathered (`StoredReal::gather`).
+    #[inline(always)]
+    pub fn read_with(self, data: &InstanceData, stored: &[f64; 4]) -> f64 {
+        if self.code < READ_COMPUTED {
+            stored[usize::from(self.code & 3)]
+        } else {
+            REAL_GETTERS[usize::from(self.vr) % MAX_VR](data)
         }
     }
 }
 
-/// Each Real variable's read by value reference, derived from the table at compile time:
+/// Each value reference's `RealRead::code`, derived from the table at compile time:
 /// fmi2GetReal and fmi3GetFloat64, the calls a master makes every step, reach a state in
-/// one load and any other value in one call.
-static REAL_READS: [Option<RealRead>; MAX_VR] = {
-    let mut reads: [Option<RealRead>; MAX_VR] = [None; MAX_VR];
+/// one load and any other value in one call, through a table of one byte a reference.
+static REAL_CODES: [u8; MAX_VR] = {
+    let mut codes = [READ_NONE; MAX_VR];
     let mut i = 0;
     while i < TABLE.len() {
-        if let Access::Real { get, stored, .. } = TABLE[i].access {
-            reads[TABLE[i].vr as usize] = Some(match stored {
-                Some(place) => RealRead::Stored(place),
-                None => RealRead::Computed(get),
-            });
+        if let Access::Real { stored, .. } = TABLE[i].access {
+            codes[TABLE[i].vr as usize] = match stored {
+                Some(place) => place.index,
+                None => READ_COMPUTED,
+            };
         }
         i += 1;
     }
-    reads
+    codes
+};
+
+/// Each Real's getter by value reference (NaN for the others, which `REAL_CODES` names
+/// as none).
+static REAL_GETTERS: [RealGetter; MAX_VR] = {
+    let mut getters: [RealGetter; MAX_VR] = [|_| f64::NAN; MAX_VR];
+    let mut i = 0;
+    while i < TABLE.len() {
+        if let Access::Real { get, .. } = TABLE[i].access {
+            getters[TABLE[i].vr as usize] = get;
+        }
+        i += 1;
+    }
+    getters
 };
 
 /// The read of a Real value reference (`None`: not a Real).
-#[inline]
+#[inline(always)]
 pub fn real_read(vr: u32) -> Option<RealRead> {
-    REAL_READS.get(vr as usize).copied().flatten()
+    let code = *REAL_CODES.get(vr as usize)?;
+    // Below MAX_VR (128), so the reference fits the byte.
+    (code != READ_NONE).then_some(RealRead { code, vr: vr as u8 })
 }
 
 /// The variable of a value reference of a base type.

@@ -436,13 +436,17 @@ impl ContactModel {
     /// builds its event sink only when the step needs one.
     #[inline]
     pub fn try_fast_step(&mut self, h: f64, force: [f64; 2]) -> bool {
+        h > 0.0 && is_finite(h) && self.try_fast_step_of_valid_h(h, force)
+    }
+
+    /// `try_fast_step` for a caller that has already refused any `h` that is not
+    /// positive and finite (the FMI layer does, before every step).
+    #[inline]
+    pub(crate) fn try_fast_step_of_valid_h(&mut self, h: f64, force: [f64; 2]) -> bool {
+        debug_assert!(h > 0.0 && is_finite(h));
         // A fast step changes nothing unless it is taken whole (`exact::commit`); it
         // refuses a non-finite force itself, where the force's terms are cached.
-        if h > 0.0
-            && is_finite(h)
-            && self.params.integrator == Integrator::Exact
-            && super::exact::fast_step(self, h, force)
-        {
+        if self.params.integrator == Integrator::Exact && super::exact::fast_step(self, h, force) {
             self.state.external_force = force;
             return true;
         }
