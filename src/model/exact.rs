@@ -199,25 +199,74 @@ fn slip_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     if model.state.phase != Phase::Slip || !model.dynamics.friction.is_finite() {
         return false;
     }
+    // The common step: force, maps and a carried proof all as the last step left them.
+    // It makes no call, so no value is kept in memory around one.
+    let (p, s) = (&model.stick_propagator, &model.state);
+    let start = [
+        s.position[1],
+        s.velocity[1],
+        s.velocity[0],
+        s.slip_direction * h,
+    ];
+    if cache_holds(p, force, h)
+        && p.slip_proof.remaining > 0
+        && same_start(p.slip_proof.from, start)
+    {
+        let remaining = p.slip_proof.remaining - 1;
+        return slip_advance(model, h, force, remaining);
+    }
+    slip_step_proving(model, h, force)
+}
+
+/// Whether the cache was made for this force and step size.
+#[inline(always)]
+fn cache_holds(p: &StickPropagator, force: [f64; 2], h: f64) -> bool {
+    // `&`, not `&&`: one branch for the three comparisons.
+    (p.force.force[0] == force[0]) & (p.force.force[1] == force[1]) & (p.h == h)
+}
+
+/// Whether a carried proof's state is `start`, as `==` on the arrays, in one branch.
+#[inline(always)]
+fn same_start(from: [f64; 4], start: [f64; 4]) -> bool {
+    (from[0] == start[0]) & (from[1] == start[1]) & (from[2] == start[2]) & (from[3] == start[3])
+}
+
+/// `slip_step` when the force's terms or the maps are to be computed or a proof made.
+#[inline(never)]
+fn slip_step_proving(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     let Some(terms) = cached_force_terms(model, force) else {
         return false;
     };
     let s = &model.state;
+    let (y0, v0) = (s.position[1] - terms.normal_equilibrium, s.velocity[1]);
+    // The direction rides on h's sign: a proof holds for one step size and direction.
+    let start = [
+        s.position[1],
+        s.velocity[1],
+        s.velocity[0],
+        s.slip_direction * h,
+    ];
+    let proof = model.stick_propagator.slip_proof;
+    let Some(remaining) = proof.carry_or_prove(start, || prove_slip(model, h, [y0, v0])) else {
+        return false;
+    };
+    cached_maps(model, h);
+    slip_advance(model, h, force, remaining)
+}
+
+/// The closed-form slip step from the caches (fresh for `force` and `h`), and the proof
+/// left for `remaining` more steps.
+#[inline(always)]
+fn slip_advance(model: &mut ContactModel, h: f64, force: [f64; 2], remaining: u32) -> bool {
+    let (p, s) = (&model.stick_propagator, &model.state);
+    let terms = &p.force;
     let x3_eq = terms.normal_equilibrium;
     let (y0, v0) = (s.position[1] - x3_eq, s.velocity[1]);
     let sign = s.slip_direction;
-    // The direction rides on h's sign: a proof holds for one step size and direction.
-    let start = [s.position[1], s.velocity[1], s.velocity[0], sign * h];
-    let proof = model.stick_propagator.slip_proof;
-    let Some(remaining) = proof.carry_or_prove(start, || prove_slip(model, &terms, h, [y0, v0]))
-    else {
-        return false;
-    };
-    let (pn, _) = cached_maps(model, h);
-    let [c0, c1, d0, d1] = model.stick_propagator.normal_integrals;
+    let pn = p.normal;
+    let [c0, c1, d0, d1] = p.normal_integrals;
     let a = terms.acceleration;
     let q = sign * terms.cap_acceleration;
-    let s = &model.state;
     let y_h = pn[0] * y0 + pn[1] * v0;
     let v_h = pn[2] * y0 + pn[3] * v0;
     let int_y = c0 * y0 + c1 * v0;
@@ -230,14 +279,8 @@ fn slip_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
         + q * (0.5 * x3_eq * h * h + int_int_y);
     let work =
         s.external_work + (force[0] * (x1 - s.position[0]) + force[1] * (x3 - s.position[1]));
-    if !commit(
-        model,
-        h,
-        [x1, x3],
-        [v1, v_h],
-        -sign * terms.cap_ratio * x3,
-        work,
-    ) {
+    let spring = -sign * terms.cap_ratio * x3;
+    if !commit(model, h, [x1, x3], [v1, v_h], spring, work) {
         return false;
     }
     model.stick_propagator.slip_proof = CarriedProof {
@@ -257,12 +300,10 @@ fn slip_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
 /// acceleration is required to clear zero by the margin too. Out of line: a carried proof
 /// skips it.
 #[inline(never)]
-fn prove_slip(
-    model: &ContactModel,
-    terms: &ForceTerms,
-    h: f64,
-    [y0, v0]: [f64; 2],
-) -> Option<bool> {
+fn prove_slip(model: &ContactModel, h: f64, [y0, v0]: [f64; 2]) -> Option<bool> {
+    // The cache is fresh (`cached_force_terms`); read there, the caller's copy of the
+    // terms needs no place in memory.
+    let terms = &model.stick_propagator.force;
     let d = &model.dynamics;
     let s = &model.state;
     let n = &d.normal;
@@ -491,14 +532,33 @@ fn stick_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     if model.state.phase != Phase::Stick {
         return false;
     }
+    // The common step, as in `slip_step`: everything cached, no call.
+    let (p, s) = (&model.stick_propagator, &model.state);
+    let start = [
+        s.position[1],
+        s.velocity[1],
+        s.spring_elongation,
+        s.velocity[0],
+    ];
+    if cache_holds(p, force, h) && p.proof.remaining > 0 && same_start(p.proof.from, start) {
+        let remaining = p.proof.remaining - 1;
+        return stick_advance(model, h, force, remaining);
+    }
+    stick_step_proving(model, h, force)
+}
+
+/// `stick_step` when the force's terms or the maps are to be computed or a proof made.
+#[inline(never)]
+fn stick_step_proving(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     let Some(terms) = cached_force_terms(model, force) else {
         return false;
     };
     let s = &model.state;
-    let x3_eq = terms.normal_equilibrium;
-    let s_eq = terms.spring_equilibrium;
-    let (y, vy) = (s.position[1] - x3_eq, s.velocity[1]);
-    let (u, vu) = (s.spring_elongation - s_eq, s.velocity[0]);
+    let (y, vy) = (s.position[1] - terms.normal_equilibrium, s.velocity[1]);
+    let (u, vu) = (
+        s.spring_elongation - terms.spring_equilibrium,
+        s.velocity[0],
+    );
     let proof = model.stick_propagator.proof;
     let start = [
         s.position[1],
@@ -506,13 +566,23 @@ fn stick_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
         s.spring_elongation,
         s.velocity[0],
     ];
-    let Some(remaining) =
-        proof.carry_or_prove(start, || prove_stick(model, &terms, h, [y, vy, u, vu]))
+    let Some(remaining) = proof.carry_or_prove(start, || prove_stick(model, h, [y, vy, u, vu]))
     else {
         return false;
     };
-    let (pn, pt) = cached_maps(model, h);
-    let s = &model.state;
+    cached_maps(model, h);
+    stick_advance(model, h, force, remaining)
+}
+
+/// The closed-form sticking step from the caches (fresh for `force` and `h`), and the
+/// proof left for `remaining` more steps.
+#[inline(always)]
+fn stick_advance(model: &mut ContactModel, h: f64, force: [f64; 2], remaining: u32) -> bool {
+    let (p, s) = (&model.stick_propagator, &model.state);
+    let (x3_eq, s_eq) = (p.force.normal_equilibrium, p.force.spring_equilibrium);
+    let (y, vy) = (s.position[1] - x3_eq, s.velocity[1]);
+    let (u, vu) = (s.spring_elongation - s_eq, s.velocity[0]);
+    let (pn, pt) = (p.normal, p.tangential);
     let x3 = x3_eq + (pn[0] * y + pn[1] * vy);
     let v3 = pn[2] * y + pn[3] * vy;
     let spring = s_eq + (pt[0] * u + pt[1] * vu);
@@ -535,12 +605,9 @@ fn stick_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
 /// `None` if an event may occur within the step of `h`, else whether the proof holds for
 /// all time ahead with twice the margin (and may be carried to the next steps).
 #[inline]
-fn prove_stick(
-    model: &ContactModel,
-    terms: &ForceTerms,
-    h: f64,
-    [y, vy, u, vu]: [f64; 4],
-) -> Option<bool> {
+fn prove_stick(model: &ContactModel, h: f64, [y, vy, u, vu]: [f64; 4]) -> Option<bool> {
+    // As in `prove_slip`: the terms from the fresh cache.
+    let terms = &model.stick_propagator.force;
     let d = &model.dynamics;
     let (n, t) = (&d.normal, &d.tangential);
     let (x3_eq, s_eq) = (terms.normal_equilibrium, terms.spring_equilibrium);
@@ -732,27 +799,67 @@ fn free_flight(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     {
         return false;
     }
+    // The common step, as in `slip_step`: the force's terms cached and the plane clear of
+    // the step by the cheap test, with no call.
+    let cached = &model.stick_propagator.force;
+    if (cached.force[0] == force[0]) & (cached.force[1] == force[1]) {
+        let a = cached.acceleration;
+        let dx = flight_displacement(&model.state, a, h);
+        if clear_of_plane(x3, v3, a, dx) {
+            return flight_advance(model, h, force, a, dx);
+        }
+    }
+    free_flight_checking(model, h, force)
+}
+
+/// `free_flight` when the force's terms are to be computed or the closed form asked
+/// whether the mass touches down within the step.
+#[inline(never)]
+fn free_flight_checking(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
+    let [x3, v3] = [model.state.position[1], model.state.velocity[1]];
     let Some(terms) = cached_force_terms(model, force) else {
         return false;
     };
     let a = terms.acceleration;
-    let s = &mut model.state;
-    let dx = [
-        h * (s.velocity[0] + 0.5 * a[0] * h),
-        h * (v3 + 0.5 * a[1] * h),
-    ];
-    // Above the plane at both ends of the step, and the height concave or rising: its
-    // minimum over the step is at an end, so no touch-down. Otherwise ask the closed form.
-    let clear = x3 > 0.0 && x3 + dx[1] > 0.0 && (a[1] <= 0.0 || v3 >= 0.0);
-    if !clear {
+    let dx = flight_displacement(&model.state, a, h);
+    if !clear_of_plane(x3, v3, a, dx) {
         let height = super::signal::Signal::quadratic(x3, v3, 0.5 * a[1]);
         if height.heading() < 0.0 || height.first_crossing(0.0, h).is_some() {
             return false;
         }
     }
+    flight_advance(model, h, force, a, dx)
+}
+
+/// The displacement over a flight step of `h` under the acceleration `a`.
+#[inline(always)]
+fn flight_displacement(s: &super::state::State, a: [f64; 2], h: f64) -> [f64; 2] {
+    [
+        h * (s.velocity[0] + 0.5 * a[0] * h),
+        h * (s.velocity[1] + 0.5 * a[1] * h),
+    ]
+}
+
+/// Above the plane at both ends of the step, and the height concave or rising: its
+/// minimum over the step is at an end, so no touch-down (else ask the closed form).
+#[inline(always)]
+fn clear_of_plane(x3: f64, v3: f64, a: [f64; 2], dx: [f64; 2]) -> bool {
+    x3 > 0.0 && x3 + dx[1] > 0.0 && (a[1] <= 0.0 || v3 >= 0.0)
+}
+
+/// Commits the flight step of displacement `dx`.
+#[inline(always)]
+fn flight_advance(
+    model: &mut ContactModel,
+    h: f64,
+    force: [f64; 2],
+    a: [f64; 2],
+    dx: [f64; 2],
+) -> bool {
+    let s = &model.state;
     let work = s.external_work + (force[0] * dx[0] + force[1] * dx[1]);
-    let position = [s.position[0] + dx[0], x3 + dx[1]];
-    let velocity = [s.velocity[0] + a[0] * h, v3 + a[1] * h];
+    let position = [s.position[0] + dx[0], s.position[1] + dx[1]];
+    let velocity = [s.velocity[0] + a[0] * h, s.velocity[1] + a[1] * h];
     let spring = s.spring_elongation;
     commit(model, h, position, velocity, spring, work)
 }
