@@ -845,7 +845,7 @@ unsafe fn step_in_segments(
             let result = if !(h > 0.0) {
                 Ok(None)
             } else if is_finite(h) {
-                i.advance_segment(F, h, plan.stop)
+                i.advance_planned_segment(F, h, plan.stop)
             } else {
                 // The step's end overflowed: the general path refuses such an h.
                 i.advance_general_segment(F, h, plan.stop)

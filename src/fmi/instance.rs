@@ -985,6 +985,18 @@ impl Instance {
         self.advance_general_segment(function, h, stop)
     }
 
+    /// `advance_segment` for a segment of an FMI 3.0 step taken in segments: out of
+    /// line, so that the plain step's call site inlines the fast step as FMI 2.0's does.
+    #[inline(never)]
+    pub(super) fn advance_planned_segment(
+        &mut self,
+        function: &'static str,
+        h: f64,
+        stop: StopAt,
+    ) -> Result<Option<f64>, FmiError> {
+        self.advance_segment(function, h, stop)
+    }
+
     /// A step's bookkeeping once the model has taken it.
     #[inline(always)]
     fn step_succeeded(&mut self) {
