@@ -196,7 +196,8 @@ pub fn integrals_map(osc: &super::formulas::Oscillator, p: &[f64; 4], h: f64) ->
 /// next steps (`CarriedProof`, as in `stick_step`; see `prove_slip`).
 #[inline]
 fn slip_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
-    if model.state.phase != Phase::Slip || !model.dynamics.friction.is_finite() {
+    // `abs() < inf`: `is_finite` in fewer instructions.
+    if model.state.phase != Phase::Slip || !(model.dynamics.friction.abs() < f64::INFINITY) {
         return false;
     }
     // The common step: force, maps and a carried proof all as the last step left them.
@@ -336,7 +337,8 @@ fn prove_slip(model: &ContactModel, h: f64, [y0, v0]: [f64; 2]) -> Option<bool> 
 }
 
 /// Writes a fast step's result when the model's finiteness check would accept it at
-/// once (every value below the finite limit, where each term of the energy is finite);
+/// once (every value below the finite limit, where each term of the energy is finite;
+/// checked here on their sum);
 /// `false` leaves the state as it was, and the general path then takes the step (and
 /// refuses it if it overflows). So a fast step needs no copy of the state to undo.
 #[inline]
@@ -348,13 +350,14 @@ fn commit(
     spring: f64,
     work: f64,
 ) -> bool {
+    // The sum below the limit puts each value below it (the sum is stricter, and a NaN
+    // or infinity fails it): one comparison for five. A state refused here only by the
+    // sum, absurdly near the limit, is the general path's to step.
     let l = model.finite_limit;
-    let within = position[0].abs() < l
-        && position[1].abs() < l
-        && velocity[0].abs() < l
-        && velocity[1].abs() < l
-        && spring.abs() < l
-        && work.abs() < f64::MAX / 8.0;
+    let sum = (position[0].abs() + position[1].abs())
+        + (velocity[0].abs() + velocity[1].abs())
+        + spring.abs();
+    let within = sum < l && work.abs() < f64::MAX / 8.0;
     if !within {
         return false;
     }
