@@ -1057,3 +1057,108 @@ fn a_contact_that_refuses_its_events_for_ever_is_discarded() {
     assert_eq!(f.get(23), (OK, v3), "the state is kept");
     assert_eq!(f.get(0), (OK, 0.0), "at the last successful time");
 }
+
+/// The quick paths of `fmi2DoStep` and `fmi2GetReal` (the common step and the per-step
+/// read of the states, in code that makes no call) give what the full paths give, bit for
+/// bit: an instance logging every call (logAll, which always takes the full path) and one
+/// that does not, stepped alike through flight, impacts, slip and stick, with the step size
+/// and the force changed on the way; mixed and unknown references take the full path, and
+/// an unknown one leaves the output untouched.
+#[test]
+fn quick_paths_give_what_the_full_paths_give() {
+    // 10 kg on a slope (k_n = 1e6 N/m): dropped from 0.2 m onto 25 deg with phi = 0.3
+    // rad, it bounces and slips down for good (tan 0.3 < tan 25 deg); the C-ABI
+    // benchmark's steady slide down 40 deg and settling on 20 deg (phi = 0.6 rad, from
+    // the normal equilibrium), whose steps carry their proofs.
+    let start = |name: &str, log_all: bool, (theta_deg, phi, x3, v1): (f64, f64, f64, f64)| {
+        // `Fmu::new` instantiates with loggingOn, which logs every call.
+        let f = Fmu::new(name);
+        let cats = [c"logAll".as_ptr()];
+        let on = c_int::from(log_all);
+        assert_eq!(
+            unsafe { fmi2SetDebugLogging(f.c, on, 1, cats.as_ptr()) },
+            OK
+        );
+        for (vr, v) in [
+            (1, 10.0),
+            (2, 1e6),
+            (3, 3e5),
+            (4, 0.5),
+            (5, 0.3),
+            (8, phi),
+            (9, 9.81),
+            (10, theta_deg.to_radians()),
+            (20, 0.0),
+            (21, x3),
+            (22, v1),
+            (23, 0.0),
+        ] {
+            assert_eq!(f.set(vr, v), OK, "vr {vr}");
+        }
+        assert_eq!(unsafe { fmi2SetupExperiment(f.c, 0, 0.0, 0.0, 0, 0.0) }, OK);
+        assert_eq!(unsafe { fmi2EnterInitializationMode(f.c) }, OK);
+        assert_eq!(unsafe { fmi2ExitInitializationMode(f.c) }, OK);
+        f
+    };
+    let read = |f: &Fmu, vrs: &[u32]| {
+        let mut out = vec![f64::NAN; vrs.len()];
+        let status = unsafe { fmi2GetReal(f.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
+        let mut last = f64::NAN;
+        assert_eq!(unsafe { fmi2GetRealStatus(f.c, 2, &mut last) }, OK);
+        out.push(last);
+        (status, out.iter().map(|v| v.to_bits()).collect::<Vec<_>>())
+    };
+    let mut phases = std::collections::BTreeSet::new();
+    let pressed = |theta_deg: f64| -10.0 * 9.81 * f64::cos(theta_deg.to_radians()) / 1e6;
+    let scenarios = [
+        (25.0, 0.3, 0.2, 0.5),
+        (40.0, 0.6, pressed(40.0), 1.0),
+        (20.0, 0.6, pressed(20.0), 0.0),
+    ];
+    for scenario in scenarios {
+        let full = start("full paths", true, scenario);
+        let quick = start("quick paths", false, scenario);
+        let mut t = 0.0;
+        for k in 0..6000 {
+            let h = if k % 1000 < 500 { 1e-4 } else { 3e-4 };
+            if k == 3000 {
+                // A push along the slope: the force's terms and the proofs are made again.
+                for f in [&full, &quick] {
+                    assert_eq!(f.set(30, 5.0), OK);
+                }
+            }
+            assert_eq!(full.step(t, h), OK);
+            assert_eq!(quick.step(t, h), OK);
+            t += h;
+            for vrs in [&[20, 21, 22, 23][..], &[23, 20], &[20, 42, 21], &[0, 54]] {
+                assert_eq!(read(&full, vrs), read(&quick, vrs), "step {k}, {vrs:?}");
+            }
+            let mut phase = null();
+            assert_eq!(unsafe { fmi2GetString(quick.c, &56, 1, &mut phase) }, OK);
+            phases.insert(
+                unsafe { CStr::from_ptr(phase) }
+                    .to_string_lossy()
+                    .into_owned(),
+            );
+        }
+        // A step at the wrong time takes the full path and is refused with its message.
+        assert_eq!(quick.step(t + 1.0, 1e-4), ERROR);
+        assert!(last_message("quick paths").contains("currentCommunicationPoint"));
+    }
+    assert!(
+        ["flight", "slip", "stick"]
+            .iter()
+            .all(|p| phases.contains(*p)),
+        "{phases:?}"
+    );
+    // An unknown reference among stored ones: refused, the output untouched.
+    let fresh = start("quick paths, a fresh instance", false, scenarios[0]);
+    let mut out = [7.0; 3];
+    let vrs = [20, 99, 21];
+    assert_eq!(
+        unsafe { fmi2GetReal(fresh.c, vrs.as_ptr(), 3, out.as_mut_ptr()) },
+        ERROR
+    );
+    assert_eq!(out, [7.0; 3]);
+    assert!(last_message("quick paths, a fresh instance").contains("99"));
+}

@@ -67,6 +67,43 @@ pub(super) fn call(
     }
 }
 
+/// The instance behind `c` for a call's quick path, which makes no call and logs
+/// nothing: non-NULL, and not logging every call. `None` sends the call down its full
+/// path, through `call`, which decides every case the quick path does not take.
+#[inline(always)]
+pub(super) unsafe fn quiet<'a>(c: Component) -> Option<&'a mut Instance> {
+    // SAFETY: as in `call`.
+    let instance = unsafe { (c as *mut Instance).as_mut() }?;
+    (!instance.log.all).then_some(instance)
+}
+
+/// The quick path of a per-step read of Reals (`Instance::quick_read`): `true` when it
+/// wrote every value, `false` having written nothing. No panic can come of it (a read of
+/// table entries and state fields), so it runs outside `call`'s catch.
+#[inline(always)]
+pub(super) unsafe fn quick_read(
+    c: Component,
+    allowed: u32,
+    vr: *const u32,
+    nvr: usize,
+    value: *mut f64,
+) -> bool {
+    let Some(i) = (unsafe { quiet(c) }) else {
+        return false;
+    };
+    if nvr == 0 || vr.is_null() || value.is_null() {
+        return false;
+    }
+    // SAFETY: as in `slice` and `slice_mut` (the master passes arrays of nvr elements).
+    let (vrs, out) = unsafe {
+        (
+            std::slice::from_raw_parts(vr, nvr),
+            std::slice::from_raw_parts_mut(value, nvr),
+        )
+    };
+    i.quick_read(allowed, vrs, out)
+}
+
 /// An input array: `n = 0` gives an empty slice whatever the pointer, NULL with `n > 0`
 /// an error.
 pub(super) unsafe fn slice<'a, T>(
@@ -314,7 +351,32 @@ macro_rules! getter {
     };
 }
 
-getter!(fmi2GetReal, "fmi2GetReal", f64, get_real);
+/// # Safety
+/// `vr` and `value` point to `nvr` elements; `c` comes from `fmi2Instantiate`.
+#[cfg_attr(not(feature = "fmi3"), unsafe(no_mangle))]
+pub unsafe extern "C" fn fmi2GetReal(
+    c: Component,
+    vr: *const u32,
+    nvr: usize,
+    value: *mut f64,
+) -> Status_ {
+    // The per-step read of the states, in code that makes no call.
+    if unsafe { quick_read(c, mask::GET, vr, nvr, value) } {
+        return Status::Ok as Status_;
+    }
+    unsafe { get_real(c, vr, nvr, value) }
+}
+
+/// `fmi2GetReal`'s full path.
+#[inline(never)]
+unsafe fn get_real(c: Component, vr: *const u32, nvr: usize, value: *mut f64) -> Status_ {
+    const F: &str = "fmi2GetReal";
+    call(c, F, |i| {
+        let vrs = unsafe { slice(vr, nvr, F, "vr") }?;
+        let out = unsafe { slice_mut(value, nvr, F, "value") }?;
+        i.get_real(vrs, out).map(ok)
+    })
+}
 getter!(fmi2GetInteger, "fmi2GetInteger", c_int, get_integer);
 getter!(fmi2GetBoolean, "fmi2GetBoolean", c_int, get_boolean);
 getter!(fmi2GetString, "fmi2GetString", *const c_char, get_string);
@@ -685,10 +747,25 @@ pub unsafe extern "C" fn fmi2DoStep(
     communication_step_size: f64,
     _no_set_prior: c_int,
 ) -> Status_ {
-    call(c, "fmi2DoStep", |i| {
-        i.do_step(current_communication_point, communication_step_size)
-            .map(ok)
-    })
+    // The common step, in code that makes no call (`Instance::quick_step`: arithmetic on
+    // the instance's fields, no panic can come of it); anything else, errors included,
+    // on the full path.
+    if let Some(i) = unsafe { quiet(c) }
+        && i.quick_step(
+            mask::DO_STEP,
+            current_communication_point,
+            communication_step_size,
+        )
+    {
+        return Status::Ok as Status_;
+    }
+    unsafe { do_step(c, current_communication_point, communication_step_size) }
+}
+
+/// `fmi2DoStep`'s full path.
+#[inline(never)]
+unsafe fn do_step(c: Component, current: f64, h: f64) -> Status_ {
+    call(c, "fmi2DoStep", |i| i.do_step(current, h).map(ok))
 }
 
 /// # Safety

@@ -11,7 +11,7 @@
 use super::data::{FsmState, InstanceData};
 use super::description::{COMMITTED_INSTANTIATION_TOKEN, MODEL_NAME};
 use super::error::{FmiError, Status};
-use super::ffi::{FmuState, call, fmu_state, ok, out, slice, slice_mut, string};
+use super::ffi::{FmuState, call, fmu_state, ok, out, quick_read, quiet, slice, slice_mut, string};
 use super::instance::{Fmi3Options, Instance, IntermediateUpdate3, LogMessage3, mask3};
 use super::variables::ApiType;
 use crate::model::contact::is_finite;
@@ -276,7 +276,40 @@ macro_rules! getter {
     };
 }
 
-getter!(fmi3GetFloat64, "fmi3GetFloat64", f64, get_float64);
+/// # Safety
+/// `vr` points to `nvr` and `values` to `n_values` elements.
+#[cfg_attr(feature = "fmi3", unsafe(no_mangle))]
+pub unsafe extern "C" fn fmi3GetFloat64(
+    c: Instance3,
+    vr: *const ValueReference,
+    nvr: usize,
+    values: *mut f64,
+    n_values: usize,
+) -> Status_ {
+    // The per-step read of the states, in code that makes no call (as fmi2GetReal's).
+    if n_values == nvr && unsafe { quick_read(c, mask3::GET, vr, nvr, values) } {
+        return Status::Ok as Status_;
+    }
+    unsafe { get_float64(c, vr, nvr, values, n_values) }
+}
+
+/// `fmi3GetFloat64`'s full path.
+#[inline(never)]
+unsafe fn get_float64(
+    c: Instance3,
+    vr: *const ValueReference,
+    nvr: usize,
+    values: *mut f64,
+    n_values: usize,
+) -> Status_ {
+    const F: &str = "fmi3GetFloat64";
+    call(c, F, |i| {
+        scalar_count(F, nvr, n_values)?;
+        let vrs = unsafe { slice(vr, nvr, F, "valueReferences") }?;
+        let out = unsafe { slice_mut(values, nvr, F, "values") }?;
+        i.get_float64(vrs, out).map(ok)
+    })
+}
 getter!(fmi3GetInt32, "fmi3GetInt32", i32, get_int32);
 getter!(fmi3GetInt64, "fmi3GetInt64", i64, get_int64);
 getter!(fmi3GetBoolean, "fmi3GetBoolean", Bool, get_boolean3);
@@ -769,6 +802,57 @@ pub unsafe extern "C" fn fmi3DoStep(
     early_return: *mut Bool,
     last_successful_time: *mut f64,
 ) -> Status_ {
+    // The common step, as fmi2DoStep's quick path: no event can end it and nobody is
+    // called back, every output pointer is there, and the model's cached fast step
+    // takes it; anything else, errors included, on the full path.
+    if let Some(i) = unsafe { quiet(c) } {
+        let outputs = !(event_handling_needed.is_null()
+            || terminate_simulation.is_null()
+            || early_return.is_null()
+            || last_successful_time.is_null());
+        if outputs
+            && i.stop_at().is_never()
+            && i.fmi3.intermediate_update.is_none()
+            && i.quick_step(
+                mask3::DO_STEP,
+                current_communication_point,
+                communication_step_size,
+            )
+        {
+            // SAFETY: checked non-NULL; the master's variables outlive the call.
+            unsafe {
+                *event_handling_needed = 0;
+                *terminate_simulation = 0;
+                *early_return = 0;
+                *last_successful_time = i.data.time();
+            }
+            return Status::Ok as Status_;
+        }
+    }
+    unsafe {
+        do_step(
+            c,
+            current_communication_point,
+            communication_step_size,
+            event_handling_needed,
+            terminate_simulation,
+            early_return,
+            last_successful_time,
+        )
+    }
+}
+
+/// `fmi3DoStep`'s full path.
+#[inline(never)]
+unsafe fn do_step(
+    c: Instance3,
+    current_communication_point: f64,
+    communication_step_size: f64,
+    event_handling_needed: *mut Bool,
+    terminate_simulation: *mut Bool,
+    early_return: *mut Bool,
+    last_successful_time: *mut f64,
+) -> Status_ {
     const F: &str = "fmi3DoStep";
     let mut plan: Option<Segment> = None;
     let status = call(c, F, |i| {
@@ -842,13 +926,13 @@ unsafe fn step_in_segments(
             } else {
                 plan.target_model_time - i.data.model.state().time
             };
-            let result = if !(h > 0.0) {
-                Ok(None)
-            } else if is_finite(h) {
+            let result = if h > 0.0 && is_finite(h) {
                 i.advance_planned_segment(F, h, plan.stop)
-            } else {
+            } else if h > 0.0 {
                 // The step's end overflowed: the general path refuses such an h.
                 i.advance_general_segment(F, h, plan.stop)
+            } else {
+                Ok(None)
             };
             // A first segment refused has changed nothing; a later one has the earlier
             // segments to undo.

@@ -458,8 +458,14 @@ impl Instance {
         status
     }
 
+    /// Whether the instance is in one of the states `mask` allows.
+    #[inline(always)]
+    fn in_state(&self, mask: u32) -> bool {
+        self.data.fsm as u32 & mask != 0
+    }
+
     pub fn check_state(&self, function: &'static str, mask: u32) -> Result<(), FmiError> {
-        if self.data.fsm as u32 & mask == 0 {
+        if !self.in_state(mask) {
             return Err(FmiError::NotAllowed {
                 function,
                 state: self.data.fsm,
@@ -947,19 +953,62 @@ impl Instance {
     ) -> Result<(), FmiError> {
         self.check_state(function, allowed)?;
         let now = self.data.time();
-        // Written so that a NaN or infinite `current` fails the comparison.
-        if !((current - now).abs() <= TIME_TOLERANCE * now.abs().max(1.0)) {
+        if !step_rules::at_time(current, now) {
             return Err(step_errors::time_mismatch(function, current, now));
         }
-        if !(h > 0.0 && is_finite(h)) {
+        if !step_rules::step_size(h) {
             return Err(step_errors::bad_step_size(function, h));
         }
         if let Some(stop) = self.data.stop_time {
-            if current + h > stop + TIME_TOLERANCE * stop.abs().max(1.0) {
+            if !step_rules::within_stop(current, h, stop) {
                 return Err(step_errors::beyond_stop_time(function, current + h, stop));
             }
         }
         Ok(())
+    }
+
+    /// The common step in code that makes no call: in a state `allowed`, with arguments
+    /// `check_step` accepts, taken by the model's cached fast step (`true`, as
+    /// `advance_segment` would have taken it), or else nothing changed (`false`: the full
+    /// path decides, and names any error).
+    #[inline(always)]
+    pub(super) fn quick_step(&mut self, allowed: u32, current: f64, h: f64) -> bool {
+        let d = &self.data;
+        let arguments_hold = self.in_state(allowed)
+            && step_rules::at_time(current, d.time())
+            && step_rules::step_size(h)
+            && d.stop_time
+                .is_none_or(|stop| step_rules::within_stop(current, h, stop));
+        if arguments_hold
+            && self
+                .data
+                .model
+                .try_cached_fast_step(h, self.data.input_force)
+        {
+            self.step_succeeded();
+            return true;
+        }
+        false
+    }
+
+    /// The per-step read in code that makes no call, when every reference is a stored
+    /// state's and the state is one `allowed` where no refresh is due: `true` with `out`
+    /// written as `get_reals` writes it, else `false` with nothing written (the full path
+    /// decides).
+    #[inline(always)]
+    pub(super) fn quick_read(&self, allowed: u32, vrs: &[u32], out: &mut [f64]) -> bool {
+        if !self.in_state(allowed)
+            || matches!(self.data.fsm, InitializationMode)
+            || vrs.len() != out.len()
+            || !vrs.iter().all(|&vr| variables::stored_real(vr).is_some())
+        {
+            return false;
+        }
+        let stored = variables::StoredReal::gather(&self.data);
+        for (slot, &vr) in out.iter_mut().zip(vrs) {
+            *slot = variables::stored_real_of_accepted(vr).pick(&stored);
+        }
+        true
     }
 
     /// Advances by `h` (positive and finite, as `check_step` requires), or to the first
@@ -1048,6 +1097,29 @@ impl Instance {
 
     pub fn status_check(&self, function: &'static str) -> Result<(), FmiError> {
         self.check_state(function, mask::GET_STATUS)
+    }
+}
+
+/// What a step's arguments must satisfy, once for `check_step` and `quick_step`.
+mod step_rules {
+    use super::{TIME_TOLERANCE, is_finite};
+
+    /// `current` is the instance's time `now` (a NaN or infinite `current` fails).
+    #[inline(always)]
+    pub(super) fn at_time(current: f64, now: f64) -> bool {
+        (current - now).abs() <= TIME_TOLERANCE * now.abs().max(1.0)
+    }
+
+    /// A step size positive and finite.
+    #[inline(always)]
+    pub(super) fn step_size(h: f64) -> bool {
+        h > 0.0 && is_finite(h)
+    }
+
+    /// The step's end not beyond the stop time.
+    #[inline(always)]
+    pub(super) fn within_stop(current: f64, h: f64, stop: f64) -> bool {
+        !(current + h > stop + TIME_TOLERANCE * stop.abs().max(1.0))
     }
 }
 

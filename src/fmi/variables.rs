@@ -956,6 +956,22 @@ static REAL_GETTERS: [RealGetter; MAX_VR] = {
     getters
 };
 
+/// The stored state behind a Real value reference, if it is one of x1, x3, v1, v3.
+#[inline(always)]
+pub fn stored_real(vr: u32) -> Option<StoredReal> {
+    let code = *REAL_CODES.get(vr as usize)?;
+    (code < READ_COMPUTED).then_some(StoredReal { index: code })
+}
+
+/// `stored_real(vr)` for a reference it has already accepted, not checked again: the
+/// masks keep any reference in the table and any code among the four stored places.
+#[inline(always)]
+pub fn stored_real_of_accepted(vr: u32) -> StoredReal {
+    StoredReal {
+        index: REAL_CODES[vr as usize % MAX_VR] & 3,
+    }
+}
+
 /// The read of a Real value reference (`None`: not a Real).
 #[inline(always)]
 pub fn real_read(vr: u32) -> Option<RealRead> {

@@ -439,6 +439,21 @@ impl ContactModel {
         h > 0.0 && is_finite(h) && self.try_fast_step_of_valid_h(h, force)
     }
 
+    /// `try_fast_step_of_valid_h` for the steps that need nothing computed or proved
+    /// first (`exact::cached_fast_step`), in code that makes no call: a caller's quick
+    /// path stays a leaf function. `false` changes nothing.
+    #[inline(always)]
+    pub(crate) fn try_cached_fast_step(&mut self, h: f64, force: [f64; 2]) -> bool {
+        debug_assert!(h > 0.0 && is_finite(h));
+        if self.params.integrator == Integrator::Exact
+            && super::exact::cached_fast_step(self, h, force)
+        {
+            self.state.external_force = force;
+            return true;
+        }
+        false
+    }
+
     /// `try_fast_step` for a caller that has already refused any `h` that is not
     /// positive and finite (the FMI layer does, before every step).
     #[inline]

@@ -55,6 +55,20 @@ pub fn fast_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     }
 }
 
+/// The fast steps that need nothing computed or proved first (the force's terms, the
+/// maps and any carried proof cached; in flight the plane clear by the cheap test): the
+/// same steps `fast_step` takes then, in code that makes no call. `false` changes
+/// nothing (`fast_step` may still take the step).
+#[inline(always)]
+pub fn cached_fast_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
+    match model.state.phase {
+        Phase::Flight => free_flight_cached(model, h, force),
+        Phase::Stick => at_rest_cached(model, h, force) || stick_cached(model, h, force),
+        Phase::Slip => slip_cached(model, h, force),
+        Phase::AtCap => false,
+    }
+}
+
 /// The relative margin by which a fast step's bounds must clear an event.
 const MARGIN: f64 = 1e-9;
 
@@ -196,12 +210,16 @@ pub fn integrals_map(osc: &super::formulas::Oscillator, p: &[f64; 4], h: f64) ->
 /// next steps (`CarriedProof`, as in `stick_step`; see `prove_slip`).
 #[inline]
 fn slip_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
-    // `abs() < inf`: `is_finite` in fewer instructions.
-    if model.state.phase != Phase::Slip || !(model.dynamics.friction.abs() < f64::INFINITY) {
+    slip_cached(model, h, force) || slip_step_proving(model, h, force)
+}
+
+/// `slip_step`'s common case: force, maps and a carried proof all as the last step left
+/// them. It makes no call, so no value is kept in memory around one.
+#[inline(always)]
+fn slip_cached(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
+    if !slip_allowed(model) {
         return false;
     }
-    // The common step: force, maps and a carried proof all as the last step left them.
-    // It makes no call, so no value is kept in memory around one.
     let (p, s) = (&model.stick_propagator, &model.state);
     let start = [
         s.position[1],
@@ -216,7 +234,14 @@ fn slip_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
         let remaining = p.slip_proof.remaining - 1;
         return slip_advance(model, h, force, remaining);
     }
-    slip_step_proving(model, h, force)
+    false
+}
+
+/// A fast slip step needs the slip phase and a finite friction cap (`abs() < inf`:
+/// `is_finite` in fewer instructions).
+#[inline(always)]
+fn slip_allowed(model: &ContactModel) -> bool {
+    model.state.phase == Phase::Slip && model.dynamics.friction.abs() < f64::INFINITY
 }
 
 /// Whether the cache was made for this force and step size.
@@ -235,6 +260,9 @@ fn same_start(from: [f64; 4], start: [f64; 4]) -> bool {
 /// `slip_step` when the force's terms or the maps are to be computed or a proof made.
 #[inline(never)]
 fn slip_step_proving(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
+    if !slip_allowed(model) {
+        return false;
+    }
     let Some(terms) = cached_force_terms(model, force) else {
         return false;
     };
@@ -341,7 +369,7 @@ fn prove_slip(model: &ContactModel, h: f64, [y0, v0]: [f64; 2]) -> Option<bool> 
 /// checked here on their sum);
 /// `false` leaves the state as it was, and the general path then takes the step (and
 /// refuses it if it overflows). So a fast step needs no copy of the state to undo.
-#[inline]
+#[inline(always)]
 fn commit(
     model: &mut ContactModel,
     h: f64,
@@ -532,10 +560,15 @@ fn cached_force_terms(model: &mut ContactModel, force: [f64; 2]) -> Option<Force
 /// taken.
 #[inline]
 fn stick_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
+    stick_cached(model, h, force) || stick_step_proving(model, h, force)
+}
+
+/// `stick_step`'s common case, as `slip_cached`: everything cached, no call.
+#[inline(always)]
+fn stick_cached(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     if model.state.phase != Phase::Stick {
         return false;
     }
-    // The common step, as in `slip_step`: everything cached, no call.
     let (p, s) = (&model.stick_propagator, &model.state);
     let start = [
         s.position[1],
@@ -547,12 +580,15 @@ fn stick_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
         let remaining = p.proof.remaining - 1;
         return stick_advance(model, h, force, remaining);
     }
-    stick_step_proving(model, h, force)
+    false
 }
 
 /// `stick_step` when the force's terms or the maps are to be computed or a proof made.
 #[inline(never)]
 fn stick_step_proving(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
+    if model.state.phase != Phase::Stick {
+        return false;
+    }
     let Some(terms) = cached_force_terms(model, force) else {
         return false;
     };
@@ -796,14 +832,17 @@ pub fn advance_until(
 /// general phase machinery: `true` when the whole step was taken.
 #[inline]
 fn free_flight(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
-    let [x3, v3] = [model.state.position[1], model.state.velocity[1]];
-    if model.state.phase != Phase::Flight
-        || (x3 < 0.0 && model.dynamics.separation == super::params::Separation::Force)
-    {
+    free_flight_cached(model, h, force) || free_flight_checking(model, h, force)
+}
+
+/// `free_flight`'s common case, as `slip_cached`: the force's terms cached and the plane
+/// clear of the step by the cheap test, with no call.
+#[inline(always)]
+fn free_flight_cached(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
+    if !flight_allowed(model) {
         return false;
     }
-    // The common step, as in `slip_step`: the force's terms cached and the plane clear of
-    // the step by the cheap test, with no call.
+    let [x3, v3] = [model.state.position[1], model.state.velocity[1]];
     let cached = &model.stick_propagator.force;
     if (cached.force[0] == force[0]) & (cached.force[1] == force[1]) {
         let a = cached.acceleration;
@@ -812,13 +851,25 @@ fn free_flight(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
             return flight_advance(model, h, force, a, dx);
         }
     }
-    free_flight_checking(model, h, force)
+    false
+}
+
+/// A fast flight step needs flight, and under the force-zero end of contact a mass not
+/// below the plane.
+#[inline(always)]
+fn flight_allowed(model: &ContactModel) -> bool {
+    model.state.phase == Phase::Flight
+        && !(model.state.position[1] < 0.0
+            && model.dynamics.separation == super::params::Separation::Force)
 }
 
 /// `free_flight` when the force's terms are to be computed or the closed form asked
 /// whether the mass touches down within the step.
 #[inline(never)]
 fn free_flight_checking(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
+    if !flight_allowed(model) {
+        return false;
+    }
     let [x3, v3] = [model.state.position[1], model.state.velocity[1]];
     let Some(terms) = cached_force_terms(model, force) else {
         return false;
@@ -875,9 +926,22 @@ fn at_rest(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     if model.state.phase != Phase::Stick || v[0] != 0.0 || v[1] != 0.0 {
         return false;
     }
-    let Some(terms) = cached_force_terms(model, force) else {
+    cached_force_terms(model, force).is_some() && at_rest_cached(model, h, force)
+}
+
+/// `at_rest` with the force's terms cached (else `false`): no call.
+#[inline(always)]
+fn at_rest_cached(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
+    let v = model.state.velocity;
+    let terms = &model.stick_propagator.force;
+    if model.state.phase != Phase::Stick
+        || v[0] != 0.0
+        || v[1] != 0.0
+        || terms.force[0] != force[0]
+        || terms.force[1] != force[1]
+    {
         return false;
-    };
+    }
     let d = &model.dynamics;
     let s = &mut model.state;
     let resting = s.position[1] == terms.normal_equilibrium
