@@ -1705,3 +1705,85 @@ fn log_messages_are_plain_text_with_categories() {
     assert!(last_message(f.env).contains("not allowed in state instantiated"));
     let _ = Separation::Force;
 }
+
+/// As `tests/ffi.rs::quick_paths_give_what_the_full_paths_give`, through FMI 3.0: the
+/// quick paths of `fmi3DoStep` and `fmi3GetFloat64` against an instance logging every
+/// call (so always on the full path), bit for bit, outputs and `lastSuccessfulTime`
+/// included, through a drop, the benchmark's steady slide and its settling, with the step
+/// size and the force changed; a mismatched nValues takes the full path and is refused.
+#[test]
+fn quick_paths_give_what_the_full_paths_give() {
+    let pressed = |theta_deg: f64| -10.0 * 9.81 * f64::cos(theta_deg.to_radians()) / 1e6;
+    let start = |log_all: bool, (theta_deg, phi, x3, v1): (f64, f64, f64, f64)| {
+        let f = Fmu::new();
+        let cats = [c"logAll".as_ptr()];
+        let on = u8::from(log_all);
+        assert_eq!(
+            unsafe { fmi3SetDebugLogging(f.c, on, 1, cats.as_ptr()) },
+            OK
+        );
+        for (name, v) in [
+            ("m", 10.0),
+            ("k_t", 3e5),
+            ("R_en", 0.5),
+            ("zeta_t", 0.3),
+            ("phi", phi),
+            ("g", 9.81),
+            ("theta", theta_deg.to_radians()),
+            ("x3", x3),
+            ("v1", v1),
+            ("v3", 0.0),
+        ] {
+            f.set(name, v);
+        }
+        f.init();
+        f
+    };
+    let reals: Vec<u32> = ["x1", "x3", "v1", "v3"].iter().map(|n| vr(n)).collect();
+    let mixed: Vec<u32> = ["v3", "F_n", "x1", "E_dissipated"]
+        .iter()
+        .map(|n| vr(n))
+        .collect();
+    let read = |f: &Fmu, vrs: &[u32]| {
+        let mut out = vec![f64::NAN; vrs.len()];
+        let st =
+            unsafe { fmi3GetFloat64(f.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr(), out.len()) };
+        (st, out.iter().map(|v| v.to_bits()).collect::<Vec<_>>())
+    };
+    for scenario in [
+        (25.0, 0.3, 0.2, 0.5),
+        (40.0, 0.6, pressed(40.0), 1.0),
+        (20.0, 0.6, pressed(20.0), 0.0),
+    ] {
+        let (full, quick) = (start(true, scenario), start(false, scenario));
+        let mut t = 0.0;
+        for k in 0..4000 {
+            let h = if k % 1000 < 500 { 1e-4 } else { 3e-4 };
+            if k == 2000 {
+                full.set("F1_ext", 5.0);
+                quick.set("F1_ext", 5.0);
+            }
+            let (a, b) = (full.step(t, h), quick.step(t, h));
+            assert_eq!(a.0, OK);
+            assert_eq!(
+                (a.0, a.1, a.2, a.3.to_bits()),
+                (b.0, b.1, b.2, b.3.to_bits()),
+                "step {k}"
+            );
+            t += h;
+            for vrs in [&reals, &mixed] {
+                assert_eq!(read(&full, vrs), read(&quick, vrs), "step {k}, {vrs:?}");
+            }
+        }
+        // nValues not nvr: refused on the full path, the output untouched.
+        let mut out = [7.0; 4];
+        let st = unsafe { fmi3GetFloat64(quick.c, reals.as_ptr(), 4, out.as_mut_ptr(), 3) };
+        assert_eq!(st, ERROR);
+        assert_eq!(out, [7.0; 4]);
+        assert!(
+            last_message(quick.env).contains("nValues"),
+            "{}",
+            last_message(quick.env)
+        );
+    }
+}
