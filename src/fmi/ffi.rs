@@ -331,6 +331,24 @@ pub unsafe extern "C" fn fmi2Reset(c: Component) -> Status_ {
     call(c, "fmi2Reset", |i| i.reset().map(ok))
 }
 
+/// A getter's full path: both arrays checked, then `read`, through `call`.
+///
+/// # Safety
+/// As the getters': `vr` and `value` point to `nvr` elements.
+unsafe fn get_through_call<T>(
+    c: Component,
+    name: &'static str,
+    (vr, nvr): (*const u32, usize),
+    value: *mut T,
+    read: impl FnOnce(&mut Instance, &[u32], &mut [T]) -> Result<(), FmiError>,
+) -> Status_ {
+    call(c, name, |i| {
+        let vrs = unsafe { slice(vr, nvr, name, "vr") }?;
+        let out = unsafe { slice_mut(value, nvr, name, "value") }?;
+        read(i, vrs, out).map(ok)
+    })
+}
+
 macro_rules! getter {
     ($fname:ident, $name:literal, $t:ty, $method:ident) => {
         /// # Safety
@@ -342,11 +360,7 @@ macro_rules! getter {
             nvr: usize,
             value: *mut $t,
         ) -> Status_ {
-            call(c, $name, |i| {
-                let vrs = unsafe { slice(vr, nvr, $name, "vr") }?;
-                let out = unsafe { slice_mut(value, nvr, $name, "value") }?;
-                i.$method(vrs, out).map(ok)
-            })
+            unsafe { get_through_call(c, $name, (vr, nvr), value, |i, v, o| i.$method(v, o)) }
         }
     };
 }
@@ -370,13 +384,13 @@ pub unsafe extern "C" fn fmi2GetReal(
 /// `fmi2GetReal`'s full path.
 #[inline(never)]
 unsafe fn get_real(c: Component, vr: *const u32, nvr: usize, value: *mut f64) -> Status_ {
-    const F: &str = "fmi2GetReal";
-    call(c, F, |i| {
-        let vrs = unsafe { slice(vr, nvr, F, "vr") }?;
-        let out = unsafe { slice_mut(value, nvr, F, "value") }?;
-        i.get_real(vrs, out).map(ok)
-    })
+    unsafe {
+        get_through_call(c, "fmi2GetReal", (vr, nvr), value, |i, v, o| {
+            i.get_real(v, o)
+        })
+    }
 }
+
 getter!(fmi2GetInteger, "fmi2GetInteger", c_int, get_integer);
 getter!(fmi2GetBoolean, "fmi2GetBoolean", c_int, get_boolean);
 getter!(fmi2GetString, "fmi2GetString", *const c_char, get_string);

@@ -254,6 +254,25 @@ fn scalar_count(function: &'static str, nvr: usize, n_values: usize) -> Result<(
     Ok(())
 }
 
+/// A getter's full path: the count and both arrays checked, then `read`, through `call`.
+///
+/// # Safety
+/// As the getters': `vr` points to `nvr` and `values` to `n_values` elements.
+unsafe fn get_through_call<T>(
+    c: Instance3,
+    name: &'static str,
+    (vr, nvr): (*const ValueReference, usize),
+    (values, n_values): (*mut T, usize),
+    read: impl FnOnce(&mut Instance, &[u32], &mut [T]) -> Result<(), FmiError>,
+) -> Status_ {
+    call(c, name, |i| {
+        scalar_count(name, nvr, n_values)?;
+        let vrs = unsafe { slice(vr, nvr, name, "valueReferences") }?;
+        let out = unsafe { slice_mut(values, nvr, name, "values") }?;
+        read(i, vrs, out).map(ok)
+    })
+}
+
 macro_rules! getter {
     ($fname:ident, $name:literal, $t:ty, $method:ident) => {
         /// # Safety
@@ -266,12 +285,11 @@ macro_rules! getter {
             values: *mut $t,
             n_values: usize,
         ) -> Status_ {
-            call(c, $name, |i| {
-                scalar_count($name, nvr, n_values)?;
-                let vrs = unsafe { slice(vr, nvr, $name, "valueReferences") }?;
-                let out = unsafe { slice_mut(values, nvr, $name, "values") }?;
-                i.$method(vrs, out).map(ok)
-            })
+            unsafe {
+                get_through_call(c, $name, (vr, nvr), (values, n_values), |i, v, o| {
+                    i.$method(v, o)
+                })
+            }
         }
     };
 }
@@ -290,26 +308,23 @@ pub unsafe extern "C" fn fmi3GetFloat64(
     if n_values == nvr && unsafe { quick_read(c, mask3::GET, vr, nvr, values) } {
         return Status::Ok as Status_;
     }
-    unsafe { get_float64(c, vr, nvr, values, n_values) }
+    unsafe { get_float64(c, (vr, nvr), (values, n_values)) }
 }
 
 /// `fmi3GetFloat64`'s full path.
 #[inline(never)]
 unsafe fn get_float64(
     c: Instance3,
-    vr: *const ValueReference,
-    nvr: usize,
-    values: *mut f64,
-    n_values: usize,
+    references: (*const ValueReference, usize),
+    values: (*mut f64, usize),
 ) -> Status_ {
-    const F: &str = "fmi3GetFloat64";
-    call(c, F, |i| {
-        scalar_count(F, nvr, n_values)?;
-        let vrs = unsafe { slice(vr, nvr, F, "valueReferences") }?;
-        let out = unsafe { slice_mut(values, nvr, F, "values") }?;
-        i.get_float64(vrs, out).map(ok)
-    })
+    unsafe {
+        get_through_call(c, "fmi3GetFloat64", references, values, |i, v, o| {
+            i.get_float64(v, o)
+        })
+    }
 }
+
 getter!(fmi3GetInt32, "fmi3GetInt32", i32, get_int32);
 getter!(fmi3GetInt64, "fmi3GetInt64", i64, get_int64);
 getter!(fmi3GetBoolean, "fmi3GetBoolean", Bool, get_boolean3);

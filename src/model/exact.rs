@@ -366,9 +366,9 @@ fn prove_slip(model: &ContactModel, h: f64, [y0, v0]: [f64; 2]) -> Option<bool> 
 
 /// Writes a fast step's result when the model's finiteness check would accept it at
 /// once (every value below the finite limit, where each term of the energy is finite;
-/// checked here on their sum);
-/// `false` leaves the state as it was, and the general path then takes the step (and
-/// refuses it if it overflows). So a fast step needs no copy of the state to undo.
+/// checked here on their sum); `false` leaves the state as it was, and the general path
+/// then takes the step (and refuses it if it overflows). So a fast step needs no copy of
+/// the state to undo.
 #[inline(always)]
 fn commit(
     model: &mut ContactModel,
