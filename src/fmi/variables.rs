@@ -917,7 +917,7 @@ impl RealRead {
     #[inline(always)]
     pub fn read_with(self, data: &InstanceData, stored: &[f64; 4]) -> f64 {
         if self.code < READ_COMPUTED {
-            stored[usize::from(self.code & 3)]
+            StoredReal { index: self.code }.pick(stored)
         } else {
             REAL_GETTERS[usize::from(self.vr) % MAX_VR](data)
         }
