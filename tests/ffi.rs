@@ -1030,32 +1030,61 @@ fn a_contact_step_over_too_many_periods_is_discarded_at_once() {
     assert_eq!(g.step(0.0, 1e300), OK);
 }
 
-/// libFuzzer (a timeout): g = 1e300 m/s2 against a friction cap of mu = 2.6e-57 and a
-/// slope of 8.3e-275 rad. The stick phase's closed form loses the motion to rounding, and
-/// the slip event was refused again and again, each time ~1e-19 s later, for ever. More
-/// than `exact::MAX_REFUSED_EVENTS` refusals in one step are now a discard, the state kept.
+/// libFuzzer (a timeout): a grazing contact whose state the floating-point numbers cannot
+/// follow (no gravity; R_en, slope and friction angle below 1e-264; after 0.1 s the depth
+/// is 4e-45 m and the tangential state subnormal) had an event refused again and again,
+/// each time a tick later, for ever. More than `exact::MAX_REFUSED_EVENTS` refusals in one
+/// step are a discard, the state kept. The first such input, g = 1e300 m/s2 against a
+/// friction cap of mu = 2.6e-57, no longer gets there: its refusals came from a root
+/// search whose bounds had overflowed (`signal::norm`); its step is now discarded because
+/// the state overflows, the state kept as well.
 #[test]
 fn a_contact_that_refuses_its_events_for_ever_is_discarded() {
     let f = Fmu::new("refusals");
+    let tiny = 5.562684646268003e-309;
     for (vr, v) in [
-        (9u32, 1e300),
-        (8, 2.575728387469331e-57),
-        (10, 8.313805000061395e-275),
+        (9u32, 0.0),
+        (4, tiny),
+        (10, tiny),
+        (8, 8.313805000061395e-275),
+        (21, 0.0),
+        (22, tiny),
+        (23, -8.660254037844386),
     ] {
         assert_eq!(f.set(vr, v), OK, "vr {vr}");
     }
     assert_eq!(unsafe { fmi2EnterInitializationMode(f.c) }, OK);
     assert_eq!(unsafe { fmi2ExitInitializationMode(f.c) }, OK);
-    let (_, v3) = f.get(23);
-    assert_eq!(f.step(0.0, 1e-4), DISCARD);
+    assert_eq!(f.step(0.0, 0.2), DISCARD);
     let m = messages_for("refusals");
     assert!(
         m.iter()
             .any(|l| l.message.contains("cannot be resolved: 33 events refused")),
         "{m:?}"
     );
-    assert_eq!(f.get(23), (OK, v3), "the state is kept");
+    assert_eq!(f.get(23), (OK, -8.660254037844386), "the state is kept");
     assert_eq!(f.get(0), (OK, 0.0), "at the last successful time");
+
+    let g = Fmu::new("overflows");
+    for (vr, v) in [
+        (9u32, 1e300),
+        (8, 2.575728387469331e-57),
+        (10, 8.313805000061395e-275),
+    ] {
+        assert_eq!(g.set(vr, v), OK, "vr {vr}");
+    }
+    assert_eq!(unsafe { fmi2EnterInitializationMode(g.c) }, OK);
+    assert_eq!(unsafe { fmi2ExitInitializationMode(g.c) }, OK);
+    let (_, v3) = g.get(23);
+    assert_eq!(g.step(0.0, 1e-4), DISCARD);
+    let m = messages_for("overflows");
+    assert!(
+        m.iter()
+            .any(|l| l.message.contains("overflowed the floating-point range")),
+        "{m:?}"
+    );
+    assert_eq!(g.get(23), (OK, v3), "the state is kept");
+    assert_eq!(g.get(0), (OK, 0.0), "at the last successful time");
 }
 
 /// The quick paths of `fmi2DoStep` and `fmi2GetReal` (the common step and the per-step

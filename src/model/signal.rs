@@ -5,6 +5,18 @@
 //! derivative of a wave is a wave with the same `beta, omega` and its amplitude times
 //! `sqrt(beta^2 + omega^2)`, which gives rigorous bounds for the root isolation.
 
+/// `sqrt(c^2 + s^2)`, also where the squares would overflow or lose digits to underflow
+/// (there `hypot`: an infinite amplitude made every bound of the root search useless).
+#[inline]
+fn norm(c: f64, s: f64) -> f64 {
+    let r = (c * c + s * s).sqrt();
+    if r > 1e-150 && r < 1e150 {
+        r
+    } else {
+        c.hypot(s)
+    }
+}
+
 /// `e^(-decay t) (cos_coeff cos(freq t) + sin_coeff sin(freq t))`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Wave {
@@ -24,12 +36,12 @@ impl Wave {
             freq,
             cos_coeff: c,
             sin_coeff: s,
-            magnitude: (c * c + s * s).sqrt(),
+            magnitude: norm(c, s),
         }
     }
 
     fn amplitude(&self) -> f64 {
-        (self.cos_coeff * self.cos_coeff + self.sin_coeff * self.sin_coeff).sqrt()
+        norm(self.cos_coeff, self.sin_coeff)
     }
 
     fn scaled(self, k: f64) -> Wave {
@@ -292,6 +304,15 @@ impl Signal {
     /// A quadratic: its roots in closed form, each polished on a bracket.
     fn first_crossing_poly(&self, from: f64, horizon: f64) -> Option<f64> {
         let [c0, c1, c2] = self.poly;
+        // The roots do not change when every coefficient is scaled: a power of two near
+        // the largest one's inverse keeps the discriminant's squares in range.
+        let largest = c0.abs().max(c1.abs()).max(c2.abs());
+        let k = if largest > 1e150 || (largest < 1e-150 && largest > 0.0) {
+            2f64.powi(-(largest.log2().floor().clamp(-1000.0, 1000.0) as i32))
+        } else {
+            1.0
+        };
+        let [c0, c1, c2] = [c0 * k, c1 * k, c2 * k];
         let mut roots = [f64::NAN; 2];
         if c2 == 0.0 {
             if c1 < 0.0 {
@@ -411,6 +432,11 @@ impl Signal {
             let r = 0.5 * (b - a);
             let (fc, dc) = self.value_and_slope(c);
             let m = self.second_derivative_bound(a);
+            if !(m < f64::INFINITY) {
+                // No bound (magnitudes beyond the floating-point range): no interval could
+                // ever be discarded, and splitting would only spend the budget.
+                return self.first_crossing_scan(from, horizon);
+            }
             if fc.abs() > dc.abs() * r + 0.5 * m * r * r {
                 continue;
             }
@@ -517,6 +543,26 @@ mod tests {
         ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
     }
 
+    /// A random signal of the `case`'s shape (a constant, line or parabola plus up to two
+    /// waves, coefficients of order one) and a horizon of 0.5 to 4.5.
+    fn random_signal(case: usize, s: &mut u64) -> (Signal, f64) {
+        let mut f = Signal::quadratic(
+            rng(s) * 2.0 - 0.5,
+            (rng(s) - 0.5) * (case % 3) as f64,
+            (rng(s) - 0.5) * (case % 2) as f64,
+        );
+        for _ in 0..(case % 3) {
+            let decay = rng(s) * 3.0;
+            let freq = 1.0 + rng(s) * 20.0;
+            f = f.combine(
+                1.0,
+                &Signal::oscillation(0.0, Wave::new(decay, freq, rng(s) - 0.5, rng(s) - 0.5)),
+                1.0,
+            );
+        }
+        (f, 0.5 + rng(s) * 4.0)
+    }
+
     /// The first crossing agrees with a dense scan (to the scan's resolution), and the
     /// returned time has f <= 0 with f > 0 a few ulps before.
     #[test]
@@ -524,24 +570,7 @@ mod tests {
         let mut s = 11u64;
         let mut found = 0;
         for case in 0..1500 {
-            let mut f = Signal::quadratic(
-                rng(&mut s) * 2.0 - 0.5,
-                (rng(&mut s) - 0.5) * (case % 3) as f64,
-                (rng(&mut s) - 0.5) * (case % 2) as f64,
-            );
-            for _ in 0..(case % 3) {
-                let decay = rng(&mut s) * 3.0;
-                let freq = 1.0 + rng(&mut s) * 20.0;
-                f = f.combine(
-                    1.0,
-                    &Signal::oscillation(
-                        0.0,
-                        Wave::new(decay, freq, rng(&mut s) - 0.5, rng(&mut s) - 0.5),
-                    ),
-                    1.0,
-                );
-            }
-            let horizon = 0.5 + rng(&mut s) * 4.0;
+            let (f, horizon) = random_signal(case, &mut s);
             let n = 20_000;
             let mut scan = None;
             let mut prev = f.eval(0.0);
@@ -572,6 +601,44 @@ mod tests {
                 ),
                 (Some(a), None) => panic!("case {case}: missed the crossing at {a}: {f:?}"),
             }
+        }
+        assert!(found > 500, "{found}");
+    }
+
+    /// An amplitude is `sqrt(c^2 + s^2)` also where the squares leave the floating-point
+    /// range (3e200 and 4e200 gave inf, 3e-200 and 4e-200 gave 0).
+    #[test]
+    fn amplitudes_of_huge_and_tiny_waves_are_finite_and_exact() {
+        for k in [1.0, 1e200, 1e-200, 1e307, 1e-300] {
+            let w = Wave::new(0.5, 2.0, 3.0 * k, -4.0 * k);
+            // Two roundings of 5k (the scaling and the square root's): 1e-15.
+            approx::assert_relative_eq!(w.amplitude(), 5.0 * k, max_relative = 1e-15);
+            approx::assert_relative_eq!(w.magnitude, 5.0 * k, max_relative = 1e-15);
+        }
+    }
+
+    /// Scaling a signal by a power of two changes none of its crossings, nor whether it
+    /// has one, even where the scaled coefficients' squares overflow (2^830) or underflow
+    /// (2^-830): the root search's bounds must stay bounds there. (A fuzzing finding: at
+    /// g = 1e300 every contact search spent its whole budget splitting intervals under an
+    /// infinite bound, seconds a step.)
+    #[test]
+    fn crossings_do_not_depend_on_the_scale() {
+        let mut s = 11u64;
+        let mut found = 0;
+        for case in 0..1500 {
+            let (f, horizon) = random_signal(case, &mut s);
+            let reference = f.first_crossing(0.0, horizon);
+            for exponent in [830, -830] {
+                let k = 2f64.powi(exponent);
+                match (reference, f.scaled(k).first_crossing(0.0, horizon)) {
+                    // Each is the root to a few ulps, from brackets that may differ: 1e-12.
+                    (Some(a), Some(b)) => approx::assert_relative_eq!(a, b, max_relative = 1e-12),
+                    (None, None) => {}
+                    (a, b) => panic!("case {case}, scale 2^{exponent}: {a:?} unscaled, {b:?}"),
+                }
+            }
+            found += reference.is_some() as usize;
         }
         assert!(found > 500, "{found}");
     }
