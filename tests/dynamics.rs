@@ -1198,3 +1198,61 @@ fn a_touchdown_in_an_enormous_step_is_where_the_height_is_zero() {
         "{ratios:?}"
     );
 }
+
+/// The motion is linear in (position, velocity, gravity, force): scaling all four by a
+/// power of two scales the trajectory and changes no event. 2000 seeded random cases, 400
+/// fixed steps each (so the fast paths and their carried proofs run), at 2^-520 (depths
+/// near 1e-160 m, where squares underflow) and 2^500 (near 1e150, where a bound's
+/// squares times a frequency squared overflow). Before the amplitudes were computed
+/// without under- and overflow (`signal::norm`), the small scale stepped past a separation
+/// the fast path had "proved" absent, and the large one refused ordinary contacts as
+/// unresolvable (33 events refused). Tolerance: the scaled run rounds differently only
+/// where it takes `hypot`; a last-ulp change in a root's bracket, carried over 400 steps
+/// and several impacts, measured up to 7.8e-12 of the speed and the impact's length: 1e-10.
+#[test]
+fn the_motion_does_not_depend_on_the_scale() {
+    let mut rng = Rng(99);
+    let mut impacts = 0;
+    for case in 0..2000 {
+        let p = random_params(&mut rng);
+        let speed = rng.uniform(0.1, 15.0);
+        let v = incoming(speed, rng.uniform(0.0, 85.0));
+        let x = [0.0, rng.pick(&[0.0, 0.01])];
+        let force = [rng.uniform(-5.0, 5.0), 0.0];
+        let unscaled = ContactModel::new(p, x, v).unwrap();
+        let h = unscaled.contact_time() / rng.uniform(3.0, 30.0);
+        let length = speed / unscaled.normal_oscillator().natural_frequency;
+        for exponent in [-520, 500] {
+            let k = 2f64.powi(exponent);
+            let mut a = unscaled.clone();
+            let q = Parameters {
+                gravity: p.gravity * k,
+                ..p
+            };
+            let mut b = ContactModel::new(q, [x[0] * k, x[1] * k], [v[0] * k, v[1] * k]).unwrap();
+            for step in 0..400 {
+                let at = format!("case {case}, scale 2^{exponent}, step {step}, {p:?}");
+                a.advance(h, force, &mut |_| {}).unwrap();
+                b.advance(h, [force[0] * k, force[1] * k], &mut |_| {})
+                    .unwrap_or_else(|e| panic!("{at}: {e:?}"));
+                let (sa, sb) = (a.state(), b.state());
+                assert_eq!(sa.phase, sb.phase, "{at}");
+                assert_eq!(sa.impact_count, sb.impact_count, "{at}");
+                for i in 0..2 {
+                    assert_relative_eq!(
+                        sa.position[i] / length,
+                        sb.position[i] / k / length,
+                        epsilon = 1e-10
+                    );
+                    assert_relative_eq!(
+                        sa.velocity[i] / speed,
+                        sb.velocity[i] / k / speed,
+                        epsilon = 1e-10
+                    );
+                }
+            }
+            impacts += a.state().impact_count;
+        }
+    }
+    assert!(impacts > 2000, "{impacts}");
+}

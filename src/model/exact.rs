@@ -155,7 +155,9 @@ fn amplitude(
     inverse_damped_frequency: f64,
 ) -> f64 {
     let q = (v + o.decay_rate * y) * inverse_damped_frequency;
-    (y * y + q * q).sqrt()
+    // Not the plain sqrt(y^2 + q^2): at depths near 1e-160 m its squares underflow, R
+    // comes out too small, and a step past a separation was "proved" free of events.
+    super::signal::norm(y, q)
 }
 
 /// Both oscillators' maps for `h`, from the per-instance cache (computed when `h` changes).

@@ -6,9 +6,10 @@
 //! `sqrt(beta^2 + omega^2)`, which gives rigorous bounds for the root isolation.
 
 /// `sqrt(c^2 + s^2)`, also where the squares would overflow or lose digits to underflow
-/// (there `hypot`: an infinite amplitude made every bound of the root search useless).
+/// (there `hypot`: an infinite amplitude made every bound of the root search useless, a
+/// zero one made them wrong).
 #[inline]
-fn norm(c: f64, s: f64) -> f64 {
+pub(super) fn norm(c: f64, s: f64) -> f64 {
     let r = (c * c + s * s).sqrt();
     if r > 1e-150 && r < 1e150 {
         r
