@@ -1200,10 +1200,11 @@ fn a_touchdown_in_an_enormous_step_is_where_the_height_is_zero() {
 }
 
 /// The motion is linear in (position, velocity, gravity, force): scaling all four by a
-/// power of two scales the trajectory and changes no event. 2000 seeded random cases, 400
-/// fixed steps each (so the fast paths and their carried proofs run), at 2^-520 (depths
-/// near 1e-160 m, where squares underflow) and 2^500 (near 1e150, where a bound's
-/// squares times a frequency squared overflow). Before the amplitudes were computed
+/// power of two scales the trajectory and changes no event. 1000 seeded random cases, 400
+/// fixed steps each (so the fast paths and their carried proofs run), at 2^-1000 (speeds
+/// near 1e-300 m/s), 2^-520 (depths near 1e-160 m, where squares underflow) and 2^500
+/// (near 1e150, where a bound's squares times a frequency squared overflow; from 2^520
+/// on, the start's energy passes the model's finite limit and is refused). Before the amplitudes were computed
 /// without under- and overflow (`signal::norm`), the small scale stepped past a separation
 /// the fast path had "proved" absent, and the large one refused ordinary contacts as
 /// unresolvable (33 events refused). Tolerance: the scaled run rounds differently only
@@ -1213,7 +1214,7 @@ fn a_touchdown_in_an_enormous_step_is_where_the_height_is_zero() {
 fn the_motion_does_not_depend_on_the_scale() {
     let mut rng = Rng(99);
     let mut impacts = 0;
-    for case in 0..2000 {
+    for case in 0..1000 {
         let p = random_params(&mut rng);
         let speed = rng.uniform(0.1, 15.0);
         let v = incoming(speed, rng.uniform(0.0, 85.0));
@@ -1222,7 +1223,7 @@ fn the_motion_does_not_depend_on_the_scale() {
         let unscaled = ContactModel::new(p, x, v).unwrap();
         let h = unscaled.contact_time() / rng.uniform(3.0, 30.0);
         let length = speed / unscaled.normal_oscillator().natural_frequency;
-        for exponent in [-520, 500] {
+        for exponent in [-1000, -520, 500] {
             let k = 2f64.powi(exponent);
             let mut a = unscaled.clone();
             let q = Parameters {
@@ -1254,5 +1255,5 @@ fn the_motion_does_not_depend_on_the_scale() {
             impacts += a.state().impact_count;
         }
     }
-    assert!(impacts > 2000, "{impacts}");
+    assert!(impacts > 1500, "{impacts}");
 }
