@@ -1204,10 +1204,10 @@ fn a_touchdown_in_an_enormous_step_is_where_the_height_is_zero() {
 /// fixed steps each (so the fast paths and their carried proofs run), at 2^-1000 (speeds
 /// near 1e-300 m/s), 2^-520 (depths near 1e-160 m, where squares underflow) and 2^500
 /// (near 1e150, where a bound's squares times a frequency squared overflow; from 2^520
-/// on, the start's energy passes the model's finite limit and is refused). Before the amplitudes were computed
-/// without under- and overflow (`signal::norm`), the small scale stepped past a separation
-/// the fast path had "proved" absent, and the large one refused ordinary contacts as
-/// unresolvable (33 events refused). Tolerance: the scaled run rounds differently only
+/// on, the start's energy passes the model's finite limit and is refused). Before the
+/// amplitudes were computed without under- and overflow (`signal::norm`), the small scale
+/// stepped past a separation the fast path had "proved" absent, and the large one refused
+/// ordinary contacts as unresolvable (33 events refused). Tolerance: the scaled run rounds differently only
 /// where it takes `hypot`; a last-ulp change in a root's bracket, carried over 400 steps
 /// and several impacts, measured up to 7.8e-12 of the speed and the impact's length: 1e-10.
 #[test]
