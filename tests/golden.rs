@@ -78,7 +78,11 @@ struct Case {
 /// the stream does not depend on the branch).
 fn either(rng: &mut Rng, p: f64, draw: impl Fn(&mut Rng) -> f64, otherwise: f64) -> f64 {
     let v = draw(rng);
-    if rng.uniform(0.0, 1.0) < p { v } else { otherwise }
+    if rng.uniform(0.0, 1.0) < p {
+        v
+    } else {
+        otherwise
+    }
 }
 
 fn random_case(seed: u64) -> Case {
@@ -96,7 +100,12 @@ fn random_case(seed: u64) -> Case {
         rng.pick(&[1, 1, 2])
     };
     let integrator = rng.pick(&[1, 1, 1, 2]);
-    let phi = either(&mut rng, 0.5, |r| r.uniform(0.05, 1.4), std::f64::consts::FRAC_PI_2);
+    let phi = either(
+        &mut rng,
+        0.5,
+        |r| r.uniform(0.05, 1.4),
+        std::f64::consts::FRAC_PI_2,
+    );
     let g = rng.pick(&[0.0, 9.81]);
     let theta = either(&mut rng, 0.5, |r| r.uniform(-0.6, 0.6), 0.0);
     let speed = rng.uniform(0.1, 20.0);
@@ -108,7 +117,10 @@ fn random_case(seed: u64) -> Case {
         ("k_n", k_n),
         ("k_t", k_t),
         ("R_en", r_en),
-        ("zeta_t", either(&mut rng, 0.5, |r| r.uniform(0.0, 0.9), 0.0)),
+        (
+            "zeta_t",
+            either(&mut rng, 0.5, |r| r.uniform(0.0, 0.9), 0.0),
+        ),
         ("R_et_target", rng.uniform(-0.3, 0.5)),
         ("phi", phi),
         ("g", g),
@@ -363,9 +375,13 @@ fn run(api: &dyn Api, case: &Case) -> Record {
                 break;
             }
             t = api.real(vr("time"));
-            reals.iter().for_each(|&r| digest.add(api.real(r).to_bits()));
+            reals
+                .iter()
+                .for_each(|&r| digest.add(api.real(r).to_bits()));
             ints.iter().for_each(|&r| digest.add(api.int(r) as u64));
-            bools.iter().for_each(|&r| digest.add(api.boolean(r) as u64));
+            bools
+                .iter()
+                .for_each(|&r| digest.add(api.boolean(r) as u64));
         }
     }
     let last = if status == OK {
@@ -387,13 +403,18 @@ fn every_golden_case_gives_the_recorded_outputs_through_both_fmi_versions() {
             let case = random_case(seed);
             let r2 = run(&Fmi2::new(), &case);
             let r3 = run(&Fmi3::new(), &case);
-            assert_eq!(r2.line(seed), r3.line(seed), "case {seed}: FMI 2.0 against 3.0");
+            assert_eq!(
+                r2.line(seed),
+                r3.line(seed),
+                "case {seed}: FMI 2.0 against 3.0"
+            );
             r2.line(seed)
         })
         .collect();
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(FIXTURE);
     if std::env::var_os("GOLDEN_RECORD").is_some() {
-        let mut text = String::from("# seed statuses(init, steps) digest x1 x3 v1 v3 E_dissipated\n");
+        let mut text =
+            String::from("# seed statuses(init, steps) digest x1 x3 v1 v3 E_dissipated\n");
         lines.iter().for_each(|l| writeln!(text, "{l}").unwrap());
         std::fs::write(&path, text).unwrap();
         return;
@@ -413,8 +434,14 @@ fn every_golden_case_gives_the_recorded_outputs_through_both_fmi_versions() {
         differing.len(),
         differing[..differing.len().min(5)].join("\n")
     );
-    // The set must exercise what it guards: impacts, refusals and both integrators.
-    let statuses: Vec<&str> = recorded.iter().map(|l| l.split(' ').nth(1).unwrap()).collect();
-    assert!(statuses.iter().filter(|s| s.starts_with('3')).count() > 0, "a refused start");
+    // The set must exercise what it guards: refused starts, and mostly complete runs.
+    let statuses: Vec<&str> = recorded
+        .iter()
+        .map(|l| l.split(' ').nth(1).unwrap())
+        .collect();
+    assert!(
+        statuses.iter().filter(|s| s.starts_with('3')).count() > 0,
+        "a refused start"
+    );
     assert!(statuses.iter().filter(|s| s.len() == STEPS + 1).count() > CASES as usize / 2);
 }
