@@ -401,6 +401,13 @@ fn every_golden_case_gives_the_recorded_outputs_through_both_fmi_versions() {
     let lines: Vec<String> = (0..CASES)
         .map(|seed| {
             let case = random_case(seed);
+            // GOLDEN_SHOW=SEED prints a case's inputs, to reproduce a difference.
+            if std::env::var("GOLDEN_SHOW").is_ok_and(|v| v == seed.to_string()) {
+                println!(
+                    "case {seed}: {:?} {:?}\nsteps {:?}",
+                    case.reals, case.enums, case.steps
+                );
+            }
             let r2 = run(&Fmi2::new(), &case);
             let r3 = run(&Fmi3::new(), &case);
             assert_eq!(

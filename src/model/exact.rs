@@ -718,6 +718,7 @@ pub fn advance_until(
     let mut zero_length = 0usize;
     let mut refused = [false; KINDS];
     let mut refusals = 0usize;
+    let mut touches = 0usize;
     loop {
         let remaining = h - elapsed;
         // Root isolation walks the oscillations: searching a contact over more than
@@ -792,6 +793,16 @@ pub fn advance_until(
             zero_length = 0;
             refused = [false; KINDS];
         }
+        if model.state.phase == Phase::Stick
+            && touches < touches_allowed(model, elapsed)
+            && grazes_cap(&pm, kind, t)
+        {
+            // A touch of the cap, not a crossing: the motion stays in stick, and the
+            // function is looked for again only past this instant.
+            refused[kind_index(kind)] = true;
+            touches += 1;
+            continue;
+        }
         let mut hit = false;
         let handled = if stop.is_never() {
             handle(model, kind, force, sink)
@@ -828,6 +839,38 @@ pub fn advance_until(
             });
         }
     }
+}
+
+/// A spring touches its cap at most once a period in each direction; more touches than
+/// that within a step are rounding noise of a state at the edge of the floating-point
+/// range, and are handled as the events they look like (refused or taken), so that the
+/// step's refusal and event bounds keep its work finite.
+fn touches_allowed(model: &ContactModel, elapsed: f64) -> usize {
+    let d = &model.dynamics;
+    let fastest = d.normal.damped_frequency.max(d.tangential.damped_frequency);
+    let periods = elapsed * fastest / std::f64::consts::TAU;
+    // At most as many as the events a step may hold (each touch costs a search too).
+    (2.0 * periods + 4.0).min(MAX_EVENTS_PER_STEP as f64) as usize
+}
+
+/// Whether a stick-to-slip crossing at `t` is a graze: the spring force touching the cap
+/// without passing it. The slip function's local minimum near `t` (its quadratic model
+/// from the value, slope and curvature there) lies within rounding of zero, as when an
+/// undamped spring (`zeta_t = 0`) oscillates at rest with its peak force on the cap:
+/// rounding alone would read each touch as a slip lasting a few ulps of the period.
+fn grazes_cap(pm: &PhaseMotion, kind: EventKind, t: f64) -> bool {
+    const REL: f64 = 64.0 * f64::EPSILON;
+    if !matches!(kind, EventKind::SlipPositive | EventKind::SlipNegative) {
+        return false;
+    }
+    let Some((_, f)) = pm.events().iter().find(|(k, _)| *k == kind) else {
+        return false;
+    };
+    let jet = f.jet(t);
+    let [value, slope, curvature] = jet.value;
+    // slope * (slope / curvature): the quotient is a time, so the product scales as the
+    // value does and neither underflows nor overflows where the values themselves do not.
+    curvature > 0.0 && value - 0.5 * slope * (slope / curvature) >= -REL * jet.scale[0]
 }
 
 /// The common case of a step in flight with no touch-down in it, without building the
