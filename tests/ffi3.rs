@@ -704,33 +704,100 @@ fn a_step_discarded_after_an_event_changes_nothing() {
     assert!(f.get_bool("contact"));
 }
 
+/// FMI 3.0 has no discarded state: after fmi3Discard the FMU is as before the call, in
+/// step mode, and the master may retry the step smaller (FMI 3.0.2, fmi3DoStep: "the
+/// computation may continue").
+#[test]
+fn a_discarded_step_can_be_retried_smaller() {
+    let f = Fmu::new();
+    f.set("x3", 1.0);
+    f.set("v3", 0.0);
+    f.set("F3_ext", 1e308);
+    unsafe {
+        assert_eq!(fmi3EnterInitializationMode(f.c, 0, 0.0, 0.0, 0, 0.0), OK);
+        assert_eq!(fmi3ExitInitializationMode(f.c), OK);
+    }
+    let (st, _, _, last) = f.step(0.0, 1e300);
+    assert_eq!(st, DISCARD, "{}", last_message(f.env));
+    assert_eq!(last, 0.0);
+    assert_eq!(f.get("x3"), 1.0, "the state is kept");
+    // The same input, a step small enough for it: accepted, from the same instant.
+    let (st, _, early, last) = f.step(0.0, 1e-160);
+    assert_eq!(st, OK, "{}", last_message(f.env));
+    assert!(!early);
+    assert_eq!(last, 1e-160);
+    assert!(f.get("x3") > 1.0);
+}
+
+/// In Instantiated the standard lets a master read start values (FMI 3.0.2, "State:
+/// Instantiated"): the defaults and what was set; a calculated variable has none yet.
+#[test]
+fn start_values_can_be_read_before_initialization() {
+    let f = Fmu::new();
+    assert_eq!(f.get("m"), 1.0);
+    f.set("m", 2.5);
+    f.set("x1", 0.3);
+    f.set("F1_ext", -4.0);
+    assert_eq!(f.get("m"), 2.5);
+    assert_eq!(f.get("x1"), 0.3);
+    assert_eq!(f.get("F1_ext"), -4.0);
+    let r = [vr("zeta_n")];
+    let mut v = 7.0;
+    let st = unsafe { fmi3GetFloat64(f.c, r.as_ptr(), 1, &mut v, 1) };
+    assert_eq!(st, ERROR);
+    assert_eq!(v, 7.0, "nothing written");
+    assert!(
+        last_message(f.env).contains("zeta_n is calculated and has no value before initialization"),
+        "{}",
+        last_message(f.env)
+    );
+    // As after any fmi3Error the instance is in the error state (the standard's
+    // Terminated); fmi3Reset brings it back, with the defaults.
+    assert_eq!(unsafe { fmi3Reset(f.c) }, OK);
+    assert_eq!(f.get("m"), 1.0);
+}
+
 /// Every function in every state an instance can reach: refused exactly where the
-/// standard's state machine forbids it, with a message naming the state.
+/// standard's state machine forbids it, with a message naming the state. The table of
+/// allowed states is written here from the FMI 3.0.2 text ("Allowed Function Calls" of
+/// each state, sections 2.3 and 4.2), not taken from the library's masks:
+/// - FMU State Settable (every state): fmi3SetDebugLogging, fmi3Reset, the FMU state
+///   functions; an fmi3Error leads to Terminated, whose calls this FMU's error state
+///   allows.
+/// - Instantiated: Set (exact/approx), Get (start values), EnterInitializationMode.
+/// - Initialization Mode: Set (exact), Get, ExitInitializationMode.
+/// - Initialized (Event and Step Mode): fmi3Terminate.
+/// - Event Mode: Set (inputs, tunable parameters), Get, UpdateDiscreteStates,
+///   EnterStepMode. Step Mode: Set (inputs, tunable parameters), Get, DoStep,
+///   EnterEventMode. An fmi3Discard from fmi3DoStep leaves Step Mode as it was.
+/// - Terminated: Get.
+/// Functions of capabilities this FMU lacks are refused for that reason in every state.
 #[test]
 fn the_state_machine_table() {
-    use point_mass_impact::fmi::instance::mask3;
-    #[derive(Clone, Copy, Debug)]
+    #[derive(Clone, Copy, Debug, PartialEq)]
     enum S {
         Instantiated,
         Initialization,
         Event,
         Step,
-        Discarded,
+        /// Step Mode after an fmi3Discard of fmi3DoStep.
+        AfterDiscard,
         Terminated,
         Error,
     }
-    let bits = |s: S| -> u32 {
-        use point_mass_impact::fmi::data::FsmState as F;
-        (match s {
-            S::Instantiated => F::Instantiated,
-            S::Initialization => F::InitializationMode,
-            S::Event => F::EventMode,
-            S::Step => F::StepMode,
-            S::Discarded => F::StepDiscarded,
-            S::Terminated => F::Terminated,
-            S::Error => F::Error,
-        }) as u32
-    };
+    use S::*;
+    const ANY: &[S] = &[
+        Instantiated,
+        Initialization,
+        Event,
+        Step,
+        AfterDiscard,
+        Terminated,
+        Error,
+    ];
+    const STEP: &[S] = &[Step, AfterDiscard];
+    const INITIALIZED: &[S] = &[Event, Step, AfterDiscard];
+    const SET: &[S] = &[Instantiated, Initialization, Event, Step, AfterDiscard];
     let reach = |s: S| -> Fmu {
         let f = Fmu::with(Flags {
             event_mode: true,
@@ -742,16 +809,16 @@ fn the_state_machine_table() {
             assert_eq!(fmi3ExitInitializationMode(f.c), OK);
         };
         match s {
-            S::Instantiated => {}
-            S::Initialization => unsafe {
+            Instantiated => {}
+            Initialization => unsafe {
                 assert_eq!(fmi3EnterInitializationMode(f.c, 0, 0.0, 0.0, 0, 0.0), OK)
             },
-            S::Event => init(),
-            S::Step => {
+            Event => init(),
+            Step => {
                 init();
                 assert_eq!(unsafe { fmi3EnterStepMode(f.c) }, OK);
             }
-            S::Discarded => {
+            AfterDiscard => {
                 // A huge force overflows the state in flight: the step is discarded.
                 f.set("x3", 1.0);
                 f.set("v3", 0.0);
@@ -759,12 +826,14 @@ fn the_state_machine_table() {
                 init();
                 assert_eq!(unsafe { fmi3EnterStepMode(f.c) }, OK);
                 assert_eq!(f.step(0.0, 1e300).0, DISCARD, "{}", last_message(f.env));
+                // The master changes its input to retry, as it may in step mode.
+                f.set("F3_ext", 0.0);
             }
-            S::Terminated => {
+            Terminated => {
                 init();
                 assert_eq!(unsafe { fmi3Terminate(f.c) }, OK);
             }
-            S::Error => {
+            Error => {
                 let r = [9999u32];
                 let mut v = 0.0;
                 assert_eq!(unsafe { fmi3SetFloat64(f.c, r.as_ptr(), 1, &v, 1) }, ERROR);
@@ -774,10 +843,12 @@ fn the_state_machine_table() {
         f
     };
     type Call = fn(&Fmu) -> c_int;
-    /// What a call gives in a state its mask allows.
+    /// What a call gives in a state the table allows.
     #[derive(Clone, Copy)]
     enum Expect {
         Ok,
+        /// A calculated variable: a value from initialization on, refused before.
+        Calculated,
         /// fmi3Error for a reason other than the state, named in the message.
         Refused(&'static str),
         /// A parameter: settable before the end of initialization only.
@@ -800,47 +871,47 @@ fn the_state_machine_table() {
             }
         };
     }
-    let calls: Vec<(&str, u32, Call, Expect)> = vec![
+    let calls: Vec<(&str, &[S], Call, Expect)> = vec![
         (
             "fmi3EnterInitializationMode",
-            mask3::ENTER_INITIALIZATION_MODE,
+            &[Instantiated],
             |f| unsafe { fmi3EnterInitializationMode(f.c, 0, 0.0, 0.0, 0, 0.0) },
             Ok,
         ),
         (
             "fmi3ExitInitializationMode",
-            mask3::EXIT_INITIALIZATION_MODE,
+            &[Initialization],
             |f| unsafe { fmi3ExitInitializationMode(f.c) },
             Ok,
         ),
         (
             "fmi3EnterEventMode",
-            mask3::ENTER_EVENT_MODE,
+            STEP,
             |f| unsafe { fmi3EnterEventMode(f.c) },
             Ok,
         ),
         (
             "fmi3EnterStepMode",
-            mask3::ENTER_STEP_MODE,
+            &[Event],
             |f| unsafe { fmi3EnterStepMode(f.c) },
             Ok,
         ),
         (
             "fmi3Terminate",
-            mask3::TERMINATE,
+            INITIALIZED,
             |f| unsafe { fmi3Terminate(f.c) },
             Ok,
         ),
-        ("fmi3Reset", mask3::RESET, |f| unsafe { fmi3Reset(f.c) }, Ok),
+        ("fmi3Reset", ANY, |f| unsafe { fmi3Reset(f.c) }, Ok),
         (
             "fmi3SetDebugLogging",
-            mask3::SET_DEBUG_LOGGING,
+            ANY,
             |f| unsafe { fmi3SetDebugLogging(f.c, 0, 0, null()) },
             Ok,
         ),
         (
             "fmi3GetFloat64",
-            mask3::GET,
+            ANY,
             |f| unsafe {
                 let r = [vr("x1")];
                 let mut v = 0.0;
@@ -850,17 +921,17 @@ fn the_state_machine_table() {
         ),
         (
             "fmi3GetInt32",
-            mask3::GET,
+            ANY,
             |f| unsafe {
                 let r = [vr("n_impacts")];
                 let mut v = 0;
                 fmi3GetInt32(f.c, r.as_ptr(), 1, &mut v, 1)
             },
-            Ok,
+            Calculated,
         ),
         (
             "fmi3GetInt64",
-            mask3::GET,
+            ANY,
             |f| unsafe {
                 let r = [vr("integrator")];
                 let mut v = 0;
@@ -870,51 +941,46 @@ fn the_state_machine_table() {
         ),
         (
             "fmi3GetBoolean",
-            mask3::GET,
+            ANY,
             |f| unsafe {
                 let r = [vr("contact")];
                 let mut v = 0;
                 fmi3GetBoolean(f.c, r.as_ptr(), 1, &mut v, 1)
             },
-            Ok,
+            Calculated,
         ),
         (
             "fmi3GetString",
-            mask3::GET,
+            ANY,
             |f| unsafe {
                 let r = [vr("phase")];
                 let mut v = null();
                 fmi3GetString(f.c, r.as_ptr(), 1, &mut v, 1)
             },
-            Ok,
+            Calculated,
         ),
-        (
-            "fmi3GetFloat32",
-            mask3::GET,
-            absent!(fmi3GetFloat32, f32),
-            Ok,
-        ),
-        ("fmi3GetInt8", mask3::GET, absent!(fmi3GetInt8, i8), Ok),
-        ("fmi3GetUInt8", mask3::GET, absent!(fmi3GetUInt8, u8), Ok),
-        ("fmi3GetInt16", mask3::GET, absent!(fmi3GetInt16, i16), Ok),
-        ("fmi3GetUInt16", mask3::GET, absent!(fmi3GetUInt16, u16), Ok),
-        ("fmi3GetUInt32", mask3::GET, absent!(fmi3GetUInt32, u32), Ok),
-        ("fmi3GetUInt64", mask3::GET, absent!(fmi3GetUInt64, u64), Ok),
+        ("fmi3GetFloat32", ANY, absent!(fmi3GetFloat32, f32), Ok),
+        ("fmi3GetInt8", ANY, absent!(fmi3GetInt8, i8), Ok),
+        ("fmi3GetUInt8", ANY, absent!(fmi3GetUInt8, u8), Ok),
+        ("fmi3GetInt16", ANY, absent!(fmi3GetInt16, i16), Ok),
+        ("fmi3GetUInt16", ANY, absent!(fmi3GetUInt16, u16), Ok),
+        ("fmi3GetUInt32", ANY, absent!(fmi3GetUInt32, u32), Ok),
+        ("fmi3GetUInt64", ANY, absent!(fmi3GetUInt64, u64), Ok),
         (
             "fmi3GetBinary",
-            mask3::GET,
+            ANY,
             |f| unsafe { fmi3GetBinary(f.c, null(), 0, null_mut(), null_mut(), 0) },
             Ok,
         ),
         (
             "fmi3GetClock",
-            mask3::ANY,
+            ANY,
             |f| unsafe { fmi3GetClock(f.c, null(), 0, null_mut()) },
             Ok,
         ),
         (
             "fmi3SetFloat64 (input)",
-            mask3::SET,
+            SET,
             |f| unsafe {
                 let r = [vr("F1_ext")];
                 fmi3SetFloat64(f.c, r.as_ptr(), 1, &0.0, 1)
@@ -923,7 +989,7 @@ fn the_state_machine_table() {
         ),
         (
             "fmi3SetFloat64 (parameter)",
-            mask3::SET,
+            SET,
             |f| unsafe {
                 let r = [vr("m")];
                 fmi3SetFloat64(f.c, r.as_ptr(), 1, &2.0, 1)
@@ -932,7 +998,7 @@ fn the_state_machine_table() {
         ),
         (
             "fmi3SetInt64",
-            mask3::SET,
+            SET,
             |f| unsafe {
                 let r = [vr("integrator")];
                 fmi3SetInt64(f.c, r.as_ptr(), 1, &2, 1)
@@ -941,7 +1007,7 @@ fn the_state_machine_table() {
         ),
         (
             "fmi3SetBoolean",
-            mask3::SET,
+            SET,
             |f| unsafe {
                 let r = [vr("early_return_at_stick_slip")];
                 fmi3SetBoolean(f.c, r.as_ptr(), 1, &1, 1)
@@ -950,7 +1016,7 @@ fn the_state_machine_table() {
         ),
         (
             "fmi3SetInt32",
-            mask3::SET,
+            SET,
             |f| unsafe {
                 let r = [vr("n_impacts")];
                 fmi3SetInt32(f.c, r.as_ptr(), 1, &1, 1)
@@ -959,7 +1025,7 @@ fn the_state_machine_table() {
         ),
         (
             "fmi3SetString",
-            mask3::SET,
+            SET,
             |f| unsafe {
                 let r = [vr("phase")];
                 let v = [c"slip".as_ptr()];
@@ -967,58 +1033,28 @@ fn the_state_machine_table() {
             },
             Refused("cannot be set"),
         ),
-        (
-            "fmi3SetFloat32",
-            mask3::SET,
-            absent_set!(fmi3SetFloat32, f32),
-            Ok,
-        ),
-        ("fmi3SetInt8", mask3::SET, absent_set!(fmi3SetInt8, i8), Ok),
-        (
-            "fmi3SetUInt8",
-            mask3::SET,
-            absent_set!(fmi3SetUInt8, u8),
-            Ok,
-        ),
-        (
-            "fmi3SetInt16",
-            mask3::SET,
-            absent_set!(fmi3SetInt16, i16),
-            Ok,
-        ),
-        (
-            "fmi3SetUInt16",
-            mask3::SET,
-            absent_set!(fmi3SetUInt16, u16),
-            Ok,
-        ),
-        (
-            "fmi3SetUInt32",
-            mask3::SET,
-            absent_set!(fmi3SetUInt32, u32),
-            Ok,
-        ),
-        (
-            "fmi3SetUInt64",
-            mask3::SET,
-            absent_set!(fmi3SetUInt64, u64),
-            Ok,
-        ),
+        ("fmi3SetFloat32", SET, absent_set!(fmi3SetFloat32, f32), Ok),
+        ("fmi3SetInt8", SET, absent_set!(fmi3SetInt8, i8), Ok),
+        ("fmi3SetUInt8", SET, absent_set!(fmi3SetUInt8, u8), Ok),
+        ("fmi3SetInt16", SET, absent_set!(fmi3SetInt16, i16), Ok),
+        ("fmi3SetUInt16", SET, absent_set!(fmi3SetUInt16, u16), Ok),
+        ("fmi3SetUInt32", SET, absent_set!(fmi3SetUInt32, u32), Ok),
+        ("fmi3SetUInt64", SET, absent_set!(fmi3SetUInt64, u64), Ok),
         (
             "fmi3SetBinary",
-            mask3::SET,
+            SET,
             |f| unsafe { fmi3SetBinary(f.c, null(), 0, null(), null(), 0) },
             Ok,
         ),
         (
             "fmi3SetClock",
-            mask3::ANY,
+            ANY,
             |f| unsafe { fmi3SetClock(f.c, null(), 0, null()) },
             Ok,
         ),
         (
             "fmi3UpdateDiscreteStates",
-            mask3::UPDATE_DISCRETE_STATES,
+            &[Event],
             |f| unsafe {
                 let (mut a, mut b, mut c, mut d, mut e, mut t) = (0, 0, 0, 0, 0, 0.0);
                 fmi3UpdateDiscreteStates(f.c, &mut a, &mut b, &mut c, &mut d, &mut e, &mut t)
@@ -1027,7 +1063,7 @@ fn the_state_machine_table() {
         ),
         (
             "fmi3DoStep",
-            mask3::DO_STEP,
+            STEP,
             |f| {
                 let t = f.get_time_anyway();
                 f.step(t, 1e-4).0
@@ -1036,7 +1072,7 @@ fn the_state_machine_table() {
         ),
         (
             "fmi3GetFMUState",
-            mask3::FMU_STATE,
+            ANY,
             |f| unsafe {
                 let mut s = null_mut();
                 let st = fmi3GetFMUState(f.c, &mut s);
@@ -1061,7 +1097,7 @@ fn the_state_machine_table() {
         ),
         (
             "fmi3FreeFMUState",
-            mask3::FMU_STATE,
+            ANY,
             |f| unsafe {
                 let mut s = null_mut();
                 fmi3FreeFMUState(f.c, &mut s)
@@ -1070,7 +1106,7 @@ fn the_state_machine_table() {
         ),
         (
             "fmi3GetDirectionalDerivative",
-            mask3::NOT_PROVIDED,
+            ANY,
             |f| unsafe {
                 fmi3GetDirectionalDerivative(f.c, null(), 0, null(), 0, null(), 0, null_mut(), 0)
             },
@@ -1078,7 +1114,7 @@ fn the_state_machine_table() {
         ),
         (
             "fmi3GetAdjointDerivative",
-            mask3::NOT_PROVIDED,
+            ANY,
             |f| unsafe {
                 fmi3GetAdjointDerivative(f.c, null(), 0, null(), 0, null(), 0, null_mut(), 0)
             },
@@ -1086,19 +1122,19 @@ fn the_state_machine_table() {
         ),
         (
             "fmi3GetOutputDerivatives",
-            mask3::NOT_PROVIDED,
+            ANY,
             |f| unsafe { fmi3GetOutputDerivatives(f.c, null(), 0, null(), null_mut(), 0) },
             Refused("not provided"),
         ),
         (
             "fmi3GetNumberOfVariableDependencies",
-            mask3::NOT_PROVIDED,
+            ANY,
             |f| unsafe { fmi3GetNumberOfVariableDependencies(f.c, 1, null_mut()) },
             Refused("not provided"),
         ),
         (
             "fmi3GetVariableDependencies",
-            mask3::NOT_PROVIDED,
+            ANY,
             |f| unsafe {
                 fmi3GetVariableDependencies(
                     f.c,
@@ -1114,25 +1150,25 @@ fn the_state_machine_table() {
         ),
         (
             "fmi3EnterConfigurationMode",
-            mask3::NOT_PROVIDED,
+            ANY,
             |f| unsafe { fmi3EnterConfigurationMode(f.c) },
             Refused("not applicable"),
         ),
         (
             "fmi3ExitConfigurationMode",
-            mask3::NOT_PROVIDED,
+            ANY,
             |f| unsafe { fmi3ExitConfigurationMode(f.c) },
             Refused("not applicable"),
         ),
         (
             "fmi3GetIntervalDecimal",
-            mask3::NOT_PROVIDED,
+            ANY,
             |f| unsafe { fmi3GetIntervalDecimal(f.c, null(), 0, null_mut(), null_mut()) },
             Refused("no clocks"),
         ),
         (
             "fmi3GetIntervalFraction",
-            mask3::NOT_PROVIDED,
+            ANY,
             |f| unsafe {
                 fmi3GetIntervalFraction(f.c, null(), 0, null_mut(), null_mut(), null_mut())
             },
@@ -1140,126 +1176,118 @@ fn the_state_machine_table() {
         ),
         (
             "fmi3GetShiftDecimal",
-            mask3::NOT_PROVIDED,
+            ANY,
             |f| unsafe { fmi3GetShiftDecimal(f.c, null(), 0, null_mut()) },
             Refused("no clocks"),
         ),
         (
             "fmi3GetShiftFraction",
-            mask3::NOT_PROVIDED,
+            ANY,
             |f| unsafe { fmi3GetShiftFraction(f.c, null(), 0, null_mut(), null_mut()) },
             Refused("no clocks"),
         ),
         (
             "fmi3SetIntervalDecimal",
-            mask3::NOT_PROVIDED,
+            ANY,
             |f| unsafe { fmi3SetIntervalDecimal(f.c, null(), 0, null()) },
             Refused("no clocks"),
         ),
         (
             "fmi3SetIntervalFraction",
-            mask3::NOT_PROVIDED,
+            ANY,
             |f| unsafe { fmi3SetIntervalFraction(f.c, null(), 0, null(), null()) },
             Refused("no clocks"),
         ),
         (
             "fmi3SetShiftDecimal",
-            mask3::NOT_PROVIDED,
+            ANY,
             |f| unsafe { fmi3SetShiftDecimal(f.c, null(), 0, null()) },
             Refused("no clocks"),
         ),
         (
             "fmi3SetShiftFraction",
-            mask3::NOT_PROVIDED,
+            ANY,
             |f| unsafe { fmi3SetShiftFraction(f.c, null(), 0, null(), null()) },
             Refused("no clocks"),
         ),
         (
             "fmi3EvaluateDiscreteStates",
-            mask3::NOT_PROVIDED,
+            ANY,
             |f| unsafe { fmi3EvaluateDiscreteStates(f.c) },
             Refused("no clocks"),
         ),
         (
             "fmi3ActivateModelPartition",
-            mask3::NOT_PROVIDED,
+            ANY,
             |f| unsafe { fmi3ActivateModelPartition(f.c, 0, 0.0) },
             Refused("Scheduled Execution"),
         ),
         (
             "fmi3EnterContinuousTimeMode",
-            mask3::NOT_PROVIDED,
+            ANY,
             |f| unsafe { fmi3EnterContinuousTimeMode(f.c) },
             Refused("Model Exchange"),
         ),
         (
             "fmi3CompletedIntegratorStep",
-            mask3::NOT_PROVIDED,
+            ANY,
             |f| unsafe { fmi3CompletedIntegratorStep(f.c, 0, null_mut(), null_mut()) },
             Refused("Model Exchange"),
         ),
         (
             "fmi3SetTime",
-            mask3::NOT_PROVIDED,
+            ANY,
             |f| unsafe { fmi3SetTime(f.c, 0.0) },
             Refused("Model Exchange"),
         ),
         (
             "fmi3SetContinuousStates",
-            mask3::NOT_PROVIDED,
+            ANY,
             |f| unsafe { fmi3SetContinuousStates(f.c, null(), 0) },
             Refused("Model Exchange"),
         ),
         (
             "fmi3GetContinuousStateDerivatives",
-            mask3::NOT_PROVIDED,
+            ANY,
             |f| unsafe { fmi3GetContinuousStateDerivatives(f.c, null_mut(), 0) },
             Refused("Model Exchange"),
         ),
         (
             "fmi3GetEventIndicators",
-            mask3::NOT_PROVIDED,
+            ANY,
             |f| unsafe { fmi3GetEventIndicators(f.c, null_mut(), 0) },
             Refused("Model Exchange"),
         ),
         (
             "fmi3GetContinuousStates",
-            mask3::NOT_PROVIDED,
+            ANY,
             |f| unsafe { fmi3GetContinuousStates(f.c, null_mut(), 0) },
             Refused("Model Exchange"),
         ),
         (
             "fmi3GetNominalsOfContinuousStates",
-            mask3::NOT_PROVIDED,
+            ANY,
             |f| unsafe { fmi3GetNominalsOfContinuousStates(f.c, null_mut(), 0) },
             Refused("Model Exchange"),
         ),
         (
             "fmi3GetNumberOfEventIndicators",
-            mask3::NOT_PROVIDED,
+            ANY,
             |f| unsafe { fmi3GetNumberOfEventIndicators(f.c, null_mut()) },
             Refused("Model Exchange"),
         ),
         (
             "fmi3GetNumberOfContinuousStates",
-            mask3::NOT_PROVIDED,
+            ANY,
             |f| unsafe { fmi3GetNumberOfContinuousStates(f.c, null_mut()) },
             Refused("Model Exchange"),
         ),
     ];
-    let states = [
-        S::Instantiated,
-        S::Initialization,
-        S::Event,
-        S::Step,
-        S::Discarded,
-        S::Terminated,
-        S::Error,
-    ];
+    let states = ANY;
     let mut checked = 0;
     for (name, allowed, call, expect) in &calls {
         let function = name.split(' ').next().unwrap();
-        for s in states {
+        for &s in states {
             let f = reach(s);
             let logged = messages(f.env).len();
             let st = call(&f);
@@ -1269,7 +1297,7 @@ fn the_state_machine_table() {
                 String::new()
             };
             let refused_for_state = message.contains("not allowed in state");
-            if allowed & bits(s) == 0 {
+            if !allowed.contains(&s) {
                 assert_eq!(st, ERROR, "{name} in {s:?}");
                 assert!(
                     refused_for_state && message.starts_with(function),
@@ -1278,9 +1306,17 @@ fn the_state_machine_table() {
                 continue;
             }
             assert!(!refused_for_state, "{name} in {s:?}: {message}");
-            let setup = matches!(s, S::Instantiated | S::Initialization);
+            let setup = matches!(s, Instantiated | Initialization);
             match expect {
                 Ok => assert_eq!(st, OK, "{name} in {s:?}: {message}"),
+                Calculated if s == Instantiated => {
+                    assert_eq!(st, ERROR, "{name} in {s:?}");
+                    assert!(
+                        message.contains("has no value before initialization"),
+                        "{message}"
+                    );
+                }
+                Calculated => assert_eq!(st, OK, "{name} in {s:?}: {message}"),
                 OkInSetup if setup => assert_eq!(st, OK, "{name} in {s:?}: {message}"),
                 OkInSetup => {
                     assert_eq!(st, ERROR, "{name} in {s:?}");
@@ -1702,7 +1738,11 @@ fn log_messages_are_plain_text_with_categories() {
     let r = [424242u32];
     let mut v = 0.0;
     unsafe { fmi3GetFloat64(f.c, r.as_ptr(), 1, &mut v, 1) };
-    assert!(last_message(f.env).contains("not allowed in state instantiated"));
+    assert!(
+        last_message(f.env).contains("424242"),
+        "{}",
+        last_message(f.env)
+    );
     let _ = Separation::Force;
 }
 

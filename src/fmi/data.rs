@@ -104,15 +104,17 @@ impl FsmState {
         }
     }
 
-    /// This state as an FMI 3.0 instance knows it (step complete is step mode, where a
-    /// step may be taken; step failed is step discarded).
+    /// This state as an FMI 3.0 instance knows it: step mode, where a step may be taken,
+    /// for step complete and for step failed (FMI 3.0 has no discarded state: after
+    /// fmi3Discard the FMU stays in step mode), and for the step discarded of older blobs.
     pub fn for_fmi3(self) -> FsmState {
         match self {
-            FsmState::StepComplete | FsmState::StepInProgress | FsmState::StepCanceled => {
-                FsmState::StepMode
-            }
-            FsmState::StepFailed => FsmState::StepDiscarded,
-            FsmState::IntermediateUpdateMode => FsmState::StepMode,
+            FsmState::StepComplete
+            | FsmState::StepInProgress
+            | FsmState::StepCanceled
+            | FsmState::StepFailed
+            | FsmState::StepDiscarded
+            | FsmState::IntermediateUpdateMode => FsmState::StepMode,
             other => other,
         }
     }

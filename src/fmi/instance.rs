@@ -85,9 +85,10 @@ pub mod mask3 {
     pub const ENTER_EVENT_MODE: u32 = m(&[StepMode]);
     pub const TERMINATE: u32 = m(&[EventMode, StepMode, StepDiscarded]);
     pub const RESET: u32 = BETWEEN_CALLS;
-    /// From initialization on (values are computed at initialization), and not inside
-    /// intermediateUpdate (which this FMU calls with intermediateVariableGetAllowed false).
-    pub const GET: u32 = BETWEEN_CALLS & !(Instantiated as u32);
+    /// Every state but inside intermediateUpdate (which this FMU calls with
+    /// intermediateVariableGetAllowed false). In Instantiated the standard allows reading
+    /// start values (FMI 3.0, "State: Instantiated"); variables without one are refused.
+    pub const GET: u32 = BETWEEN_CALLS;
     pub const SET: u32 = m(&[Instantiated, InitializationMode, EventMode, StepMode]);
     pub const FMU_STATE: u32 = BETWEEN_CALLS;
     pub const UPDATE_DISCRETE_STATES: u32 = m(&[EventMode]);
@@ -444,7 +445,10 @@ impl Instance {
             FmiError::StepDiscarded { .. } => {
                 self.data.fsm = match self.api {
                     Api::Fmi2 => StepFailed,
-                    Api::Fmi3 => StepDiscarded,
+                    // FMI 3.0 has no discarded state: fmi3Discard leaves the FMU in the
+                    // state it was in before the call ("the computation may continue"),
+                    // so a master can retry the step, smaller.
+                    Api::Fmi3 => StepMode,
                 }
             }
             FmiError::StatusUnavailable { .. } => {}
@@ -640,6 +644,21 @@ impl Instance {
         })
     }
 
+    /// Before initialization (FMI 3.0's Instantiated) only start values can be read: a
+    /// calculated variable has no value until fmi3EnterInitializationMode.
+    fn readable_now(&self, function: &'static str, v: &Variable) -> Result<(), FmiError> {
+        if self.data.fsm == Instantiated && !v.has_start() {
+            return Err(FmiError::InvalidArgument {
+                function,
+                message: format!(
+                    "{} is calculated and has no value before initialization; in state instantiated only start values can be read",
+                    v.name
+                ),
+            });
+        }
+        Ok(())
+    }
+
     /// Reads variables of one type through `read`, in states `allowed`.
     pub(super) fn get_values<T>(
         &mut self,
@@ -654,9 +673,9 @@ impl Instance {
         // Every reference first: an unknown one leaves the output and the instance (its
         // model not yet rebuilt) untouched.
         for &vr in vrs {
-            Self::lookup(function, ty, vr)?;
+            self.readable_now(function, Self::lookup(function, ty, vr)?)?;
         }
-        if matches!(self.data.fsm, InitializationMode) {
+        if matches!(self.data.fsm, InitializationMode | Instantiated) {
             self.refresh(function)?;
         }
         for (slot, &vr) in out.iter_mut().zip(vrs) {
@@ -693,11 +712,14 @@ impl Instance {
             vr,
         };
         let first_unknown = || vrs.iter().find(|&&vr| variables::real_read(vr).is_none());
-        if matches!(self.data.fsm, InitializationMode) {
+        if matches!(self.data.fsm, InitializationMode | Instantiated) {
             // Every reference first: an unknown one leaves the instance (its model not
             // yet rebuilt) untouched.
             if let Some(&vr) = first_unknown() {
                 return Err(unknown(vr));
+            }
+            for &vr in vrs {
+                self.readable_now(function, Self::lookup(function, ty, vr)?)?;
             }
             self.refresh(function)?;
         }
@@ -998,7 +1020,7 @@ impl Instance {
     #[inline(always)]
     pub(super) fn quick_read(&self, allowed: u32, vrs: &[u32], out: &mut [f64]) -> bool {
         if !self.in_state(allowed)
-            || matches!(self.data.fsm, InitializationMode)
+            || matches!(self.data.fsm, InitializationMode | Instantiated)
             || vrs.len() != out.len()
             || !vrs.iter().all(|&vr| variables::stored_real(vr).is_some())
         {

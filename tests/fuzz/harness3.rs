@@ -46,7 +46,6 @@ enum Shadow {
     InitializationMode,
     EventMode,
     StepMode,
-    StepDiscarded,
     Terminated,
     Error,
     Unknown,
@@ -121,10 +120,11 @@ fn allowed(call: &str, s: Shadow) -> bool {
         "exit" => s == InitializationMode,
         "enter_event" | "step" => s == StepMode,
         "enter_step" | "update" => s == EventMode,
-        "terminate" => matches!(s, EventMode | StepMode | StepDiscarded),
+        "terminate" => matches!(s, EventMode | StepMode),
         "reset" | "logging" | "state" => true,
         "set" => matches!(s, Instantiated | InitializationMode | EventMode | StepMode),
-        "get" => !matches!(s, Instantiated),
+        // Instantiated too: start values (a calculated variable is refused there).
+        "get" => true,
         _ => false,
     }
 }
@@ -170,7 +170,8 @@ impl Run {
         slot.shadow = match status {
             OK | WARNING if slot.shadow == Unknown && call != "reset" => Unknown,
             OK | WARNING => ok_next,
-            DISCARD => StepDiscarded,
+            // FMI 3.0 has no discarded state: the FMU stays in step mode.
+            DISCARD => StepMode,
             _ if slot.shadow == Unknown => Unknown,
             _ => Error,
         };
