@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="PointMassImpact" guid="{a3cc833d-eac3-ddc6-a52c-1cea0f2bd598}" description="Impact of a point mass on a rough plane: normal and tangential spring-dashpots with a friction cap (Nishimura, tangential damping for point-mass rockfall analysis)" author="PointMassImpact developers" version="0.1.0" generationTool="PointMassImpact 0.1.0 (Rust)" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="PointMassImpact" guid="{ffb2c62f-4d2e-e9a4-990f-f2f9f789d10c}" description="Impact of a point mass on a rough plane: normal and tangential spring-dashpots with a friction cap (Nishimura, tangential damping for point-mass rockfall analysis)" author="PointMassImpact developers" version="0.1.0" generationTool="PointMassImpact 0.1.0 (Rust)" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="PointMassImpact" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -46,6 +46,18 @@
         <Item name="rigid_body_per_impact" value="4" description="at each touch-down, target the rigid-body R_et of eq. (7), clamped at 0"/>
       </Enumeration>
     </SimpleType>
+    <SimpleType name="TargetUnreachable">
+      <Enumeration>
+        <Item name="refuse" value="1" description="no zeta_t gives the target: rule 3 fails at initialization, rule 4 (and rule 3 with the cap) discards the step of the impact"/>
+        <Item name="nearest" value="2" description="take the reachable R_et nearest the target, zeta_t in [0.01, 1) (never an undamped spring); target_status says which end"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="TargetModel">
+      <Enumeration>
+        <Item name="stick" value="1" description="eq. (19): the contact sticks throughout (rule 3 solved once at initialization)"/>
+        <Item name="with_cap" value="2" description="the impact as integrated, friction cap included: zeta_t solved at each touch-down (rules 3 and 4)"/>
+      </Enumeration>
+    </SimpleType>
     <SimpleType name="Separation">
       <Enumeration>
         <Item name="overlap" value="1" description="contact ends when x3 returns to 0 (the paper's criterion)"/>
@@ -62,6 +74,15 @@
       <Enumeration>
         <Item name="exact" value="1" description="closed-form phases, events located to machine precision"/>
         <Item name="central_difference" value="2" description="DEM central difference with step dt_explicit, events at step ends"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="TargetStatus">
+      <Enumeration>
+        <Item name="not_applicable" value="1" description="rules given and equal_to_normal; a per-impact rule before its first touch-down"/>
+        <Item name="reached" value="2" description="a zeta_t gives the target"/>
+        <Item name="nearest_below" value="3" description="target below the reachable range: its minimum taken (target_unreachable = nearest)"/>
+        <Item name="nearest_above" value="4" description="target above the reachable range: its maximum taken (target_unreachable = nearest)"/>
+        <Item name="no_takeoff" value="5" description="target_model = with_cap: the contact does not end within 8 t_c (a mass coming to rest); the stick model's zeta_t kept"/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
@@ -96,6 +117,12 @@
     </ScalarVariable>
     <ScalarVariable name="R_et_target" valueReference="7" description="target sticking R_et for rule target_R_et, in [-1, 1]" causality="parameter" variability="fixed">
       <Real unit="1" min="-1" max="1" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="target_unreachable" valueReference="15" description="what rules target_R_et and rigid_body_per_impact do where no zeta_t gives their target" causality="parameter" variability="fixed">
+      <Enumeration declaredType="TargetUnreachable" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="target_model" valueReference="16" description="which contact rules target_R_et and rigid_body_per_impact solve zeta_t for" causality="parameter" variability="fixed">
+      <Enumeration declaredType="TargetModel" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="phi" valueReference="8" description="friction angle, mu = tan(phi); pi/2 means no sliding" causality="parameter" variability="fixed">
       <Real unit="rad" displayUnit="deg" min="0" max="1.5707963267948966" start="1.5707963267948966"/>
@@ -187,6 +214,9 @@
     <ScalarVariable name="zeta_t_impact" valueReference="55" description="tangential damping ratio in use (changes per impact under rule rigid_body_per_impact)" causality="output" variability="discrete" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
+    <ScalarVariable name="target_status" valueReference="57" description="how the target rule's last choice of zeta_t went (at initialization for target_R_et with the stick model, else at each touch-down)" causality="output" variability="discrete" initial="calculated">
+      <Enumeration declaredType="TargetStatus"/>
+    </ScalarVariable>
     <ScalarVariable name="phase" valueReference="56" description="flight, stick, slip or at_cap (stick with the spring held at the friction cap)" causality="output" variability="discrete" initial="calculated">
       <String/>
     </ScalarVariable>
@@ -220,12 +250,10 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="17"/>
-      <Unknown index="18"/>
       <Unknown index="19"/>
       <Unknown index="20"/>
-      <Unknown index="23"/>
-      <Unknown index="24"/>
+      <Unknown index="21"/>
+      <Unknown index="22"/>
       <Unknown index="25"/>
       <Unknown index="26"/>
       <Unknown index="27"/>
@@ -241,10 +269,11 @@
       <Unknown index="37"/>
       <Unknown index="38"/>
       <Unknown index="39"/>
+      <Unknown index="40"/>
+      <Unknown index="41"/>
+      <Unknown index="42"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="23"/>
-      <Unknown index="24"/>
       <Unknown index="25"/>
       <Unknown index="26"/>
       <Unknown index="27"/>
@@ -269,6 +298,9 @@
       <Unknown index="46"/>
       <Unknown index="47"/>
       <Unknown index="48"/>
+      <Unknown index="49"/>
+      <Unknown index="50"/>
+      <Unknown index="51"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="PointMassImpact" instantiationToken="{a3cc833d-eac3-ddc6-a52c-1cea0f2bd598}" description="Impact of a point mass on a rough plane: normal and tangential spring-dashpots with a friction cap (Nishimura, tangential damping for point-mass rockfall analysis)" author="PointMassImpact developers" version="0.1.0" generationTool="PointMassImpact 0.1.0 (Rust)" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="PointMassImpact" instantiationToken="{ffb2c62f-4d2e-e9a4-990f-f2f9f789d10c}" description="Impact of a point mass on a rough plane: normal and tangential spring-dashpots with a friction cap (Nishimura, tangential damping for point-mass rockfall analysis)" author="PointMassImpact developers" version="0.1.0" generationTool="PointMassImpact 0.1.0 (Rust)" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="PointMassImpact" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="true" mightReturnEarlyFromDoStep="true" canReturnEarlyAfterIntermediateUpdate="true" hasEventMode="true" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -44,6 +44,14 @@
       <Item name="target_R_et" value="3" description="zeta_t solved from eq. (19) for R_et = R_et_target"/>
       <Item name="rigid_body_per_impact" value="4" description="at each touch-down, target the rigid-body R_et of eq. (7), clamped at 0"/>
     </EnumerationType>
+    <EnumerationType name="TargetUnreachable">
+      <Item name="refuse" value="1" description="no zeta_t gives the target: rule 3 fails at initialization, rule 4 (and rule 3 with the cap) discards the step of the impact"/>
+      <Item name="nearest" value="2" description="take the reachable R_et nearest the target, zeta_t in [0.01, 1) (never an undamped spring); target_status says which end"/>
+    </EnumerationType>
+    <EnumerationType name="TargetModel">
+      <Item name="stick" value="1" description="eq. (19): the contact sticks throughout (rule 3 solved once at initialization)"/>
+      <Item name="with_cap" value="2" description="the impact as integrated, friction cap included: zeta_t solved at each touch-down (rules 3 and 4)"/>
+    </EnumerationType>
     <EnumerationType name="Separation">
       <Item name="overlap" value="1" description="contact ends when x3 returns to 0 (the paper's criterion)"/>
       <Item name="force" value="2" description="contact ends when the normal force reaches zero; never tensile"/>
@@ -55,6 +63,13 @@
     <EnumerationType name="Integrator">
       <Item name="exact" value="1" description="closed-form phases, events located to machine precision"/>
       <Item name="central_difference" value="2" description="DEM central difference with step dt_explicit, events at step ends"/>
+    </EnumerationType>
+    <EnumerationType name="TargetStatus">
+      <Item name="not_applicable" value="1" description="rules given and equal_to_normal; a per-impact rule before its first touch-down"/>
+      <Item name="reached" value="2" description="a zeta_t gives the target"/>
+      <Item name="nearest_below" value="3" description="target below the reachable range: its minimum taken (target_unreachable = nearest)"/>
+      <Item name="nearest_above" value="4" description="target above the reachable range: its maximum taken (target_unreachable = nearest)"/>
+      <Item name="no_takeoff" value="5" description="target_model = with_cap: the contact does not end within 8 t_c (a mass coming to rest); the stick model's zeta_t kept"/>
     </EnumerationType>
   </TypeDefinitions>
   <LogCategories>
@@ -73,6 +88,8 @@
     <Float64 name="zeta_t" valueReference="5" description="tangential damping ratio, in [0, 1) (rule given; preferred root for the target rules)" causality="parameter" variability="fixed" unit="1" min="0" max="1" start="0.15"/>
     <Enumeration name="tangential_damping" valueReference="6" description="rule choosing the tangential damping ratio" causality="parameter" variability="fixed" declaredType="TangentialDamping" start="1"/>
     <Float64 name="R_et_target" valueReference="7" description="target sticking R_et for rule target_R_et, in [-1, 1]" causality="parameter" variability="fixed" unit="1" min="-1" max="1" start="0"/>
+    <Enumeration name="target_unreachable" valueReference="15" description="what rules target_R_et and rigid_body_per_impact do where no zeta_t gives their target" causality="parameter" variability="fixed" declaredType="TargetUnreachable" start="1"/>
+    <Enumeration name="target_model" valueReference="16" description="which contact rules target_R_et and rigid_body_per_impact solve zeta_t for" causality="parameter" variability="fixed" declaredType="TargetModel" start="1"/>
     <Float64 name="phi" valueReference="8" description="friction angle, mu = tan(phi); pi/2 means no sliding" causality="parameter" variability="fixed" unit="rad" displayUnit="deg" min="0" max="1.5707963267948966" start="1.5707963267948966"/>
     <Float64 name="g" valueReference="9" description="gravity (m/s2), &gt;= 0" causality="parameter" variability="fixed" unit="m/s2" min="0" start="0"/>
     <Float64 name="theta" valueReference="10" description="slope of the plane; x1 points downhill, gravity is (g sin theta, -g cos theta)" causality="parameter" variability="fixed" unit="rad" displayUnit="deg" min="-1.5707963267948966" max="1.5707963267948966" start="0"/>
@@ -103,6 +120,7 @@
     <Float64 name="t_c_last" valueReference="53" description="last impact's contact duration" causality="output" variability="discrete" initial="calculated" unit="s"/>
     <Float64 name="E_dissipated" valueReference="54" description="mechanical energy dissipated since the start (external work accounted for)" causality="output" variability="continuous" initial="calculated" unit="J"/>
     <Float64 name="zeta_t_impact" valueReference="55" description="tangential damping ratio in use (changes per impact under rule rigid_body_per_impact)" causality="output" variability="discrete" initial="calculated" unit="1"/>
+    <Enumeration name="target_status" valueReference="57" description="how the target rule's last choice of zeta_t went (at initialization for target_R_et with the stick model, else at each touch-down)" causality="output" variability="discrete" initial="calculated" declaredType="TargetStatus"/>
     <String name="phase" valueReference="56" description="flight, stick, slip or at_cap (stick with the spring held at the friction cap)" causality="output" variability="discrete" initial="calculated"/>
     <Float64 name="zeta_n" valueReference="60" description="normal damping ratio from R_en: eq. (1)/(15), or the force-zero restitution inverted (separation = force, normal_damping = restitution)" causality="calculatedParameter" variability="fixed" initial="calculated" unit="1"/>
     <Float64 name="zeta_t_used" valueReference="61" description="tangential damping ratio chosen by the rule at initialization" causality="calculatedParameter" variability="fixed" initial="calculated" unit="1"/>
@@ -135,6 +153,7 @@
     <Output valueReference="53"/>
     <Output valueReference="54"/>
     <Output valueReference="55"/>
+    <Output valueReference="57"/>
     <Output valueReference="56"/>
     <InitialUnknown valueReference="40"/>
     <InitialUnknown valueReference="41"/>
@@ -152,6 +171,7 @@
     <InitialUnknown valueReference="53"/>
     <InitialUnknown valueReference="54"/>
     <InitialUnknown valueReference="55"/>
+    <InitialUnknown valueReference="57"/>
     <InitialUnknown valueReference="56"/>
     <InitialUnknown valueReference="60"/>
     <InitialUnknown valueReference="61"/>

@@ -295,8 +295,8 @@ enum TypeElement {
     Enumeration {
         #[serde(rename = "@declaredType")]
         declared_type: &'static str,
-        #[serde(rename = "@start")]
-        start: i32,
+        #[serde(rename = "@start", skip_serializing_if = "Option::is_none")]
+        start: Option<i32>,
     },
     Boolean {
         #[serde(rename = "@start", skip_serializing_if = "Option::is_none")]
@@ -497,7 +497,7 @@ fn build() -> ModelDescription {
                 },
                 Access::Enumeration { type_name, get, .. } => TypeElement::Enumeration {
                     declared_type: type_name,
-                    start: get(&defaults),
+                    start: with_start.then(|| get(&defaults)),
                 },
                 Access::Boolean { get, .. } => TypeElement::Boolean {
                     start: with_start.then(|| get(&defaults)),

@@ -158,8 +158,8 @@ enum Var {
         common: Common,
         #[serde(rename = "@declaredType")]
         declared_type: &'static str,
-        #[serde(rename = "@start")]
-        start: i64,
+        #[serde(rename = "@start", skip_serializing_if = "Option::is_none")]
+        start: Option<i64>,
     },
     Boolean {
         #[serde(flatten)]
@@ -265,7 +265,7 @@ fn build() -> ModelDescription {
                 Access::Enumeration { type_name, get, .. } => Var::Enumeration {
                     common,
                     declared_type: type_name,
-                    start: i64::from(get(&defaults)),
+                    start: with_start.then(|| i64::from(get(&defaults))),
                 },
                 Access::Boolean { get, .. } => Var::Boolean {
                     common,

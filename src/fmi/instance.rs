@@ -275,14 +275,19 @@ fn event_message(e: &Event, out: &mut MessageBuffer) {
             record.duration
         ),
         Event::DampingChoice { time, choice } => match choice.fallback {
+            None if choice.status == crate::model::TargetStatus::NoTakeoff => write!(
+                out,
+                "t = {time:.9} s: per-impact target R_et = {:.6}: the contact does not end within the search horizon (coming to rest); the stick model's zeta_t = {:.6} kept",
+                choice.target, choice.zeta
+            ),
             None => write!(
                 out,
-                "t = {time:.9} s: rigid_body_per_impact: target R_et = {:.6}, zeta_t = {:.6}",
+                "t = {time:.9} s: per-impact target R_et = {:.6}, zeta_t = {:.6}",
                 choice.target, choice.zeta
             ),
             Some(range) => write!(
                 out,
-                "t = {time:.9} s: rigid_body_per_impact: target R_et = {:.6} unreachable (sticking R_et in [{:.6}, {:.6}] at this k_t/k_n); fallback zeta_t = {:.6} gives {:.6}",
+                "t = {time:.9} s: per-impact target R_et = {:.6} unreachable (R_et in [{:.6}, {:.6}] with zeta_t in [0.01, 1)); nearest: zeta_t = {:.6} gives {:.6}",
                 choice.target, range.min, range.max, choice.zeta, choice.achieved
             ),
         },
@@ -884,7 +889,7 @@ impl Instance {
             Ok(())
         };
         let apply = |v: &Variable, d: &mut InstanceData, value: T| {
-            if let Access::Enumeration { set, .. } = v.access {
+            if let Access::Enumeration { set: Some(set), .. } = v.access {
                 set(d, value.into() as i32);
             }
         };

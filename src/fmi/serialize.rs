@@ -8,17 +8,18 @@ use super::data::{Derived, FsmState, InstanceData};
 use crate::model::state::{ImpactRecord, Touchdown};
 use crate::model::{
     ContactModel, Integrator, NormalDamping, Parameters, Phase, Separation, State,
-    TangentialDamping,
+    TangentialDamping, TargetModel, TargetStatus, TargetUnreachable,
 };
 
 pub const MAGIC: [u8; 8] = *b"PMIFMUS\0";
-/// 2: with `normal_damping`.
-pub const VERSION: u32 = 2;
+/// 2: with `normal_damping`; 3: with `target_unreachable`, `target_model` and the
+/// state's `target_status`.
+pub const VERSION: u32 = 3;
 
 const HEADER: usize = 16;
 const F64_FIELDS: usize = 10 + 10 + 6 + 9 + 3 + 28;
-/// Two parameter blocks of four enumerations each, then four more.
-const I32_FIELDS: usize = 4 + 4 + 4;
+/// Two parameter blocks of six enumerations each, then five more.
+const I32_FIELDS: usize = 6 + 6 + 5;
 const U8_FIELDS: usize = 4;
 const PAYLOAD: usize = F64_FIELDS * 8 + I32_FIELDS * 4 + U8_FIELDS;
 /// The size of every serialized state.
@@ -71,6 +72,8 @@ impl Writer<'_> {
         self.i32(p.separation.code());
         self.i32(p.integrator.code());
         self.i32(p.normal_damping.code());
+        self.i32(p.target_unreachable.code());
+        self.i32(p.target_model.code());
     }
 }
 
@@ -116,6 +119,10 @@ impl Reader<'_> {
         p.integrator = Integrator::from_code(c).ok_or(format!("integrator code {c}"))?;
         let d = self.i32();
         p.normal_damping = NormalDamping::from_code(d).ok_or(format!("normal_damping code {d}"))?;
+        let (e, f) = (self.i32(), self.i32());
+        p.target_unreachable =
+            TargetUnreachable::from_code(e).ok_or(format!("target_unreachable code {e}"))?;
+        p.target_model = TargetModel::from_code(f).ok_or(format!("target_model code {f}"))?;
         Ok(p)
     }
 }
@@ -193,6 +200,7 @@ pub fn serialize(data: &InstanceData, out: &mut [u8]) {
     w.i32(data.last_step_status);
     w.i32(data.fsm as i32);
     w.i32(s.impact_count as i32);
+    w.i32(s.target_status.code());
     w.u8(s.phase as u8);
     w.u8(u8::from(data.stale));
     w.u8(u8::from(data.stop_time.is_some()));
@@ -254,6 +262,9 @@ pub fn deserialize(bytes: &[u8]) -> Result<InstanceData, String> {
     let last_step_status = r.i32();
     let fsm_bits = r.i32();
     let impact_count = r.i32();
+    let status = r.i32();
+    let target_status =
+        TargetStatus::from_code(status).ok_or(format!("target_status code {status}"))?;
     let phase = r.u8();
     let stale = r.u8();
     let has_stop = r.u8();
@@ -271,6 +282,7 @@ pub fn deserialize(bytes: &[u8]) -> Result<InstanceData, String> {
         phase,
         slip_direction: f[6],
         tangential_damping_ratio: f[7],
+        target_status,
         touchdown: Touchdown {
             time: f[8],
             velocity: [f[9], f[10]],

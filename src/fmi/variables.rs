@@ -2,7 +2,9 @@
 //! the GUID: a variable exists exactly where it has a row here.
 
 use super::data::InstanceData;
-use crate::model::{Integrator, NormalDamping, Phase, Separation, TangentialDamping};
+use crate::model::{
+    Integrator, NormalDamping, Phase, Separation, TangentialDamping, TargetModel, TargetUnreachable,
+};
 use std::f64::consts::FRAC_PI_2;
 use std::ffi::CStr;
 
@@ -101,7 +103,8 @@ pub enum Access {
         type_name: &'static str,
         items: &'static [(&'static str, &'static str)],
         get: fn(&InstanceData) -> i32,
-        set: fn(&mut InstanceData, i32),
+        /// `None` for an output.
+        set: Option<fn(&mut InstanceData, i32)>,
     },
     Boolean {
         get: fn(&InstanceData) -> bool,
@@ -214,6 +217,45 @@ const TANGENTIAL_DAMPING_ITEMS: &[(&str, &str)] = &[
     (
         "rigid_body_per_impact",
         "at each touch-down, target the rigid-body R_et of eq. (7), clamped at 0",
+    ),
+];
+const TARGET_UNREACHABLE_ITEMS: &[(&str, &str)] = &[
+    (
+        "refuse",
+        "no zeta_t gives the target: rule 3 fails at initialization, rule 4 (and rule 3 with the cap) discards the step of the impact",
+    ),
+    (
+        "nearest",
+        "take the reachable R_et nearest the target, zeta_t in [0.01, 1) (never an undamped spring); target_status says which end",
+    ),
+];
+const TARGET_MODEL_ITEMS: &[(&str, &str)] = &[
+    (
+        "stick",
+        "eq. (19): the contact sticks throughout (rule 3 solved once at initialization)",
+    ),
+    (
+        "with_cap",
+        "the impact as integrated, friction cap included: zeta_t solved at each touch-down (rules 3 and 4)",
+    ),
+];
+const TARGET_STATUS_ITEMS: &[(&str, &str)] = &[
+    (
+        "not_applicable",
+        "rules given and equal_to_normal; a per-impact rule before its first touch-down",
+    ),
+    ("reached", "a zeta_t gives the target"),
+    (
+        "nearest_below",
+        "target below the reachable range: its minimum taken (target_unreachable = nearest)",
+    ),
+    (
+        "nearest_above",
+        "target above the reachable range: its maximum taken (target_unreachable = nearest)",
+    ),
+    (
+        "no_takeoff",
+        "target_model = with_cap: the contact does not end within 8 t_c (a mass coming to rest); the stick model's zeta_t kept",
     ),
 ];
 const NORMAL_DAMPING_ITEMS: &[(&str, &str)] = &[
@@ -368,9 +410,9 @@ macro_rules! enum_param {
                 type_name: $ty,
                 items: $items,
                 get: |d| d.params.$field.code(),
-                set: |d, v| {
+                set: Some(|d, v| {
                     d.params.$field = $enum::from_code(v).expect("checked against the range")
-                },
+                }),
             },
         }
     };
@@ -460,6 +502,24 @@ const TABLE: &[Variable] = &[
         Range::closed(-1.0, 1.0),
         "target sticking R_et for rule target_R_et, in [-1, 1]",
         target_tangential_ratio
+    ),
+    enum_param!(
+        "target_unreachable",
+        15,
+        "TargetUnreachable",
+        TARGET_UNREACHABLE_ITEMS,
+        "what rules target_R_et and rigid_body_per_impact do where no zeta_t gives their target",
+        target_unreachable,
+        TargetUnreachable
+    ),
+    enum_param!(
+        "target_model",
+        16,
+        "TargetModel",
+        TARGET_MODEL_ITEMS,
+        "which contact rules target_R_et and rigid_body_per_impact solve zeta_t for",
+        target_model,
+        TargetModel
     ),
     Variable {
         display_unit: Some("deg"),
@@ -745,6 +805,19 @@ const TABLE: &[Variable] = &[
         Some("1"),
         "tangential damping ratio in use (changes per impact under rule rigid_body_per_impact)",
         Access::computed(|d| d.model.state().tangential_damping_ratio)
+    ),
+    output!(
+        "target_status",
+        57,
+        Discrete,
+        None,
+        "how the target rule's last choice of zeta_t went (at initialization for target_R_et with the stick model, else at each touch-down)",
+        Access::Enumeration {
+            type_name: "TargetStatus",
+            items: TARGET_STATUS_ITEMS,
+            get: |d| d.model.state().target_status.code(),
+            set: None,
+        }
     ),
     output!(
         "phase",

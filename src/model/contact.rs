@@ -4,9 +4,12 @@
 use super::damping::{self, PerImpactChoice, UnreachableTarget};
 use super::formulas::{self, NormalContact, Oscillator};
 use super::motion::Dynamics;
-use super::params::{Integrator, ParameterError, Parameters, Separation, TangentialDamping};
+use super::params::{
+    Integrator, ParameterError, Parameters, Separation, TangentialDamping, TargetModel,
+    TargetUnreachable,
+};
 use super::signal::Signal;
-use super::state::{ImpactRecord, Phase, State, Touchdown};
+use super::state::{ImpactRecord, Phase, State, TargetStatus, Touchdown};
 use std::fmt;
 
 /// Something the model reports while stepping (the FMI layer logs these).
@@ -32,7 +35,8 @@ pub enum Event {
         time: f64,
         record: ImpactRecord,
     },
-    /// Rule `RigidBodyPerImpact` chose `zeta_t` for the impact starting at `time`.
+    /// Rule `RigidBodyPerImpact`, or rule `TargetRet` under `target_model = with_cap`,
+    /// chose `zeta_t` for the impact starting at `time`.
     DampingChoice {
         time: f64,
         choice: PerImpactChoice,
@@ -45,6 +49,9 @@ pub enum ModelError {
     Parameter(ParameterError),
     /// Rule `TargetRet` has no solution at this `k_t/k_n`.
     Unreachable(UnreachableTarget),
+    /// The start is a touch-down whose per-impact target no `zeta_t` reaches
+    /// (`target_unreachable = refuse`).
+    UnreachableAtStart(TargetRefusal),
     /// A start value is NaN or infinite.
     NonFiniteStart {
         name: &'static str,
@@ -61,6 +68,7 @@ impl fmt::Display for ModelError {
         match self {
             ModelError::Parameter(e) => e.fmt(f),
             ModelError::Unreachable(e) => write!(f, "R_et_target: {e}"),
+            ModelError::UnreachableAtStart(e) => write!(f, "{e}"),
             ModelError::NonFiniteStart { name, value } => {
                 write!(f, "start value {name} = {value} is not finite")
             }
@@ -93,6 +101,55 @@ pub enum StepError {
     TooManyPeriods { periods: f64, time: f64 },
     /// The explicit integrator would need more than `MAX_STEPS_PER_ADVANCE` steps.
     TooManyExplicitSteps { steps: f64, dt: f64 },
+    /// A touch-down whose per-impact target no `zeta_t` reaches, under
+    /// `target_unreachable = refuse`.
+    TargetUnreachable(TargetRefusal),
+}
+
+/// A per-impact target that no `zeta_t` reaches (rule 4, or rule 3 under
+/// `target_model = with_cap`), refused.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TargetRefusal {
+    /// The touch-down's time (s).
+    pub time: f64,
+    pub rule: TangentialDamping,
+    pub model: TargetModel,
+    /// The impact's incidence angle from the normal (rad).
+    pub incidence_angle: f64,
+    pub target: f64,
+    pub stiffness_ratio: f64,
+    /// The reachable `R_et`: eq. (19)'s range over `zeta_t` in [0, 1) under the stick
+    /// model; under `with_cap` the extremes the search found over the simulated impacts.
+    pub min: f64,
+    pub max: f64,
+}
+
+impl fmt::Display for TargetRefusal {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let (rule, target) = match self.rule {
+            TangentialDamping::RigidBodyPerImpact => (
+                "rigid_body_per_impact",
+                "the rigid-body R_et of eq. (7), clamped at 0",
+            ),
+            _ => ("target_R_et", "R_et_target"),
+        };
+        let model = match self.model {
+            TargetModel::Stick => "the sticking R_et of eq. (19) with zeta_t in [0, 1)",
+            TargetModel::WithCap => {
+                "the R_et of this impact simulated with the friction cap, zeta_t in [0, 1)"
+            }
+        };
+        write!(
+            f,
+            "{rule}: the impact at t = {} s (alpha_1 = {:.4} deg) targets {target} = {:.6}, out of reach at k_t/k_n = {}: {model} is in [{:.6}, {:.6}]; set target_unreachable = nearest to take the nearest",
+            Readable(self.time),
+            self.incidence_angle.to_degrees(),
+            self.target,
+            self.stiffness_ratio,
+            self.min,
+            self.max
+        )
+    }
 }
 
 /// A number for a message: plain decimals for everyday magnitudes, exponent form beyond
@@ -143,6 +200,7 @@ impl fmt::Display for StepError {
                 f,
                 "the contact at t = {time:e} s cannot be resolved: {refusals} events refused in one step (a grazing contact the floating-point state cannot follow; parameters or forces too extreme for the motion); step abandoned"
             ),
+            StepError::TargetUnreachable(refusal) => write!(f, "{refusal}; step refused"),
             StepError::EventStorm { time, events } => {
                 write!(
                     f,
@@ -245,18 +303,35 @@ impl ContactModel {
             separation: params.separation,
         };
         let ratio = params.stiffness_ratio();
-        let zeta_t = match params.tangential_damping {
+        let (zeta_t, target_status) = match params.tangential_damping {
             TangentialDamping::Given | TangentialDamping::RigidBodyPerImpact => {
-                params.tangential_damping_ratio
+                (params.tangential_damping_ratio, TargetStatus::NotApplicable)
             }
-            TangentialDamping::EqualToNormal => normal_zeta,
-            TangentialDamping::TargetRet => damping::solve_for_target(
-                end,
-                ratio,
-                params.target_tangential_ratio,
-                params.tangential_damping_ratio,
-            )
-            .map_err(ModelError::Unreachable)?,
+            TangentialDamping::EqualToNormal => (normal_zeta, TargetStatus::NotApplicable),
+            TangentialDamping::TargetRet => {
+                // With the cap the target is solved at each touch-down; the sticking
+                // choice is the value before the first (and the search's first guess).
+                let with_cap = params.target_model == TargetModel::WithCap;
+                let policy = if with_cap {
+                    TargetUnreachable::Nearest
+                } else {
+                    params.target_unreachable
+                };
+                let choice = damping::sticking_choice(
+                    end,
+                    ratio,
+                    params.target_tangential_ratio,
+                    params.tangential_damping_ratio,
+                    policy,
+                    true,
+                )
+                .map_err(ModelError::Unreachable)?;
+                if with_cap {
+                    (choice.zeta, TargetStatus::NotApplicable)
+                } else {
+                    (choice.zeta, choice.status)
+                }
+            }
         };
         let normal = Oscillator::new(params.mass, params.normal_stiffness, normal_zeta);
         let (g1, g3) = params.gravity_components();
@@ -302,6 +377,7 @@ impl ContactModel {
                 phase: Phase::Flight,
                 slip_direction: 1.0,
                 tangential_damping_ratio: zeta_t,
+                target_status,
                 touchdown: Touchdown::default(),
                 impact_count: 0,
                 last_impact: ImpactRecord::default(),
@@ -317,13 +393,21 @@ impl ContactModel {
             });
         }
         // Settle the phase at t = 0 (a start on or inside the plane begins a contact).
-        if model.params.integrator == Integrator::Exact {
-            model.settle(&mut |_| {});
+        let settled = if model.params.integrator == Integrator::Exact {
+            model.settle(&mut |_| {})
         } else if model.explicit_in_contact(model.state.position[1], model.state.velocity[1]) {
-            model.begin_contact(&mut |_| {});
+            let begun = model.begin_contact(&mut |_| {});
             model.state.phase = Phase::Stick;
+            begun
+        } else {
+            Ok(())
+        };
+        match settled {
+            Err(StepError::TargetUnreachable(refusal)) => {
+                Err(ModelError::UnreachableAtStart(refusal))
+            }
+            _ => Ok(model),
         }
-        Ok(model)
     }
 
     #[doc(hidden)]
@@ -340,9 +424,16 @@ impl ContactModel {
     }
 
     /// A model with these parameters in a given state (an FMU state restore): the
-    /// parameters are validated and rule `TargetRet` solved again.
+    /// parameters are validated; the rules' `zeta_t` is the state's.
     pub fn restore(params: Parameters, state: State) -> Result<Self, ModelError> {
-        let mut model = ContactModel::new(params, state.position, state.velocity)?;
+        // Built under rule `Given`: the state holds the rule's `zeta_t` and status, so no
+        // choice is made again (a touch-down at the restored position would make one).
+        let given = Parameters {
+            tangential_damping: TangentialDamping::Given,
+            ..params
+        };
+        let mut model = ContactModel::new(given, state.position, state.velocity)?;
+        model.params = params;
         model.set_state(state);
         Ok(model)
     }
@@ -500,7 +591,7 @@ impl ContactModel {
         let result = match self.params.integrator {
             Integrator::Exact => super::exact::advance_until(self, h, force, stop, sink),
             Integrator::CentralDifference => {
-                Ok(super::explicit::advance_until(self, h, force, stop, sink))
+                super::explicit::advance_until(self, h, force, stop, sink)
             }
         }
         .and_then(|stopped| self.check_finite().map(|()| stopped));
@@ -545,10 +636,10 @@ impl ContactModel {
         }
     }
 
-    /// Resolves zero-time events at the current instant.
-    fn settle(&mut self, sink: &mut dyn FnMut(&Event)) {
-        // Cannot fail: a zero-length advance only handles events at this instant.
-        let _ = super::exact::resolve_instant(self, [0.0, 0.0], sink);
+    /// Resolves zero-time events at the current instant: only a refused per-impact target
+    /// fails (a zero-length advance handles nothing but the events at this instant).
+    fn settle(&mut self, sink: &mut dyn FnMut(&Event)) -> Result<(), StepError> {
+        super::exact::resolve_instant(self, [0.0, 0.0], sink)
     }
 
     /// Mechanical energy (J): kinetic, gravity, and the springs' stored energy.
@@ -601,8 +692,10 @@ impl ContactModel {
     }
 
     /// Starts a contact at the current instant: spring relaxed, touch-down recorded, and
-    /// rule `RigidBodyPerImpact` applied.
-    pub(crate) fn begin_contact(&mut self, sink: &mut dyn FnMut(&Event)) {
+    /// the per-impact choice of `zeta_t` made (rule `RigidBodyPerImpact`, or rule
+    /// `TargetRet` under `target_model = with_cap`); a refused target is an error and
+    /// leaves the model to be discarded by the caller.
+    pub(crate) fn begin_contact(&mut self, sink: &mut dyn FnMut(&Event)) -> Result<(), StepError> {
         let velocity = self.state.velocity;
         self.state.spring_elongation = 0.0;
         self.state.touchdown = Touchdown {
@@ -611,25 +704,246 @@ impl ContactModel {
             energy: self.energy(),
             external_work: self.state.external_work,
         };
-        if self.params.tangential_damping == TangentialDamping::RigidBodyPerImpact {
-            let incidence = velocity[0]
-                .abs()
-                .atan2(-velocity[1])
-                .min(std::f64::consts::FRAC_PI_2);
-            let choice = damping::per_impact_choice(
-                self.normal_contact(),
-                self.params.stiffness_ratio(),
+        let target = match (self.params.tangential_damping, self.params.target_model) {
+            (TangentialDamping::RigidBodyPerImpact, _) => None,
+            (TangentialDamping::TargetRet, TargetModel::WithCap) => {
+                Some(self.params.target_tangential_ratio)
+            }
+            _ => return Ok(()),
+        };
+        let incidence = velocity[0]
+            .abs()
+            .atan2(-velocity[1])
+            .min(std::f64::consts::FRAC_PI_2);
+        let target = target.unwrap_or_else(|| {
+            damping::rigid_body_target(
                 self.dynamics.friction,
                 self.params.normal_restitution,
                 incidence,
+            )
+        });
+        let choice = match self.params.target_model {
+            TargetModel::Stick => damping::sticking_choice(
+                self.normal_contact(),
+                self.params.stiffness_ratio(),
+                target,
                 self.params.tangential_damping_ratio,
-            );
-            self.set_tangential_damping_ratio(choice.zeta);
-            sink(&Event::DampingChoice {
+                self.params.target_unreachable,
+                false,
+            )
+            .map_err(|e| (e.range.min, e.range.max)),
+            TargetModel::WithCap => self.capped_choice(target),
+        };
+        let choice = choice.map_err(|(min, max)| {
+            StepError::TargetUnreachable(TargetRefusal {
                 time: self.state.time,
-                choice,
-            });
+                rule: self.params.tangential_damping,
+                model: self.params.target_model,
+                incidence_angle: incidence,
+                target,
+                stiffness_ratio: self.params.stiffness_ratio(),
+                min,
+                max,
+            })
+        })?;
+        self.set_tangential_damping_ratio(choice.zeta);
+        self.state.target_status = choice.status;
+        sink(&Event::DampingChoice {
+            time: self.state.time,
+            choice,
+        });
+        Ok(())
+    }
+
+    /// The take-off `R_et` of the impact starting now, simulated by the exact integrator
+    /// on a copy with `zeta_t` fixed (friction cap, gravity and the external force of the
+    /// last step included); `None` if the contact does not end within `CAP_HORIZON`
+    /// contact times or the copy's step fails.
+    fn simulated_ratio(&self, zeta: f64) -> Option<f64> {
+        let mut copy = *self;
+        copy.params.tangential_damping = TangentialDamping::Given;
+        copy.params.integrator = Integrator::Exact;
+        copy.set_tangential_damping_ratio(zeta);
+        let force = self.state.external_force;
+        let count = copy.state.impact_count;
+        let stop = StopAt {
+            impacts: true,
+            stick_slip: false,
+        };
+        let mut left = CAP_HORIZON * self.contact_time();
+        // A touch-down found just after this instant (a rounding above the plane) ends
+        // the first call: go on until the separation or the horizon.
+        for _ in 0..4 {
+            match super::exact::advance_until(&mut copy, left, force, stop, &mut |_| {}) {
+                Ok(_) if copy.state.impact_count > count => {
+                    return Some(copy.state.last_impact.tangential_ratio);
+                }
+                Ok(Some(elapsed)) if elapsed < left => left -= elapsed,
+                _ => return None,
+            }
         }
+        None
+    }
+
+    /// `target_model = with_cap`: the `zeta_t` whose simulated impact takes off with
+    /// `R_et = target` (within `CAP_TOLERANCE`), the root nearest the `zeta_t` parameter;
+    /// else, under `nearest`, the `zeta_t` in [`damping::NEAREST_ZETA_FLOOR`, 1) whose
+    /// `R_et` is nearest; else `Err((min, max))`, the extremes found. First the sticking
+    /// choice is tried (one simulation: exact where the impact sticks), then `theta`
+    /// (`zeta_t = sin(theta)`) is sampled at about a third of a radian of eq. (19)'s
+    /// phase, a sign change refined by regula falsi and an extremum by golden section.
+    fn capped_choice(&self, target: f64) -> Result<PerImpactChoice, (f64, f64)> {
+        let normal = self.normal_contact();
+        let ratio = self.params.stiffness_ratio();
+        let preferred = self.params.tangential_damping_ratio;
+        let stick = damping::sticking_choice(
+            normal,
+            ratio,
+            target,
+            preferred,
+            TargetUnreachable::Nearest,
+            false,
+        )
+        .map_err(|e| (e.range.min, e.range.max))?;
+        let chosen = |zeta: f64, achieved: f64, status| PerImpactChoice {
+            target,
+            zeta,
+            achieved,
+            fallback: None,
+            status,
+        };
+        let Some(first) = self.simulated_ratio(stick.zeta) else {
+            return Ok(chosen(stick.zeta, stick.achieved, TargetStatus::NoTakeoff));
+        };
+        if (first - target).abs() <= CAP_TOLERANCE {
+            return Ok(chosen(stick.zeta, first, TargetStatus::Reached));
+        }
+        let residual = |theta: f64| self.simulated_ratio(theta.sin()).map(|r| r - target);
+        let last = std::f64::consts::FRAC_PI_2 - 1e-6;
+        let a = std::f64::consts::PI * formulas::frequency_ratio_for(ratio, normal, 0.0);
+        let n = (((1.0 + a) * 3.0 * last).ceil() as usize).clamp(12, 96);
+        let theta = |i: usize| last * i as f64 / n as f64;
+        // The sign change nearest the preferred zeta_t, and the extremes.
+        let mut bracket: Option<(f64, f64, f64, f64)> = None;
+        let floor = damping::NEAREST_ZETA_FLOOR.asin();
+        let (mut low, mut high) = ((f64::INFINITY, 0usize), (f64::NEG_INFINITY, 0usize));
+        let mut prev: Option<(f64, f64)> = None;
+        for i in 0..=n {
+            let t = theta(i);
+            let Some(r) = residual(t) else {
+                prev = None;
+                continue;
+            };
+            if r == 0.0 {
+                return Ok(chosen(t.sin(), target, TargetStatus::Reached));
+            }
+            if let Some((pt, pr)) = prev {
+                if (pr > 0.0) != (r > 0.0) {
+                    let distance = |a: f64, b: f64| (0.5 * (a.sin() + b.sin()) - preferred).abs();
+                    if bracket.is_none_or(|(a, b, _, _)| distance(pt, t) < distance(a, b)) {
+                        bracket = Some((pt, t, pr, r));
+                    }
+                }
+            }
+            if t >= floor || i == n {
+                if r < low.0 {
+                    low = (r, i);
+                }
+                if r > high.0 {
+                    high = (r, i);
+                }
+            }
+            prev = Some((t, r));
+        }
+        if let Some((mut lo, mut hi, mut flo, mut fhi)) = bracket {
+            // Illinois regula falsi on the simulated residual.
+            let mut side = 0;
+            for _ in 0..60 {
+                let m = (lo * fhi - hi * flo) / (fhi - flo);
+                let m = if m > lo && m < hi { m } else { 0.5 * (lo + hi) };
+                if m <= lo || m >= hi {
+                    break;
+                }
+                let Some(fm) = residual(m) else { break };
+                if fm.abs() <= 1e-15 {
+                    (lo, flo, hi, fhi) = (m, fm, m, fm);
+                    break;
+                }
+                if (fm > 0.0) == (flo > 0.0) {
+                    (lo, flo) = (m, fm);
+                    if side == -1 {
+                        fhi *= 0.5;
+                    }
+                    side = -1;
+                } else {
+                    (hi, fhi) = (m, fm);
+                    if side == 1 {
+                        flo *= 0.5;
+                    }
+                    side = 1;
+                }
+            }
+            let (t, r) = if flo.abs() <= fhi.abs() {
+                (lo, flo)
+            } else {
+                (hi, fhi)
+            };
+            let r = residual(t).unwrap_or(r);
+            if r.abs() <= CAP_TOLERANCE {
+                return Ok(chosen(t.sin(), r + target, TargetStatus::Reached));
+            }
+        }
+        if !low.0.is_finite() {
+            // No impact with the cap ends within the horizon: the sticking choice stays.
+            return Ok(chosen(stick.zeta, stick.achieved, TargetStatus::NoTakeoff));
+        }
+        let (min, max) = (
+            low.0.min(first - target) + target,
+            high.0.max(first - target) + target,
+        );
+        if self.params.target_unreachable == TargetUnreachable::Refuse {
+            return Err((min, max));
+        }
+        // The nearest: the extreme sample on the target's side, polished by golden section
+        // over its two cells (not below the floor).
+        let (sign, i, status) = if low.0 > 0.0 {
+            (1.0, low.1, TargetStatus::NearestBelow)
+        } else {
+            (-1.0, high.1, TargetStatus::NearestAbove)
+        };
+        let objective = |t: f64| residual(t).map_or(f64::INFINITY, |r| sign * r);
+        let (mut a, mut b) = (theta(i.saturating_sub(1)).max(floor), theta((i + 1).min(n)));
+        let g = 0.5 * (5f64.sqrt() - 1.0);
+        let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
+        let (mut fc, mut fd) = (objective(c), objective(d));
+        for _ in 0..CAP_GOLDEN_STEPS {
+            if fc < fd {
+                (b, d, fd) = (d, c, fc);
+                c = b - g * (b - a);
+                fc = objective(c);
+            } else {
+                (a, c, fc) = (c, d, fd);
+                d = a + g * (b - a);
+                fd = objective(d);
+            }
+        }
+        let sampled = theta(i).max(floor);
+        let best = [(c, fc), (d, fd), (sampled, objective(sampled))]
+            .into_iter()
+            .min_by(|x, y| x.1.total_cmp(&y.1))
+            .expect("three candidates");
+        Ok(PerImpactChoice {
+            target,
+            zeta: best.0.sin(),
+            achieved: sign * best.1 + target,
+            fallback: Some(damping::ReachableRange {
+                min,
+                zeta_at_min: f64::NAN,
+                max,
+                zeta_at_max: f64::NAN,
+            }),
+            status,
+        })
     }
 
     /// Ends the contact: the impact record, the spring released.
@@ -737,6 +1051,19 @@ fn heading_strength(f: &Signal) -> f64 {
     // Lower-order violations are stronger; ties broken by magnitude of the first derivative.
     -1.0 - jet.value[1].abs() / (1.0 + jet.scale[1])
 }
+
+/// The longest contact `target_model = with_cap` simulates, in contact times `t_c`: a
+/// contact still on after it is a mass coming to rest, not an impact.
+pub const CAP_HORIZON: f64 = 8.0;
+
+/// A simulated `R_et` within this of the target reaches it (`target_model = with_cap`):
+/// the root is refined to about 1e-15; a jump of the simulated `R_et` (a change of the
+/// event sequence) is not taken for a root.
+pub const CAP_TOLERANCE: f64 = 1e-9;
+
+/// Golden-section steps polishing the nearest reachable `R_et` under `with_cap`
+/// (0.618^30 = 5e-7 of two sampling cells in `theta`).
+const CAP_GOLDEN_STEPS: usize = 30;
 
 /// `zeta_n` from `R_en`: eq. (1)/(15), or under `separation = force` with
 /// `normal_damping = restitution` the force-zero restitution inverted, so that the impact

@@ -6,7 +6,9 @@ use super::formulas::{
     NormalContact, damping_ratio_from_restitution, frequency_ratio_for, sticking_tangential_ratio,
     sticking_tangential_ratio_for,
 };
-use std::f64::consts::FRAC_PI_2;
+use super::params::TargetUnreachable;
+use super::state::TargetStatus;
+use std::f64::consts::{FRAC_PI_2, PI};
 use std::fmt;
 
 /// The range of sticking `R_et` that `zeta_t` in [0, 1) reaches at one `k_t/k_n`.
@@ -27,6 +29,9 @@ pub struct UnreachableTarget {
     /// The `k_t/k_n` nearest (in ratio) to the requested one at which the target is
     /// reachable, searched over 1e-4..1e4; `None` when not searched or not found.
     pub suggested_stiffness_ratio: Option<f64>,
+    /// Whether `suggested_stiffness_ratio` was searched (rule 4's per-impact refusals
+    /// are not: their target changes with every impact).
+    pub suggestion_searched: bool,
 }
 
 impl fmt::Display for UnreachableTarget {
@@ -38,7 +43,10 @@ impl fmt::Display for UnreachableTarget {
         )?;
         match self.suggested_stiffness_ratio {
             Some(r) => write!(f, "; the target is reachable at k_t/k_n = {r:.6}"),
-            None => write!(f, "; no k_t/k_n in [1e-4, 1e4] reaches it"),
+            None if self.suggestion_searched => {
+                write!(f, "; no k_t/k_n in [1e-4, 1e4] reaches it")
+            }
+            None => Ok(()),
         }
     }
 }
@@ -115,7 +123,8 @@ impl Residual {
     }
 }
 
-/// Calls `visit(zeta_t)` for every root of `R_et(zeta_t) = target` in [0, 1), ascending:
+/// Calls `visit(zeta_t)` for every root of `R_et(zeta_t) = target` in [0, 1), ascending,
+/// by a scan (the exhaustive reference for `for_each_root_fast`, which the model uses):
 /// sign changes on a fine grid refined by bisection, plus touching (double) roots found
 /// by a golden-section search of the residual's local extrema.
 pub fn for_each_root(
@@ -161,50 +170,233 @@ pub fn for_each_root(
     }
 }
 
+/// The smallest `zeta_t` that `target_unreachable = nearest` takes where the target is out
+/// of reach: the reachable `R_et` nearest the target is sought over [0.01, 1), so that a
+/// clamped choice never leaves an undamped tangential spring (at 0.01 the spring's free
+/// oscillation decays by e within 1/(2 pi 0.01) = 16 periods: a mass left resting on the
+/// plane settles).
+pub const NEAREST_ZETA_FLOOR: f64 = 0.01;
+
+/// Eq. (19) along `theta` (`zeta_t = sin(theta)`): with `A = omega_0t t_c`,
+/// `R = exp(-A sin(theta)) cos(A cos(theta) + theta) / cos(theta)`, whose phase changes by
+/// at most `1 + A` per unit of `theta`. Sampled at a quarter radian of phase, its slope's
+/// sign changes give every extremum (each solved by a few regula falsi steps), and
+/// between two extrema the curve is monotone: the range and every root follow from a few
+/// dozen evaluations, not a scan.
+#[derive(Clone, Copy)]
+struct Curve {
+    normal: NormalContact,
+    stiffness_ratio: f64,
+    a: f64,
+}
+
+/// At most this many samples of the slope (`A` up to 5e4: `k_t/k_n` far beyond 1e4).
+const MAX_CELLS: usize = 200_000;
+
+impl Curve {
+    fn new(normal: NormalContact, stiffness_ratio: f64) -> Curve {
+        Curve {
+            normal,
+            stiffness_ratio,
+            a: PI * frequency_ratio_for(stiffness_ratio, normal, 0.0),
+        }
+    }
+
+    /// Eq. (19) as the model evaluates it (every value reported comes from here).
+    fn value(&self, theta: f64) -> f64 {
+        sticking_tangential_ratio_for(self.stiffness_ratio, self.normal, theta.sin())
+    }
+
+    /// `dR/dtheta = exp(-A s)/c [(s/c - A c) cos x - (1 - A s) sin x]`, `x = A c + theta`.
+    fn slope(&self, theta: f64) -> f64 {
+        let (s, c) = theta.sin_cos();
+        let (sx, cx) = (self.a * c + theta).sin_cos();
+        (-self.a * s).exp() / c * ((s / c - self.a * c) * cx - (1.0 - self.a * s) * sx)
+    }
+
+    fn cells(&self, lo: f64, hi: f64) -> usize {
+        (((hi - lo) * (1.0 + self.a) * 4.0).ceil() as usize).clamp(16, MAX_CELLS)
+    }
+
+    /// Regula falsi (Illinois) for the slope's zero in `[a, b]`, `fa` and `fb` of
+    /// opposite signs: superlinear, to a few ulps.
+    fn extremum(&self, mut a: f64, mut b: f64, mut fa: f64, mut fb: f64) -> f64 {
+        let mut side = 0;
+        for _ in 0..60 {
+            let m = (a * fb - b * fa) / (fb - fa);
+            let m = if m > a && m < b { m } else { 0.5 * (a + b) };
+            if m <= a || m >= b || b - a <= 4.0 * f64::EPSILON * b.abs() {
+                break;
+            }
+            let fm = self.slope(m);
+            if fm == 0.0 {
+                return m;
+            }
+            if (fm > 0.0) == (fa > 0.0) {
+                (a, fa) = (m, fm);
+                if side == -1 {
+                    fb *= 0.5;
+                }
+                side = -1;
+            } else {
+                (b, fb) = (m, fm);
+                if side == 1 {
+                    fa *= 0.5;
+                }
+                side = 1;
+            }
+        }
+        if fa.abs() <= fb.abs() { a } else { b }
+    }
+
+    /// Calls `visit(theta, R)` at `lo`, at every extremum inside `(lo, hi)` ascending, and
+    /// at `hi`: between two consecutive calls the curve is monotone.
+    fn for_each_knot(&self, lo: f64, hi: f64, mut visit: impl FnMut(f64, f64)) {
+        visit(lo, self.value(lo));
+        let n = self.cells(lo, hi);
+        let (mut prev_t, mut prev_d) = (lo, self.slope(lo));
+        for i in 1..n {
+            let t = lo + (hi - lo) * i as f64 / n as f64;
+            let d = self.slope(t);
+            if d == 0.0 {
+                visit(t, self.value(t));
+            } else if prev_d != 0.0 && (d > 0.0) != (prev_d > 0.0) {
+                let e = self.extremum(prev_t, t, prev_d, d);
+                visit(e, self.value(e));
+            }
+            (prev_t, prev_d) = (t, d);
+        }
+        let d = self.slope(hi);
+        if prev_d != 0.0 && d != 0.0 && (d > 0.0) != (prev_d > 0.0) {
+            let e = self.extremum(prev_t, hi, prev_d, d);
+            visit(e, self.value(e));
+        }
+        visit(hi, self.value(hi));
+    }
+
+    /// The range over `theta` in `[lo, LAST_ANGLE]`.
+    fn range(&self, lo: f64) -> ReachableRange {
+        let mut range = ReachableRange {
+            min: f64::INFINITY,
+            zeta_at_min: 0.0,
+            max: f64::NEG_INFINITY,
+            zeta_at_max: 0.0,
+        };
+        self.for_each_knot(lo, LAST_ANGLE, |t, v| {
+            if v < range.min {
+                (range.min, range.zeta_at_min) = (v, t.sin());
+            }
+            if v > range.max {
+                (range.max, range.zeta_at_max) = (v, t.sin());
+            }
+        });
+        range
+    }
+}
+
+/// Calls `visit(zeta_t)` for every root of `R_et(zeta_t) = target` in [0, 1), ascending,
+/// as `for_each_root` finds them but from the curve's monotone pieces: a piece whose ends
+/// straddle the target holds one root, located on `for_each_root`'s grid by bisection of
+/// the grid index and then bisected from the same grid cell, so that the root is the one
+/// `for_each_root` gives, to the bit; an extremum within 1e-14 of the target is a
+/// touching root.
+pub fn for_each_root_fast(
+    normal: impl Into<NormalContact>,
+    stiffness_ratio: f64,
+    target: f64,
+    mut visit: impl FnMut(f64),
+) {
+    let normal = normal.into();
+    let curve = Curve::new(normal, stiffness_ratio);
+    let grid = Residual {
+        normal,
+        stiffness_ratio,
+        target,
+    };
+    let n = grid.grid_size();
+    let cell = |a: f64, b: f64| -> f64 {
+        let index = |t: f64| t / LAST_ANGLE * n as f64;
+        let (mut i, mut j) = (
+            (index(a).floor() as usize).min(n),
+            (index(b).ceil() as usize).min(n),
+        );
+        let (ri, rj) = (grid.at(grid.grid(i, n)), grid.at(grid.grid(j, n)));
+        if ri == 0.0 {
+            return grid.grid(i, n).sin();
+        }
+        if rj == 0.0 || (ri > 0.0) == (rj > 0.0) {
+            // The grid's neighbours do not bracket this root alone: bisect the piece.
+            return grid.bisect(a, b).sin();
+        }
+        while j - i > 1 {
+            let m = (i + j) / 2;
+            let rm = grid.at(grid.grid(m, n));
+            if rm == 0.0 {
+                return grid.grid(m, n).sin();
+            }
+            if (rm > 0.0) == (ri > 0.0) {
+                i = m;
+            } else {
+                j = m;
+            }
+        }
+        grid.bisect(grid.grid(i, n), grid.grid(j, n)).sin()
+    };
+    let mut prev: Option<(f64, f64)> = None;
+    // An interior knot whose residual is tiny but does not change sign: a touching root,
+    // reported once the next knot shows no crossing on either side.
+    let mut touching: Option<f64> = None;
+    let mut last_visit = f64::NAN;
+    let mut emit = |z: f64, visit: &mut dyn FnMut(f64)| {
+        if z != last_visit {
+            last_visit = z;
+            visit(z);
+        }
+    };
+    curve.for_each_knot(0.0, LAST_ANGLE, |t, v| {
+        let r = v - target;
+        let mut crossed = false;
+        match prev {
+            None if r == 0.0 => emit(t.sin(), &mut visit),
+            None => {}
+            Some((pt, pr)) => {
+                if r == 0.0 {
+                    emit(t.sin(), &mut visit);
+                } else if pr != 0.0 && (pr > 0.0) != (r > 0.0) {
+                    touching = None;
+                    crossed = true;
+                    emit(cell(pt, t), &mut visit);
+                } else if let Some(z) = touching.take() {
+                    emit(z, &mut visit);
+                }
+            }
+        }
+        if prev.is_some() && !crossed && r != 0.0 && r.abs() <= 1e-14 {
+            touching = Some(t.sin());
+        }
+        prev = Some((t, r));
+    });
+}
+
 /// Eq. (19)'s range over `zeta_t` in [0, 1) at one `k_t/k_n` (the upper end of the
 /// interval is the limit at `zeta_t -> 1`).
 pub fn reachable_range(normal: impl Into<NormalContact>, stiffness_ratio: f64) -> ReachableRange {
-    let r = Residual {
-        normal: normal.into(),
-        stiffness_ratio,
-        target: 0.0,
-    };
-    let n = r.grid_size();
-    let (mut imin, mut imax) = (0, 0);
-    let (mut vmin, mut vmax) = (f64::INFINITY, f64::NEG_INFINITY);
-    for i in 0..=n {
-        let v = r.at(r.grid(i, n));
-        if v < vmin {
-            (vmin, imin) = (v, i);
-        }
-        if v > vmax {
-            (vmax, imax) = (v, i);
-        }
-    }
-    let polish = |i: usize, sign: f64| {
-        let lo = r.grid(i.saturating_sub(1), n);
-        let hi = r.grid((i + 1).min(n), n);
-        let t = r.golden(lo, hi, sign);
-        let best = [lo, hi, t, r.grid(i, n)]
-            .into_iter()
-            .max_by(|a, b| (-sign * r.at(*a)).total_cmp(&(-sign * r.at(*b))))
-            .unwrap_or(t);
-        (r.at(best), best.sin())
-    };
-    let (min, zeta_at_min) = polish(imin, 1.0);
-    let (max, zeta_at_max) = polish(imax, -1.0);
-    ReachableRange {
-        min,
-        zeta_at_min,
-        max,
-        zeta_at_max,
-    }
+    Curve::new(normal.into(), stiffness_ratio).range(0.0)
+}
+
+/// Eq. (19)'s range over `zeta_t` in [`floor`, 1).
+pub fn reachable_range_from(
+    normal: impl Into<NormalContact>,
+    stiffness_ratio: f64,
+    floor: f64,
+) -> ReachableRange {
+    Curve::new(normal.into(), stiffness_ratio).range(floor.clamp(0.0, 1.0).asin().min(LAST_ANGLE))
 }
 
 /// The `k_t/k_n` in [1e-4, 1e4] nearest to `stiffness_ratio` (in log scale) at which the
 /// target is reachable, searched on 40 points a decade. The lattice is walked outward from
 /// `stiffness_ratio` in order of distance (the lower point first on a tie), so the search
-/// stops at the first reachable point: a refusal costs a few range scans, not 321.
+/// stops at the first reachable point: a refusal costs a few range evaluations, not 321.
 pub fn suggest_stiffness_ratio(
     normal: impl Into<NormalContact>,
     stiffness_ratio: f64,
@@ -255,15 +447,32 @@ pub fn solve_for_target(
     preferred_zeta: f64,
 ) -> Result<f64, UnreachableTarget> {
     let normal = normal.into();
-    nearest_root(normal, stiffness_ratio, target, preferred_zeta).ok_or_else(|| UnreachableTarget {
+    nearest_root(normal, stiffness_ratio, target, preferred_zeta)
+        .ok_or_else(|| unreachable(normal, stiffness_ratio, target, true))
+}
+
+/// The refusal of `target` at `stiffness_ratio`, with the suggestion searched or not.
+fn unreachable(
+    normal: NormalContact,
+    stiffness_ratio: f64,
+    target: f64,
+    suggest: bool,
+) -> UnreachableTarget {
+    UnreachableTarget {
         target,
         stiffness_ratio,
         range: reachable_range(normal, stiffness_ratio),
-        suggested_stiffness_ratio: suggest_stiffness_ratio(normal, stiffness_ratio, target),
-    })
+        suggested_stiffness_ratio: if suggest {
+            suggest_stiffness_ratio(normal, stiffness_ratio, target)
+        } else {
+            None
+        },
+        suggestion_searched: suggest,
+    }
 }
 
-/// The root nearest to `preferred_zeta`, if any (allocates nothing).
+/// The root nearest to `preferred_zeta`, if any (allocates nothing): the root
+/// `for_each_root`'s scan would choose, found from the curve's monotone pieces.
 pub fn nearest_root(
     normal: impl Into<NormalContact>,
     stiffness_ratio: f64,
@@ -271,7 +480,7 @@ pub fn nearest_root(
     preferred_zeta: f64,
 ) -> Option<f64> {
     let mut best: Option<f64> = None;
-    for_each_root(normal, stiffness_ratio, target, |z| {
+    for_each_root_fast(normal, stiffness_ratio, target, |z| {
         if best.is_none_or(|b| (z - preferred_zeta).abs() < (b - preferred_zeta).abs()) {
             best = Some(z);
         }
@@ -279,21 +488,71 @@ pub fn nearest_root(
     best
 }
 
-/// The outcome of rule `RigidBodyPerImpact` for one impact.
+/// The outcome of a target rule's choice of `zeta_t` (rule 3 at initialization, or one
+/// impact's under rule 4 or `target_model = with_cap`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PerImpactChoice {
-    /// The rigid-body target `max(0, 1 - mu (1 + R_en) cot a1)`.
+    /// The target: `R_et_target`, or rule 4's rigid-body `max(0, 1 - mu (1 + R_en) cot a1)`.
     pub target: f64,
-    /// The `zeta_t` used for this impact.
+    /// The `zeta_t` used.
     pub zeta: f64,
-    /// The sticking `R_et` that `zeta` gives (equals `target` unless it fell back).
+    /// The `R_et` that `zeta` gives under the target model (equals `target` when reached).
     pub achieved: f64,
-    /// `Some(range)` when the target was unreachable: the fallback is the `zeta_t` whose
-    /// sticking `R_et` is nearest the target (the end of the reachable range).
+    /// `Some(range)` when the target was unreachable and the nearest taken: the range
+    /// searched (over [`NEAREST_ZETA_FLOOR`, 1)).
     pub fallback: Option<ReachableRange>,
+    /// Reached, or which end of the range was taken.
+    pub status: TargetStatus,
 }
 
-/// Rule `RigidBodyPerImpact` for an impact of incidence angle `alpha_1` (from the normal).
+/// A target rule's sticking choice (eq. (19)): the root nearest `preferred_zeta`, else
+/// the nearest reachable `R_et` over `zeta_t` in [`NEAREST_ZETA_FLOOR`, 1), or a refusal
+/// (without the suggested `k_t/k_n` unless `suggest`).
+pub fn sticking_choice(
+    normal: impl Into<NormalContact>,
+    stiffness_ratio: f64,
+    target: f64,
+    preferred_zeta: f64,
+    unreachable_policy: TargetUnreachable,
+    suggest: bool,
+) -> Result<PerImpactChoice, UnreachableTarget> {
+    let normal = normal.into();
+    if let Some(zeta) = nearest_root(normal, stiffness_ratio, target, preferred_zeta) {
+        return Ok(PerImpactChoice {
+            target,
+            zeta,
+            achieved: sticking_tangential_ratio_for(stiffness_ratio, normal, zeta),
+            fallback: None,
+            status: TargetStatus::Reached,
+        });
+    }
+    if unreachable_policy == TargetUnreachable::Refuse {
+        return Err(unreachable(normal, stiffness_ratio, target, suggest));
+    }
+    let range = reachable_range_from(normal, stiffness_ratio, NEAREST_ZETA_FLOOR);
+    let (achieved, zeta, status) = if target > range.max {
+        (range.max, range.zeta_at_max, TargetStatus::NearestAbove)
+    } else {
+        (range.min, range.zeta_at_min, TargetStatus::NearestBelow)
+    };
+    Ok(PerImpactChoice {
+        target,
+        zeta,
+        achieved,
+        fallback: Some(range),
+        status,
+    })
+}
+
+/// Rule `RigidBodyPerImpact`'s target for an impact of incidence angle `alpha_1` (from
+/// the normal): eq. (7) where friction is fully mobilised, else 0.
+pub fn rigid_body_target(mu: f64, normal_restitution: f64, incidence_angle: f64) -> f64 {
+    super::formulas::RigidBodyCase::classify(mu, normal_restitution, incidence_angle)
+        .physical_ratio()
+}
+
+/// Rule `RigidBodyPerImpact` under the stick model for an impact of incidence angle
+/// `alpha_1` (from the normal).
 pub fn per_impact_choice(
     normal: impl Into<NormalContact>,
     stiffness_ratio: f64,
@@ -301,32 +560,17 @@ pub fn per_impact_choice(
     normal_restitution: f64,
     incidence_angle: f64,
     preferred_zeta: f64,
-) -> PerImpactChoice {
-    let normal = normal.into();
-    let target = super::formulas::RigidBodyCase::classify(mu, normal_restitution, incidence_angle)
-        .physical_ratio();
-    match nearest_root(normal, stiffness_ratio, target, preferred_zeta) {
-        Some(zeta) => PerImpactChoice {
-            target,
-            zeta,
-            achieved: sticking_tangential_ratio_for(stiffness_ratio, normal, zeta),
-            fallback: None,
-        },
-        None => {
-            let range = reachable_range(normal, stiffness_ratio);
-            let (achieved, zeta) = if target > range.max {
-                (range.max, range.zeta_at_max)
-            } else {
-                (range.min, range.zeta_at_min)
-            };
-            PerImpactChoice {
-                target,
-                zeta,
-                achieved,
-                fallback: Some(range),
-            }
-        }
-    }
+    unreachable_policy: TargetUnreachable,
+) -> Result<PerImpactChoice, UnreachableTarget> {
+    let target = rigid_body_target(mu, normal_restitution, incidence_angle);
+    sticking_choice(
+        normal,
+        stiffness_ratio,
+        target,
+        preferred_zeta,
+        unreachable_policy,
+        false,
+    )
 }
 
 /// The design chart's data: for a given `R_en`, the sticking `R_et` at every

@@ -800,7 +800,7 @@ pub fn advance_until(
                 hit |= stop.matches(e);
                 sink(e)
             })
-        };
+        }?;
         if handled {
             events += 1;
             refused = [false; KINDS];
@@ -1000,19 +1000,20 @@ fn ratio(d: &super::motion::Dynamics) -> f64 {
     d.friction * d.normal_stiffness / d.tangential_stiffness
 }
 
-/// Handles one event at the current instant; `false` when it is refused (the other
-/// phase would not hold: a grazing touch), leaving the model unchanged.
+/// Handles one event at the current instant; `Ok(false)` when it is refused (the other
+/// phase would not hold: a grazing touch), leaving the model unchanged; an error when a
+/// touch-down's per-impact target is refused.
 fn handle(
     model: &mut ContactModel,
     kind: EventKind,
     force: [f64; 2],
     sink: &mut dyn FnMut(&Event),
-) -> bool {
-    match kind {
+) -> Result<bool, StepError> {
+    Ok(match kind {
         EventKind::Touchdown => {
             let mut trial = model.clone();
             let mut pending = None;
-            trial.begin_contact(&mut |e| pending = Some(*e));
+            trial.begin_contact(&mut |e| pending = Some(*e))?;
             trial.choose_contact_phase(force);
             // Only the contact's end matters here; a degenerate stick/slip choice is no
             // reason to let the mass pass through the plane.
@@ -1022,7 +1023,7 @@ fn handle(
                 .iter()
                 .all(|(k, f)| *k != EventKind::Separation || f.heading() >= 0.0);
             if !stays {
-                return false;
+                return Ok(false);
             }
             *model = trial;
             if let Some(e) = pending {
@@ -1056,7 +1057,7 @@ fn handle(
             };
             let pm = model.dynamics.phase_motion(&trial, force);
             if !heads_inward(&pm) {
-                return false;
+                return Ok(false);
             }
             model.state.position[1] = trial.position[1];
             model.end_contact(sink);
@@ -1070,12 +1071,12 @@ fn handle(
                 && (after == Phase::Stick || model.state.slip_direction == before.1)
             {
                 model.state = saved;
-                return false;
+                return Ok(false);
             }
             report_phase(model, sink);
             true
         }
-    }
+    })
 }
 
 fn report_phase(model: &ContactModel, sink: &mut dyn FnMut(&Event)) {

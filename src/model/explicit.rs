@@ -3,7 +3,7 @@
 //! (solved in closed form, so the scheme stays explicit and second order), contact and
 //! slip decided at step ends with an incremental tangential spring, as DEM codes do.
 
-use super::contact::{ContactModel, Event, StopAt};
+use super::contact::{ContactModel, Event, StepError, StopAt};
 use super::state::Phase;
 
 /// The most explicit steps one `advance` takes (about half a second of work); a longer
@@ -13,20 +13,25 @@ pub const MAX_STEPS_PER_ADVANCE: f64 = 1e7;
 /// Advances by `h` in steps of the model's explicit step; the last step is shortened so
 /// that the step ends exactly at `t + h`.
 #[inline(never)]
-pub fn advance(model: &mut ContactModel, h: f64, force: [f64; 2], sink: &mut dyn FnMut(&Event)) {
-    advance_until(model, h, force, StopAt::NEVER, sink);
+pub fn advance(
+    model: &mut ContactModel,
+    h: f64,
+    force: [f64; 2],
+    sink: &mut dyn FnMut(&Event),
+) -> Result<(), StepError> {
+    advance_until(model, h, force, StopAt::NEVER, sink).map(|_| ())
 }
 
 /// As `advance`, returning `Some(elapsed)` at the end of the first explicit step (before
 /// the last) in which an event that `stop` names was found: this integrator knows events
-/// only at its step ends.
+/// only at its step ends. Fails only on a refused per-impact target.
 pub fn advance_until(
     model: &mut ContactModel,
     h: f64,
     force: [f64; 2],
     stop: StopAt,
     sink: &mut dyn FnMut(&Event),
-) -> Option<f64> {
+) -> Result<Option<f64>, StepError> {
     let dt = model.explicit_step();
     let start = model.state.time;
     let n = (h / dt).floor();
@@ -37,16 +42,16 @@ pub fn advance_until(
         step(model, dt, force, &mut |e: &Event| {
             hit |= stop.matches(e);
             sink(e)
-        });
+        })?;
         k += 1.0;
         model.state.time = start + k * dt;
         if hit {
-            return Some(k * dt);
+            return Ok(Some(k * dt));
         }
     }
-    step(model, h - full * dt, force, sink);
+    step(model, h - full * dt, force, sink)?;
     model.state.time = start + h;
-    None
+    Ok(None)
 }
 
 /// Acceleration `(a1, a3)` of the state's phase with velocity-independent forces only,
@@ -67,7 +72,12 @@ fn spring_acceleration(model: &ContactModel, force: [f64; 2]) -> ([f64; 2], [f64
     (a, c)
 }
 
-fn step(model: &mut ContactModel, dt: f64, force: [f64; 2], sink: &mut dyn FnMut(&Event)) {
+fn step(
+    model: &mut ContactModel,
+    dt: f64,
+    force: [f64; 2],
+    sink: &mut dyn FnMut(&Event),
+) -> Result<(), StepError> {
     let (a, c) = spring_acceleration(model, force);
     let s = model.state;
     // Kick: half a step with the forces at the step start.
@@ -84,7 +94,7 @@ fn step(model: &mut ContactModel, dt: f64, force: [f64; 2], sink: &mut dyn FnMut
     let now_contact = model.explicit_in_contact(x[1], half[1]);
     if now_contact && !was_contact {
         model.state.time += dt;
-        model.begin_contact(sink);
+        model.begin_contact(sink)?;
         sink(&Event::Touchdown {
             time: model.state.time,
             velocity: s.velocity,
@@ -138,4 +148,5 @@ fn step(model: &mut ContactModel, dt: f64, force: [f64; 2], sink: &mut dyn FnMut
         model.end_contact(sink);
         model.state.time -= dt;
     }
+    Ok(())
 }

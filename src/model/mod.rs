@@ -18,5 +18,6 @@ pub mod state;
 pub use contact::{ContactForces, ContactModel, Event, ModelError, StepError, StopAt};
 pub use params::{
     Integrator, NormalDamping, ParameterError, Parameters, Separation, TangentialDamping,
+    TargetModel, TargetUnreachable,
 };
-pub use state::{ImpactRecord, Phase, State};
+pub use state::{ImpactRecord, Phase, State, TargetStatus};

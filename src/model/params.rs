@@ -16,6 +16,30 @@ pub enum TangentialDamping {
     RigidBodyPerImpact = 4,
 }
 
+/// What the target rules (3 `TargetRet`, 4 `RigidBodyPerImpact`) do where no `zeta_t`
+/// gives their target.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TargetUnreachable {
+    /// Refuse: rule 3 at initialization (a model error), rule 4 at the impact (the step
+    /// is refused, the state kept at the step's start).
+    Refuse = 1,
+    /// Take the reachable `R_et` nearest the target, over `zeta_t` in
+    /// [`damping::NEAREST_ZETA_FLOOR`, 1): never an undamped tangential spring.
+    ///
+    /// [`damping::NEAREST_ZETA_FLOOR`]: super::damping::NEAREST_ZETA_FLOOR
+    Nearest = 2,
+}
+
+/// Which contact the target rules solve `zeta_t` for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TargetModel {
+    /// Eq. (19): the contact sticks throughout (rule 3 solved once at initialization).
+    Stick = 1,
+    /// The impact as the exact integrator follows it, friction cap, gravity and external
+    /// force included: `zeta_t` solved at each touch-down (rules 3 and 4).
+    WithCap = 2,
+}
+
 /// When a contact ends.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Separation {
@@ -67,6 +91,8 @@ int_enum!(
     RigidBodyPerImpact
 );
 int_enum!(Separation, Overlap, Force);
+int_enum!(TargetUnreachable, Refuse, Nearest);
+int_enum!(TargetModel, Stick, WithCap);
 int_enum!(NormalDamping, Restitution, Eq1);
 int_enum!(Integrator, Exact, CentralDifference);
 
@@ -89,6 +115,10 @@ pub struct Parameters {
     pub tangential_damping: TangentialDamping,
     /// Target sticking `R_et` for rule `TargetRet`, in [-1, 1].
     pub target_tangential_ratio: f64,
+    /// What rules 3 and 4 do with an unreachable target.
+    pub target_unreachable: TargetUnreachable,
+    /// Which contact rules 3 and 4 solve `zeta_t` for.
+    pub target_model: TargetModel,
     /// Friction angle `phi` in [0, pi/2]; `mu = tan(phi)`, pi/2 means no sliding.
     pub friction_angle: f64,
     /// Gravity `g` >= 0 (m/s^2).
@@ -117,6 +147,8 @@ impl Default for Parameters {
             tangential_damping_ratio: 0.15,
             tangential_damping: TangentialDamping::Given,
             target_tangential_ratio: 0.0,
+            target_unreachable: TargetUnreachable::Refuse,
+            target_model: TargetModel::Stick,
             friction_angle: FRAC_PI_2,
             gravity: 0.0,
             slope: 0.0,

@@ -30,6 +30,41 @@ impl Phase {
     }
 }
 
+/// How the target rules' last choice of `zeta_t` went (FMU output `target_status`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TargetStatus {
+    /// Rules 1 and 2, and a per-impact choice before the first touch-down.
+    NotApplicable = 1,
+    /// A `zeta_t` gives the target.
+    Reached = 2,
+    /// The target is below the reachable range: the minimum was taken.
+    NearestBelow = 3,
+    /// The target is above the reachable range: the maximum was taken.
+    NearestAbove = 4,
+    /// `target_model = with_cap`: the contact does not end within the search horizon at
+    /// the stick model's `zeta_t` (a mass coming to rest), which is kept.
+    NoTakeoff = 5,
+}
+
+impl TargetStatus {
+    /// The FMI enumeration value.
+    pub fn code(self) -> i32 {
+        self as i32
+    }
+
+    pub fn from_code(code: i32) -> Option<TargetStatus> {
+        [
+            TargetStatus::NotApplicable,
+            TargetStatus::Reached,
+            TargetStatus::NearestBelow,
+            TargetStatus::NearestAbove,
+            TargetStatus::NoTakeoff,
+        ]
+        .into_iter()
+        .find(|s| s.code() == code)
+    }
+}
+
 /// What the last completed contact did (issue: the impact record).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ImpactRecord {
@@ -77,6 +112,8 @@ pub struct State {
     pub slip_direction: f64,
     /// The `zeta_t` in use (changes per impact under rule `RigidBodyPerImpact`).
     pub tangential_damping_ratio: f64,
+    /// How the rule's last choice of `zeta_t` went.
+    pub target_status: TargetStatus,
     pub touchdown: Touchdown,
     /// Completed contacts.
     pub impact_count: u32,
