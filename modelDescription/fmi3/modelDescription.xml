@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="PointMassImpact" instantiationToken="{ffb2c62f-4d2e-e9a4-990f-f2f9f789d10c}" description="Impact of a point mass on a rough plane: normal and tangential spring-dashpots with a friction cap (Nishimura, tangential damping for point-mass rockfall analysis)" author="PointMassImpact developers" version="0.1.0" generationTool="PointMassImpact 0.1.0 (Rust)" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="PointMassImpact" instantiationToken="{fd2dfb99-08b9-bc32-2d60-671269261abd}" description="Impact of a point mass on a rough plane: normal and tangential spring-dashpots with a friction cap (Nishimura, tangential damping for point-mass rockfall analysis)" author="PointMassImpact developers" version="0.1.0" generationTool="PointMassImpact 0.1.0 (Rust)" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="PointMassImpact" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="true" mightReturnEarlyFromDoStep="true" canReturnEarlyAfterIntermediateUpdate="true" hasEventMode="true" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -46,7 +46,7 @@
     </EnumerationType>
     <EnumerationType name="TargetUnreachable">
       <Item name="refuse" value="1" description="no zeta_t gives the target: rule 3 fails at initialization, rule 4 (and rule 3 with the cap) discards the step of the impact"/>
-      <Item name="nearest" value="2" description="take the reachable R_et nearest the target, zeta_t in [0.01, 1) (never an undamped spring); target_status says which end"/>
+      <Item name="nearest" value="2" description="take the reachable R_et nearest the target, zeta_t in [0.01, 0.99] (never an undamped spring); target_status says which end"/>
     </EnumerationType>
     <EnumerationType name="TargetModel">
       <Item name="stick" value="1" description="eq. (19): the contact sticks throughout (rule 3 solved once at initialization)"/>

@@ -219,10 +219,21 @@ fn derive(model: &ContactModel) -> Derived {
 impl InstanceData {
     /// Rebuilds the model from the parameters and start values if they changed.
     pub fn refresh(&mut self) -> Result<(), ModelError> {
+        self.refresh_with(true)
+    }
+
+    /// Rebuilds the model from the parameters and start values if they changed; a refused
+    /// rule `target_R_et` suggests a `k_t/k_n` only if `suggest` (its message is shown).
+    pub fn refresh_with(&mut self, suggest: bool) -> Result<(), ModelError> {
         if !self.stale {
             return Ok(());
         }
-        let mut model = ContactModel::new(self.params, self.start_position, self.start_velocity)?;
+        let mut model = ContactModel::with_suggestion(
+            self.params,
+            self.start_position,
+            self.start_velocity,
+            suggest,
+        )?;
         model.state.external_force = self.input_force;
         self.model = model;
         self.derived = derive(&self.model);

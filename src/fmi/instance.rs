@@ -287,7 +287,7 @@ fn event_message(e: &Event, out: &mut MessageBuffer) {
             ),
             Some(range) => write!(
                 out,
-                "t = {time:.9} s: per-impact target R_et = {:.6} unreachable (R_et in [{:.6}, {:.6}] with zeta_t in [0.01, 1)); nearest: zeta_t = {:.6} gives {:.6}",
+                "t = {time:.9} s: per-impact target R_et = {:.6} unreachable (R_et in [{:.6}, {:.6}] with zeta_t in [0.01, 0.99]); nearest: zeta_t = {:.6} gives {:.6}",
                 choice.target, range.min, range.max, choice.zeta, choice.achieved
             ),
         },
@@ -587,7 +587,10 @@ impl Instance {
     }
 
     fn refresh(&mut self, function: &'static str) -> Result<(), FmiError> {
-        self.data.refresh().map_err(|e| FmiError::Model {
+        // The suggested k_t/k_n of a refused target costs tens of microseconds: searched
+        // only when the message goes to the logger.
+        let shown = self.log.errors;
+        self.data.refresh_with(shown).map_err(|e| FmiError::Model {
             function,
             message: e.to_string(),
         })

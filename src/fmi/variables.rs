@@ -226,7 +226,7 @@ const TARGET_UNREACHABLE_ITEMS: &[(&str, &str)] = &[
     ),
     (
         "nearest",
-        "take the reachable R_et nearest the target, zeta_t in [0.01, 1) (never an undamped spring); target_status says which end",
+        "take the reachable R_et nearest the target, zeta_t in [0.01, 0.99] (never an undamped spring); target_status says which end",
     ),
 ];
 const TARGET_MODEL_ITEMS: &[(&str, &str)] = &[

@@ -286,6 +286,18 @@ impl ContactModel {
         position: [f64; 2],
         velocity: [f64; 2],
     ) -> Result<Self, ModelError> {
+        Self::with_suggestion(params, position, velocity, true)
+    }
+
+    /// As `new`; a refused rule `TargetRet` names a `k_t/k_n` that reaches its target
+    /// only if `suggest` (the search costs tens of microseconds: a caller that shows no
+    /// message skips it).
+    pub fn with_suggestion(
+        params: Parameters,
+        position: [f64; 2],
+        velocity: [f64; 2],
+        suggest: bool,
+    ) -> Result<Self, ModelError> {
         params.validate().map_err(ModelError::Parameter)?;
         for (name, value) in [
             ("x1", position[0]),
@@ -323,7 +335,7 @@ impl ContactModel {
                     params.target_tangential_ratio,
                     params.tangential_damping_ratio,
                     policy,
-                    true,
+                    suggest,
                 )
                 .map_err(ModelError::Unreachable)?;
                 if with_cap {
@@ -785,13 +797,13 @@ impl ContactModel {
         None
     }
 
-    /// `target_model = with_cap`: the `zeta_t` whose simulated impact takes off with
-    /// `R_et = target` (within `CAP_TOLERANCE`), the root nearest the `zeta_t` parameter;
-    /// else, under `nearest`, the `zeta_t` in [`damping::NEAREST_ZETA_FLOOR`, 1) whose
-    /// `R_et` is nearest; else `Err((min, max))`, the extremes found. First the sticking
-    /// choice is tried (one simulation: exact where the impact sticks), then `theta`
-    /// (`zeta_t = sin(theta)`) is sampled at about a third of a radian of eq. (19)'s
-    /// phase, a sign change refined by regula falsi and an extremum by golden section.
+    /// `target_model = with_cap`: the `zeta_t` in [0, 0.99] whose simulated impact takes
+    /// off with `R_et = target` (within `CAP_TOLERANCE`), the root nearest the `zeta_t`
+    /// parameter; else, under `nearest`, the `zeta_t` in [0.01, 0.99] whose `R_et` is
+    /// nearest; else `Err((min, max))`, the extremes found. First the sticking choice is
+    /// tried (one simulation: exact where the impact sticks), then `theta` (`zeta_t =
+    /// sin(theta)`) is sampled at about a third of a radian of eq. (19)'s phase, a sign
+    /// change refined by regula falsi and an extremum by golden section.
     fn capped_choice(&self, target: f64) -> Result<PerImpactChoice, (f64, f64)> {
         let normal = self.normal_contact();
         let ratio = self.params.stiffness_ratio();
@@ -819,13 +831,18 @@ impl ContactModel {
             return Ok(chosen(stick.zeta, first, TargetStatus::Reached));
         }
         let residual = |theta: f64| self.simulated_ratio(theta.sin()).map(|r| r - target);
-        let last = std::f64::consts::FRAC_PI_2 - 1e-6;
+        // zeta_t up to 0.99: nearer critical damping the closed-form phases lose their
+        // frequency and one simulated impact costs milliseconds.
+        let last = damping::NEAREST_ZETA_CEILING.asin();
         let a = std::f64::consts::PI * formulas::frequency_ratio_for(ratio, normal, 0.0);
         let n = (((1.0 + a) * 3.0 * last).ceil() as usize).clamp(12, 96);
         let theta = |i: usize| last * i as f64 / n as f64;
         // The sign change nearest the preferred zeta_t, and the extremes.
         let mut bracket: Option<(f64, f64, f64, f64)> = None;
-        let floor = damping::NEAREST_ZETA_FLOOR.asin();
+        let (floor, ceiling) = (
+            damping::NEAREST_ZETA_FLOOR.asin(),
+            damping::NEAREST_ZETA_CEILING.asin(),
+        );
         let (mut low, mut high) = ((f64::INFINITY, 0usize), (f64::NEG_INFINITY, 0usize));
         let mut prev: Option<(f64, f64)> = None;
         for i in 0..=n {
@@ -845,7 +862,7 @@ impl ContactModel {
                     }
                 }
             }
-            if t >= floor || i == n {
+            if t >= floor && t <= ceiling {
                 if r < low.0 {
                     low = (r, i);
                 }
@@ -912,7 +929,10 @@ impl ContactModel {
             (-1.0, high.1, TargetStatus::NearestAbove)
         };
         let objective = |t: f64| residual(t).map_or(f64::INFINITY, |r| sign * r);
-        let (mut a, mut b) = (theta(i.saturating_sub(1)).max(floor), theta((i + 1).min(n)));
+        let (mut a, mut b) = (
+            theta(i.saturating_sub(1)).max(floor),
+            theta((i + 1).min(n)).min(ceiling),
+        );
         let g = 0.5 * (5f64.sqrt() - 1.0);
         let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
         let (mut fc, mut fd) = (objective(c), objective(d));
@@ -927,7 +947,7 @@ impl ContactModel {
                 fd = objective(d);
             }
         }
-        let sampled = theta(i).max(floor);
+        let sampled = theta(i).clamp(floor, ceiling);
         let best = [(c, fc), (d, fd), (sampled, objective(sampled))]
             .into_iter()
             .min_by(|x, y| x.1.total_cmp(&y.1))

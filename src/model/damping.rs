@@ -171,11 +171,16 @@ pub fn for_each_root(
 }
 
 /// The smallest `zeta_t` that `target_unreachable = nearest` takes where the target is out
-/// of reach: the reachable `R_et` nearest the target is sought over [0.01, 1), so that a
+/// of reach: the reachable `R_et` nearest the target is sought over [0.01, 0.99], so that a
 /// clamped choice never leaves an undamped tangential spring (at 0.01 the spring's free
 /// oscillation decays by e within 1/(2 pi 0.01) = 16 periods: a mass left resting on the
 /// plane settles).
 pub const NEAREST_ZETA_FLOOR: f64 = 0.01;
+
+/// The largest `zeta_t` that `nearest` takes: eq. (19)'s limit at `zeta_t -> 1` is
+/// critical damping, where the closed-form phases (underdamped only) lose their
+/// frequency; 0.99 keeps `omega_dt = 0.14 omega_0t`.
+pub const NEAREST_ZETA_CEILING: f64 = 0.99;
 
 /// Eq. (19) along `theta` (`zeta_t = sin(theta)`): with `A = omega_0t t_c`,
 /// `R = exp(-A sin(theta)) cos(A cos(theta) + theta) / cos(theta)`, whose phase changes by
@@ -215,7 +220,7 @@ impl Curve {
     }
 
     fn cells(&self, lo: f64, hi: f64) -> usize {
-        (((hi - lo) * (1.0 + self.a) * 4.0).ceil() as usize).clamp(16, MAX_CELLS)
+        (((hi - lo) * (1.0 + self.a) * 2.0).ceil() as usize).clamp(8, MAX_CELLS)
     }
 
     /// Regula falsi (Illinois) for the slope's zero in `[a, b]`, `fa` and `fb` of
@@ -274,15 +279,15 @@ impl Curve {
         visit(hi, self.value(hi));
     }
 
-    /// The range over `theta` in `[lo, LAST_ANGLE]`.
-    fn range(&self, lo: f64) -> ReachableRange {
+    /// The range over `theta` in `[lo, hi]`.
+    fn range(&self, lo: f64, hi: f64) -> ReachableRange {
         let mut range = ReachableRange {
             min: f64::INFINITY,
             zeta_at_min: 0.0,
             max: f64::NEG_INFINITY,
             zeta_at_max: 0.0,
         };
-        self.for_each_knot(lo, LAST_ANGLE, |t, v| {
+        self.for_each_knot(lo, hi, |t, v| {
             if v < range.min {
                 (range.min, range.zeta_at_min) = (v, t.sin());
             }
@@ -294,27 +299,45 @@ impl Curve {
     }
 }
 
-/// Calls `visit(zeta_t)` for every root of `R_et(zeta_t) = target` in [0, 1), ascending,
-/// as `for_each_root` finds them but from the curve's monotone pieces: a piece whose ends
-/// straddle the target holds one root, located on `for_each_root`'s grid by bisection of
-/// the grid index and then bisected from the same grid cell, so that the root is the one
-/// `for_each_root` gives, to the bit; an extremum within 1e-14 of the target is a
-/// touching root.
-pub fn for_each_root_fast(
-    normal: impl Into<NormalContact>,
-    stiffness_ratio: f64,
-    target: f64,
-    mut visit: impl FnMut(f64),
-) {
-    let normal = normal.into();
-    let curve = Curve::new(normal, stiffness_ratio);
-    let grid = Residual {
-        normal,
-        stiffness_ratio,
-        target,
-    };
-    let n = grid.grid_size();
-    let cell = |a: f64, b: f64| -> f64 {
+/// The roots of `R - target` along the knots of a `Curve`, fed in ascending order: a
+/// piece whose ends straddle the target holds one root, located on `for_each_root`'s grid
+/// by bisection of the grid index and then bisected from the same grid cell, so that the
+/// root is the one `for_each_root` gives, to the bit; an interior extremum within 1e-14 of
+/// the target is a touching root.
+struct RootWalker {
+    grid: Residual,
+    n: usize,
+    prev: Option<(f64, f64)>,
+    touching: Option<f64>,
+    last_visit: f64,
+}
+
+impl RootWalker {
+    fn new(normal: NormalContact, stiffness_ratio: f64, target: f64) -> RootWalker {
+        let grid = Residual {
+            normal,
+            stiffness_ratio,
+            target,
+        };
+        RootWalker {
+            n: grid.grid_size(),
+            grid,
+            prev: None,
+            touching: None,
+            last_visit: f64::NAN,
+        }
+    }
+
+    fn emit(&mut self, z: f64, visit: &mut impl FnMut(f64)) {
+        if z != self.last_visit {
+            self.last_visit = z;
+            visit(z);
+        }
+    }
+
+    /// The root in `(a, b)`, whose residuals have opposite signs.
+    fn cell(&self, a: f64, b: f64) -> f64 {
+        let (grid, n) = (&self.grid, self.n);
         let index = |t: f64| t / LAST_ANGLE * n as f64;
         let (mut i, mut j) = (
             (index(a).floor() as usize).min(n),
@@ -341,47 +364,113 @@ pub fn for_each_root_fast(
             }
         }
         grid.bisect(grid.grid(i, n), grid.grid(j, n)).sin()
-    };
-    let mut prev: Option<(f64, f64)> = None;
-    // An interior knot whose residual is tiny but does not change sign: a touching root,
-    // reported once the next knot shows no crossing on either side.
-    let mut touching: Option<f64> = None;
-    let mut last_visit = f64::NAN;
-    let mut emit = |z: f64, visit: &mut dyn FnMut(f64)| {
-        if z != last_visit {
-            last_visit = z;
-            visit(z);
-        }
-    };
-    curve.for_each_knot(0.0, LAST_ANGLE, |t, v| {
-        let r = v - target;
+    }
+
+    fn knot(&mut self, t: f64, v: f64, visit: &mut impl FnMut(f64)) {
+        let r = v - self.grid.target;
         let mut crossed = false;
-        match prev {
-            None if r == 0.0 => emit(t.sin(), &mut visit),
+        match self.prev {
+            None if r == 0.0 => self.emit(t.sin(), visit),
             None => {}
             Some((pt, pr)) => {
                 if r == 0.0 {
-                    emit(t.sin(), &mut visit);
+                    self.emit(t.sin(), visit);
                 } else if pr != 0.0 && (pr > 0.0) != (r > 0.0) {
-                    touching = None;
+                    self.touching = None;
                     crossed = true;
-                    emit(cell(pt, t), &mut visit);
-                } else if let Some(z) = touching.take() {
-                    emit(z, &mut visit);
+                    let z = self.cell(pt, t);
+                    self.emit(z, visit);
+                } else if let Some(z) = self.touching.take() {
+                    self.emit(z, visit);
                 }
             }
         }
-        if prev.is_some() && !crossed && r != 0.0 && r.abs() <= 1e-14 {
-            touching = Some(t.sin());
+        if self.prev.is_some() && !crossed && r != 0.0 && r.abs() <= 1e-14 {
+            self.touching = Some(t.sin());
         }
-        prev = Some((t, r));
-    });
+        self.prev = Some((t, r));
+    }
+}
+
+/// Calls `visit(zeta_t)` for every root of `R_et(zeta_t) = target` in [0, 1), ascending,
+/// as `for_each_root` finds them, but from the curve's monotone pieces (`RootWalker`):
+/// a few dozen evaluations of eq. (19) and its slope, not a scan.
+pub fn for_each_root_fast(
+    normal: impl Into<NormalContact>,
+    stiffness_ratio: f64,
+    target: f64,
+    mut visit: impl FnMut(f64),
+) {
+    let normal = normal.into();
+    let mut walker = RootWalker::new(normal, stiffness_ratio, target);
+    Curve::new(normal, stiffness_ratio)
+        .for_each_knot(0.0, LAST_ANGLE, |t, v| walker.knot(t, v, &mut visit));
+}
+
+/// At most this many knots are kept for a one-pass choice (more: two passes).
+const KEPT_KNOTS: usize = 48;
+
+/// A curve's knots over [0, `LAST_ANGLE`], kept when there are few.
+struct Knots {
+    theta: [f64; KEPT_KNOTS],
+    value: [f64; KEPT_KNOTS],
+    len: usize,
+    complete: bool,
+}
+
+impl Knots {
+    fn of(curve: &Curve) -> Knots {
+        let mut k = Knots {
+            theta: [0.0; KEPT_KNOTS],
+            value: [0.0; KEPT_KNOTS],
+            len: 0,
+            complete: true,
+        };
+        curve.for_each_knot(0.0, LAST_ANGLE, |t, v| {
+            if k.len < KEPT_KNOTS {
+                (k.theta[k.len], k.value[k.len]) = (t, v);
+                k.len += 1;
+            } else {
+                k.complete = false;
+            }
+        });
+        k
+    }
+
+    fn iter(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        self.theta[..self.len]
+            .iter()
+            .copied()
+            .zip(self.value[..self.len].iter().copied())
+    }
+
+    /// The range over `theta` in `[lo, hi]` (both within the knots' span): the ends and
+    /// the extrema between them, the curve being monotone between knots.
+    fn range(&self, curve: &Curve, lo: f64, hi: f64) -> ReachableRange {
+        let mut range = ReachableRange {
+            min: f64::INFINITY,
+            zeta_at_min: 0.0,
+            max: f64::NEG_INFINITY,
+            zeta_at_max: 0.0,
+        };
+        let ends = [(lo, curve.value(lo)), (hi, curve.value(hi))];
+        let inside = self.iter().filter(|&(t, _)| t > lo && t < hi);
+        for (t, v) in [ends[0]].into_iter().chain(inside).chain([ends[1]]) {
+            if v < range.min {
+                (range.min, range.zeta_at_min) = (v, t.sin());
+            }
+            if v > range.max {
+                (range.max, range.zeta_at_max) = (v, t.sin());
+            }
+        }
+        range
+    }
 }
 
 /// Eq. (19)'s range over `zeta_t` in [0, 1) at one `k_t/k_n` (the upper end of the
 /// interval is the limit at `zeta_t -> 1`).
 pub fn reachable_range(normal: impl Into<NormalContact>, stiffness_ratio: f64) -> ReachableRange {
-    Curve::new(normal.into(), stiffness_ratio).range(0.0)
+    Curve::new(normal.into(), stiffness_ratio).range(0.0, LAST_ANGLE)
 }
 
 /// Eq. (19)'s range over `zeta_t` in [`floor`, 1).
@@ -390,7 +479,8 @@ pub fn reachable_range_from(
     stiffness_ratio: f64,
     floor: f64,
 ) -> ReachableRange {
-    Curve::new(normal.into(), stiffness_ratio).range(floor.clamp(0.0, 1.0).asin().min(LAST_ANGLE))
+    let lo = floor.clamp(0.0, 1.0).asin().min(LAST_ANGLE);
+    Curve::new(normal.into(), stiffness_ratio).range(lo, LAST_ANGLE)
 }
 
 /// The `k_t/k_n` in [1e-4, 1e4] nearest to `stiffness_ratio` (in log scale) at which the
@@ -499,14 +589,15 @@ pub struct PerImpactChoice {
     /// The `R_et` that `zeta` gives under the target model (equals `target` when reached).
     pub achieved: f64,
     /// `Some(range)` when the target was unreachable and the nearest taken: the range
-    /// searched (over [`NEAREST_ZETA_FLOOR`, 1)).
+    /// searched (over [`NEAREST_ZETA_FLOOR`, `NEAREST_ZETA_CEILING`]).
     pub fallback: Option<ReachableRange>,
     /// Reached, or which end of the range was taken.
     pub status: TargetStatus,
 }
 
 /// A target rule's sticking choice (eq. (19)): the root nearest `preferred_zeta`, else
-/// the nearest reachable `R_et` over `zeta_t` in [`NEAREST_ZETA_FLOOR`, 1), or a refusal
+/// the nearest reachable `R_et` over `zeta_t` in [`NEAREST_ZETA_FLOOR`,
+/// `NEAREST_ZETA_CEILING`], or a refusal
 /// (without the suggested `k_t/k_n` unless `suggest`).
 pub fn sticking_choice(
     normal: impl Into<NormalContact>,
@@ -517,7 +608,25 @@ pub fn sticking_choice(
     suggest: bool,
 ) -> Result<PerImpactChoice, UnreachableTarget> {
     let normal = normal.into();
-    if let Some(zeta) = nearest_root(normal, stiffness_ratio, target, preferred_zeta) {
+    let curve = Curve::new(normal, stiffness_ratio);
+    // One pass over the curve gives the roots and the range (two where it has many
+    // extrema: k_t/k_n far above 1).
+    let knots = Knots::of(&curve);
+    let mut best: Option<f64> = None;
+    let mut nearest = |z: f64| {
+        if best.is_none_or(|b| (z - preferred_zeta).abs() < (b - preferred_zeta).abs()) {
+            best = Some(z);
+        }
+    };
+    if knots.complete {
+        let mut walker = RootWalker::new(normal, stiffness_ratio, target);
+        for (t, v) in knots.iter() {
+            walker.knot(t, v, &mut nearest);
+        }
+    } else {
+        for_each_root_fast(normal, stiffness_ratio, target, &mut nearest);
+    }
+    if let Some(zeta) = best {
         return Ok(PerImpactChoice {
             target,
             zeta,
@@ -526,10 +635,27 @@ pub fn sticking_choice(
             status: TargetStatus::Reached,
         });
     }
+    let range_over = |lo: f64, hi: f64| {
+        if knots.complete {
+            knots.range(&curve, lo, hi)
+        } else {
+            curve.range(lo, hi)
+        }
+    };
     if unreachable_policy == TargetUnreachable::Refuse {
-        return Err(unreachable(normal, stiffness_ratio, target, suggest));
+        return Err(UnreachableTarget {
+            target,
+            stiffness_ratio,
+            range: range_over(0.0, LAST_ANGLE),
+            suggested_stiffness_ratio: if suggest {
+                suggest_stiffness_ratio(normal, stiffness_ratio, target)
+            } else {
+                None
+            },
+            suggestion_searched: suggest,
+        });
     }
-    let range = reachable_range_from(normal, stiffness_ratio, NEAREST_ZETA_FLOOR);
+    let range = range_over(NEAREST_ZETA_FLOOR.asin(), NEAREST_ZETA_CEILING.asin());
     let (achieved, zeta, status) = if target > range.max {
         (range.max, range.zeta_at_max, TargetStatus::NearestAbove)
     } else {

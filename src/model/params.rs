@@ -24,7 +24,7 @@ pub enum TargetUnreachable {
     /// is refused, the state kept at the step's start).
     Refuse = 1,
     /// Take the reachable `R_et` nearest the target, over `zeta_t` in
-    /// [`damping::NEAREST_ZETA_FLOOR`, 1): never an undamped tangential spring.
+    /// [`damping::NEAREST_ZETA_FLOOR`, 0.99]: never an undamped tangential spring.
     ///
     /// [`damping::NEAREST_ZETA_FLOOR`]: super::damping::NEAREST_ZETA_FLOOR
     Nearest = 2,
