@@ -126,28 +126,24 @@ pub struct TargetRefusal {
 
 impl fmt::Display for TargetRefusal {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        // Short: a logger line holds about 300 characters.
         let (rule, target) = match self.rule {
-            TangentialDamping::RigidBodyPerImpact => (
-                "rigid_body_per_impact",
-                "the rigid-body R_et of eq. (7), clamped at 0",
-            ),
+            TangentialDamping::RigidBodyPerImpact => ("rigid_body_per_impact", "eq. (7), >= 0"),
             _ => ("target_R_et", "R_et_target"),
         };
         let model = match self.model {
-            TargetModel::Stick => "the sticking R_et of eq. (19) with zeta_t in [0, 1)",
-            TargetModel::WithCap => {
-                "the R_et of this impact simulated with the friction cap, zeta_t in [0, 1)"
-            }
+            TargetModel::Stick => "eq. (19) gives",
+            TargetModel::WithCap => "with the friction cap the impact gives",
         };
         write!(
             f,
-            "{rule}: the impact at t = {} s (alpha_1 = {:.4} deg) targets {target} = {:.6}, out of reach at k_t/k_n = {}: {model} is in [{:.6}, {:.6}]; set target_unreachable = nearest to take the nearest",
-            Readable(self.time),
+            "{rule}: at t = {:.6e} s (alpha_1 = {:.4} deg) target R_et = {:.6} ({target}) is out of reach: {model} R_et in [{:.6}, {:.6}] at k_t/k_n = {:.6}; target_unreachable = nearest takes the nearest",
+            self.time,
             self.incidence_angle.to_degrees(),
             self.target,
-            self.stiffness_ratio,
             self.min,
-            self.max
+            self.max,
+            self.stiffness_ratio
         )
     }
 }
@@ -200,7 +196,7 @@ impl fmt::Display for StepError {
                 f,
                 "the contact at t = {time:e} s cannot be resolved: {refusals} events refused in one step (a grazing contact the floating-point state cannot follow; parameters or forces too extreme for the motion); step abandoned"
             ),
-            StepError::TargetUnreachable(refusal) => write!(f, "{refusal}; step refused"),
+            StepError::TargetUnreachable(refusal) => write!(f, "{refusal}"),
             StepError::EventStorm { time, events } => {
                 write!(
                     f,
@@ -845,12 +841,14 @@ impl ContactModel {
         );
         let (mut low, mut high) = ((f64::INFINITY, 0usize), (f64::NEG_INFINITY, 0usize));
         let mut prev: Option<(f64, f64)> = None;
+        let mut samples = [None; 97];
         for i in 0..=n {
             let t = theta(i);
             let Some(r) = residual(t) else {
                 prev = None;
                 continue;
             };
+            samples[i] = Some(r);
             if r == 0.0 {
                 return Ok(chosen(t.sin(), target, TargetStatus::Reached));
             }
@@ -862,7 +860,7 @@ impl ContactModel {
                     }
                 }
             }
-            if t >= floor && t <= ceiling {
+            if t >= floor && (t <= ceiling || i == n) {
                 if r < low.0 {
                     low = (r, i);
                 }
@@ -910,6 +908,16 @@ impl ContactModel {
                 return Ok(chosen(t.sin(), r + target, TargetStatus::Reached));
             }
         }
+        // The floor itself: nearest's range starts there, between two samples.
+        const AT_FLOOR: usize = usize::MAX;
+        if let Some(r) = residual(floor) {
+            if r < low.0 {
+                low = (r, AT_FLOOR);
+            }
+            if r > high.0 {
+                high = (r, AT_FLOOR);
+            }
+        }
         if !low.0.is_finite() {
             // No impact with the cap ends within the horizon: the sticking choice stays.
             return Ok(chosen(stick.zeta, stick.achieved, TargetStatus::NoTakeoff));
@@ -922,36 +930,118 @@ impl ContactModel {
             return Err((min, max));
         }
         // The nearest: the extreme sample on the target's side, polished by golden section
-        // over its two cells (not below the floor).
+        // over its two cells (within [floor, ceiling]). Where the extreme is a plateau (an
+        // impact that slides throughout, whatever zeta_t: the take-off R_et jumps to it
+        // where sticking ends), both its ends are polished: the extreme may be the limit
+        // at the jump, on the cell beside the plateau.
         let (sign, i, status) = if low.0 > 0.0 {
             (1.0, low.1, TargetStatus::NearestBelow)
         } else {
             (-1.0, high.1, TargetStatus::NearestAbove)
         };
         let objective = |t: f64| residual(t).map_or(f64::INFINITY, |r| sign * r);
-        let (mut a, mut b) = (
-            theta(i.saturating_sub(1)).max(floor),
-            theta((i + 1).min(n)).min(ceiling),
-        );
-        let g = 0.5 * (5f64.sqrt() - 1.0);
-        let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
-        let (mut fc, mut fd) = (objective(c), objective(d));
-        for _ in 0..CAP_GOLDEN_STEPS {
-            if fc < fd {
-                (b, d, fd) = (d, c, fc);
-                c = b - g * (b - a);
-                fc = objective(c);
-            } else {
-                (a, c, fc) = (c, d, fd);
-                d = a + g * (b - a);
-                fd = objective(d);
+        let above_floor = (0..=n).find(|&j| theta(j) > floor).unwrap_or(n);
+        let (i, at_floor) = if i == AT_FLOOR {
+            (above_floor, true)
+        } else {
+            (i, false)
+        };
+        let level = if at_floor {
+            if sign > 0.0 { low.0 } else { high.0 }
+        } else {
+            samples[i].unwrap_or(0.0)
+        };
+        let flat = |j: usize| samples[j].is_some_and(|r| (r - level).abs() <= 1e-9);
+        let (mut first, mut last_flat) = (i, i);
+        while first > 0 && flat(first - 1) {
+            first -= 1;
+        }
+        while last_flat < n && flat(last_flat + 1) {
+            last_flat += 1;
+        }
+        let golden = |mut a: f64, mut b: f64| {
+            let g = 0.5 * (5f64.sqrt() - 1.0);
+            let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
+            let (mut fc, mut fd) = (objective(c), objective(d));
+            for _ in 0..CAP_GOLDEN_STEPS {
+                if fc < fd {
+                    (b, d, fd) = (d, c, fc);
+                    c = b - g * (b - a);
+                    fc = objective(c);
+                } else {
+                    (a, c, fc) = (c, d, fd);
+                    d = a + g * (b - a);
+                    fd = objective(d);
+                }
+            }
+            if fc < fd { (c, fc) } else { (d, fd) }
+        };
+        // The plateau's edge between a sample off it and one on it (bisected to 2^-30 of
+        // the cell); then the golden section between the off sample and the edge, where
+        // the other branch rises to its extreme and falls steeply onto the plateau.
+        let edge = |mut off: f64, mut on: f64| {
+            let outer = off;
+            for _ in 0..30 {
+                let m = 0.5 * (off + on);
+                if residual(m).is_some_and(|r| (r - level).abs() <= 1e-9) {
+                    on = m;
+                } else {
+                    off = m;
+                }
+            }
+            let (a, b) = if outer < on { (outer, on) } else { (on, outer) };
+            golden(a, b)
+        };
+        let cells = |i: usize| {
+            (
+                theta(i.saturating_sub(1)).max(floor),
+                theta((i + 1).min(n)).min(ceiling),
+            )
+        };
+        let sampled = if at_floor {
+            floor
+        } else {
+            theta(i).clamp(floor, ceiling)
+        };
+        let mut best = (sampled, objective(sampled));
+        let mut candidates = [None; 2];
+        if at_floor {
+            candidates[0] = Some(golden(floor, theta(above_floor)));
+        } else if first == last_flat {
+            let (a, b) = cells(i);
+            candidates[0] = Some(golden(a, b));
+        } else {
+            if first > 0 && theta(first - 1) >= floor {
+                candidates[0] = Some(edge(theta(first - 1), theta(first)));
+            }
+            if last_flat < n && theta(last_flat + 1) <= ceiling {
+                candidates[1] = Some(edge(theta(last_flat + 1), theta(last_flat)));
             }
         }
-        let sampled = theta(i).clamp(floor, ceiling);
-        let best = [(c, fc), (d, fd), (sampled, objective(sampled))]
-            .into_iter()
-            .min_by(|x, y| x.1.total_cmp(&y.1))
-            .expect("three candidates");
+        for candidate in candidates.into_iter().flatten() {
+            if candidate.1 < best.1 {
+                best = candidate;
+            }
+        }
+        // Every other local extreme of the samples on the target's side (a kink where
+        // sticking starts or ends can rise above the extreme sample between two samples),
+        // the first few.
+        let mut polished = 0;
+        for j in 1..n {
+            let (Some(l), Some(m), Some(r)) = (samples[j - 1], samples[j], samples[j + 1]) else {
+                continue;
+            };
+            let (l, m, r) = (sign * l, sign * m, sign * r);
+            if j == i || !(m <= l && m <= r && (m < l || m < r)) || polished == CAP_LOCAL_EXTREMES {
+                continue;
+            }
+            polished += 1;
+            let (a, b) = cells(j);
+            let candidate = golden(a, b);
+            if candidate.1 < best.1 {
+                best = candidate;
+            }
+        }
         Ok(PerImpactChoice {
             target,
             zeta: best.0.sin(),
@@ -1084,6 +1174,9 @@ pub const CAP_TOLERANCE: f64 = 1e-9;
 /// Golden-section steps polishing the nearest reachable `R_et` under `with_cap`
 /// (0.618^30 = 5e-7 of two sampling cells in `theta`).
 const CAP_GOLDEN_STEPS: usize = 30;
+
+/// At most this many local extremes of the samples besides the extreme one are polished.
+const CAP_LOCAL_EXTREMES: usize = 4;
 
 /// `zeta_n` from `R_en`: eq. (1)/(15), or under `separation = force` with
 /// `normal_damping = restitution` the force-zero restitution inverted, so that the impact

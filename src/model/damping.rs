@@ -262,6 +262,9 @@ impl Curve {
         let (mut prev_t, mut prev_d) = (lo, self.slope(lo));
         for i in 1..n {
             let t = lo + (hi - lo) * i as f64 / n as f64;
+            if t > FRAC_PI_2 - 1e-3 {
+                break;
+            }
             let d = self.slope(t);
             if d == 0.0 {
                 visit(t, self.value(t));
@@ -271,9 +274,13 @@ impl Curve {
             }
             (prev_t, prev_d) = (t, d);
         }
-        let d = self.slope(hi);
-        if prev_d != 0.0 && d != 0.0 && (d > 0.0) != (prev_d > 0.0) {
-            let e = self.extremum(prev_t, hi, prev_d, d);
+        // Within 1e-3 of zeta_t = 1 the slope's closed form cancels (its terms grow as
+        // 1/cos(theta)): the last cell ends there, and the curve is taken as monotone
+        // over the last 1e-3 rad (where it changes by O(1e-6) at most).
+        let end = hi.min(FRAC_PI_2 - 1e-3).max(prev_t);
+        let d = self.slope(end);
+        if end > prev_t && prev_d != 0.0 && d != 0.0 && (d > 0.0) != (prev_d > 0.0) {
+            let e = self.extremum(prev_t, end, prev_d, d);
             visit(e, self.value(e));
         }
         visit(hi, self.value(hi));
@@ -473,14 +480,11 @@ pub fn reachable_range(normal: impl Into<NormalContact>, stiffness_ratio: f64) -
     Curve::new(normal.into(), stiffness_ratio).range(0.0, LAST_ANGLE)
 }
 
-/// Eq. (19)'s range over `zeta_t` in [`floor`, 1).
-pub fn reachable_range_from(
-    normal: impl Into<NormalContact>,
-    stiffness_ratio: f64,
-    floor: f64,
-) -> ReachableRange {
-    let lo = floor.clamp(0.0, 1.0).asin().min(LAST_ANGLE);
-    Curve::new(normal.into(), stiffness_ratio).range(lo, LAST_ANGLE)
+/// Eq. (19)'s range over `zeta_t` in [`NEAREST_ZETA_FLOOR`, `NEAREST_ZETA_CEILING`], where
+/// `target_unreachable = nearest` takes its end.
+pub fn nearest_range(normal: impl Into<NormalContact>, stiffness_ratio: f64) -> ReachableRange {
+    Curve::new(normal.into(), stiffness_ratio)
+        .range(NEAREST_ZETA_FLOOR.asin(), NEAREST_ZETA_CEILING.asin())
 }
 
 /// The `k_t/k_n` in [1e-4, 1e4] nearest to `stiffness_ratio` (in log scale) at which the
