@@ -15,6 +15,7 @@
 //! seeds, was 2.4e-4).
 
 mod common;
+use approx::assert_abs_diff_eq;
 use common::*;
 use point_mass_impact::fmi::description::guid;
 use point_mass_impact::fmi::ffi::*;
@@ -223,14 +224,14 @@ fn nearest_takes_the_end_of_the_reachable_range_an_exhaustive_scan_finds() {
         let refused = sticking_choice(zn, kr, target, 0.15, TargetUnreachable::Refuse, false);
         if target > all_min + 1e-6 && target < all_max - 1e-6 {
             assert_eq!(choice.status, TargetStatus::Reached, "{zn} {kr} {target}");
-            assert!((choice.achieved - target).abs() <= 1e-10);
+            assert_abs_diff_eq!(choice.achieved, target, epsilon = 1e-10);
             assert_eq!(refused.map(|c| c.zeta), Ok(choice.zeta));
             reached += 1;
             continue;
         }
         if choice.status == TargetStatus::Reached {
             // Within 1e-6 of the range's end: the scan cannot tell; the root is real.
-            assert!((choice.achieved - target).abs() <= 1e-10);
+            assert_abs_diff_eq!(choice.achieved, target, epsilon = 1e-10);
             continue;
         }
         let err = refused.expect_err("refuse refuses what nearest clamps");
@@ -241,8 +242,8 @@ fn nearest_takes_the_end_of_the_reachable_range_an_exhaustive_scan_finds() {
         );
         let (min, max) = scan(NEAREST_ZETA_FLOOR, NEAREST_ZETA_CEILING);
         let range = choice.fallback.expect("the range searched");
-        assert!((range.min - min).abs() <= 1e-7, "{} vs {min}", range.min);
-        assert!((range.max - max).abs() <= 1e-7, "{} vs {max}", range.max);
+        assert_abs_diff_eq!(range.min, min, epsilon = 1e-7);
+        assert_abs_diff_eq!(range.max, max, epsilon = 1e-7);
         assert!((NEAREST_ZETA_FLOOR..=NEAREST_ZETA_CEILING).contains(&choice.zeta));
         assert_eq!(
             choice.achieved,
@@ -364,7 +365,7 @@ fn with_cap_reaches_the_target_where_a_brute_force_scan_of_zeta_t_does() {
         assert_eq!(s, OK, "{case:?}: {}", last_message("with_cap"));
         if crosses {
             assert_eq!(status, 2, "{case:?} target {target}: R_et {r_et}");
-            assert!((r_et - target).abs() <= 1e-9, "{r_et} vs {target}");
+            assert_abs_diff_eq!(r_et, target, epsilon = 1e-9);
             reached += 1;
         } else if gap > 1e-3 {
             let (lo, hi) = brute[1..]
@@ -426,11 +427,12 @@ fn target_status_codes_and_refusals_through_the_c_abi() {
     let range = reachable_range(zn, 1.0);
     let (s, r, status) = fmu_case(&f, case, 3, 0.15, -0.3, 1, 1);
     assert_eq!((s, status), (OK, 2));
-    assert!((r + 0.3).abs() <= 1e-9);
+    assert_abs_diff_eq!(r, -0.3, epsilon = 1e-9);
     let (s, r, status) = fmu_case(&f, case, 3, 0.15, 0.0, 2, 1);
     assert_eq!((s, status), (OK, 4));
     let near = nearest_range(zn, 1.0);
-    assert!(r < 0.0 && (r - near.max).abs() <= 1e-9, "{r} {near:?}");
+    assert_abs_diff_eq!(r, near.max, epsilon = 1e-9);
+    assert!(r < 0.0);
     let (s, _, status) = fmu_case(&f, case, 3, 0.15, -0.999, 2, 1);
     assert_eq!((s, status), (OK, 3));
     // Refused at initialization, the range and the suggested ratio named.
@@ -468,7 +470,7 @@ fn target_status_codes_and_refusals_through_the_c_abi() {
     let (s, r, status) = fmu_case(&f, case, 4, 0.15, 0.0, 2, 1);
     assert_eq!((s, status), (OK, 4));
     let top = nearest_range(zn, 1.0);
-    assert!((r - top.max).abs() <= 1e-9, "{r} {top:?}");
+    assert_abs_diff_eq!(r, top.max, epsilon = 1e-9);
     assert!(f.real(VR_ZETA_IMPACT) >= NEAREST_ZETA_FLOOR);
 }
 
@@ -641,6 +643,10 @@ fn with_cap_on_a_sticking_impact_is_the_stick_solution() {
             m.state().tangential_damping_ratio,
             stick.state().tangential_damping_ratio
         );
-        assert!((m.state().last_impact.tangential_ratio - target).abs() <= 1e-9);
+        assert_abs_diff_eq!(
+            m.state().last_impact.tangential_ratio,
+            target,
+            epsilon = 1e-9
+        );
     }
 }
