@@ -154,7 +154,6 @@ fn rule_4_rigid_body_per_impact() {
     // No sliding (phi = 90 deg): target 0 for every incidence.
     let p = Parameters {
         tangential_damping: TangentialDamping::RigidBodyPerImpact,
-        target_unreachable: TargetUnreachable::Nearest,
         ..case(0.36, 0.3, 0.1)
     };
     for alpha in [10.0, 30.0, 60.0] {
@@ -197,7 +196,6 @@ fn rule_4_rigid_body_per_impact() {
     let p = Parameters {
         normal_restitution: 0.5,
         tangential_damping: TangentialDamping::RigidBodyPerImpact,
-        target_unreachable: TargetUnreachable::Nearest,
         ..Parameters::default()
     };
     let mut model = ContactModel::new(p, [0.0, 1e-3], incoming(10.0, 30.0)).unwrap();

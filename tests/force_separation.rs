@@ -261,7 +261,6 @@ fn rule_4_in_full_sliding_follows_eq7_under_overlap_and_the_spring_impulse_under
                 let p = Parameters {
                     normal_restitution: r_en,
                     tangential_damping: TangentialDamping::RigidBodyPerImpact,
-                    target_unreachable: TargetUnreachable::Nearest,
                     friction_angle: phi,
                     separation,
                     ..Parameters::default()
@@ -362,7 +361,6 @@ fn eq1_with_force_reproduces_the_previous_force_mode() {
         (
             Parameters {
                 tangential_damping: TangentialDamping::RigidBodyPerImpact,
-                target_unreachable: TargetUnreachable::Nearest,
                 friction_angle: 20f64.to_radians(),
                 ..base
             },

@@ -66,7 +66,6 @@ fn stepping_allocates_nothing() {
         },
         Parameters {
             tangential_damping: TangentialDamping::RigidBodyPerImpact,
-            target_unreachable: TargetUnreachable::Nearest,
             ..base
         },
         Parameters {

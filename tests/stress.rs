@@ -28,8 +28,6 @@ fn params(rng: &mut Rng) -> Parameters {
     ]);
     Parameters {
         tangential_damping: rule,
-        // Rule 4 takes the nearest reachable R_et (its refusal is tested elsewhere).
-        target_unreachable: TargetUnreachable::Nearest,
         ..random_params(rng)
     }
 }

@@ -446,18 +446,25 @@ fn target_status_codes_and_refusals_through_the_c_abi() {
             && text.contains("reachable at k_t/k_n"),
         "{text}"
     );
-    // Rule 4, stick, no sliding: target 0 is out of eq. (19)'s reach: refused at the step.
+    // Rule 4, stick, no sliding: target 0 is out of eq. (19)'s reach. Under the stick
+    // model rule 4 takes the nearest whatever target_unreachable says (eq. (19) is no
+    // statement about an impact that slides); with the cap it is refused at the step.
+    for unreachable in [1, 2] {
+        let (s, r, status) = fmu_case(&f, case, 4, 0.15, 0.0, unreachable, 1);
+        assert_eq!((s, status), (OK, 4));
+        assert_abs_diff_eq!(r, nearest_range(zn, 1.0).max, epsilon = 1e-9);
+    }
     f.reset();
-    case.set(&f, 4, 0.15, 0.0, 1, 1);
+    case.set(&f, 4, 0.15, 0.0, 1, 2);
     assert_eq!(f.init(), OK);
     assert_eq!(f.int(VR_STATUS), 1, "before the first touch-down");
     assert_eq!(f.step(0.0, 0.05), DISCARD);
     let text = last_message("status");
     assert!(
-        text.contains("rigid_body_per_impact")
+        text.contains("fmi2DoStep: rigid_body_per_impact")
             && text.contains("alpha_1 = 30.0000 deg")
             && text.contains("target R_et = 0.000000")
-            && text.contains(&format!("[{:.6}, {:.6}]", range.min, range.max))
+            && text.contains("out of reach: with the friction cap the impact gives R_et in [")
             && text.contains("target_unreachable = nearest")
             && text.contains("the state is kept at t = 0"),
         "{text}"
@@ -466,11 +473,11 @@ fn target_status_codes_and_refusals_through_the_c_abi() {
     assert_eq!(unsafe { fmi2GetRealStatus(f.c, 2, &mut t) }, OK);
     assert_eq!(t, 0.0, "lastSuccessfulTime: the step's start");
     assert_eq!(f.real(VR_X3), 1e-3, "the state kept");
-    // Nearest: the top of the range over [0.01, 0.99], and the impact achieves it.
-    let (s, r, status) = fmu_case(&f, case, 4, 0.15, 0.0, 2, 1);
+    // Nearest with the cap: the impact sticks, so the top of eq. (19)'s range over
+    // [0.01, 0.99] (to the golden section's precision on the simulated impacts).
+    let (s, r, status) = fmu_case(&f, case, 4, 0.15, 0.0, 2, 2);
     assert_eq!((s, status), (OK, 4));
-    let top = nearest_range(zn, 1.0);
-    assert_abs_diff_eq!(r, top.max, epsilon = 1e-9);
+    assert_abs_diff_eq!(r, nearest_range(zn, 1.0).max, epsilon = 1e-6);
     assert!(f.real(VR_ZETA_IMPACT) >= NEAREST_ZETA_FLOOR);
 }
 

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="PointMassImpact" instantiationToken="{fd2dfb99-08b9-bc32-2d60-671269261abd}" description="Impact of a point mass on a rough plane: normal and tangential spring-dashpots with a friction cap (Nishimura, tangential damping for point-mass rockfall analysis)" author="PointMassImpact developers" version="0.1.0" generationTool="PointMassImpact 0.1.0 (Rust)" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="PointMassImpact" instantiationToken="{cd97c1ff-1fae-1668-6105-6ca58944ecb0}" description="Impact of a point mass on a rough plane: normal and tangential spring-dashpots with a friction cap (Nishimura, tangential damping for point-mass rockfall analysis)" author="PointMassImpact developers" version="0.1.0" generationTool="PointMassImpact 0.1.0 (Rust)" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="PointMassImpact" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="true" mightReturnEarlyFromDoStep="true" canReturnEarlyAfterIntermediateUpdate="true" hasEventMode="true" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -45,7 +45,7 @@
       <Item name="rigid_body_per_impact" value="4" description="at each touch-down, target the rigid-body R_et of eq. (7), clamped at 0"/>
     </EnumerationType>
     <EnumerationType name="TargetUnreachable">
-      <Item name="refuse" value="1" description="no zeta_t gives the target: rule 3 fails at initialization, rule 4 (and rule 3 with the cap) discards the step of the impact"/>
+      <Item name="refuse" value="1" description="no zeta_t gives the target: target_R_et (stick) fails at initialization; with target_model = with_cap the step of the impact is discarded (rigid_body_per_impact with the stick model takes the nearest)"/>
       <Item name="nearest" value="2" description="take the reachable R_et nearest the target, zeta_t in [0.01, 0.99] (never an undamped spring); target_status says which end"/>
     </EnumerationType>
     <EnumerationType name="TargetModel">

@@ -222,7 +222,7 @@ const TANGENTIAL_DAMPING_ITEMS: &[(&str, &str)] = &[
 const TARGET_UNREACHABLE_ITEMS: &[(&str, &str)] = &[
     (
         "refuse",
-        "no zeta_t gives the target: rule 3 fails at initialization, rule 4 (and rule 3 with the cap) discards the step of the impact",
+        "no zeta_t gives the target: target_R_et (stick) fails at initialization; with target_model = with_cap the step of the impact is discarded (rigid_body_per_impact with the stick model takes the nearest)",
     ),
     (
         "nearest",

@@ -731,12 +731,17 @@ impl ContactModel {
             )
         });
         let choice = match self.params.target_model {
+            // Rule 4 under the stick model takes the nearest whatever target_unreachable
+            // says: eq. (19) ignores the cap, so "unreachable" there is no statement about
+            // the impact (one that slides throughout reaches eq. (7) whatever zeta_t), and
+            // this was the rule's behaviour (now over [0.01, 0.99]). A refusal needs the
+            // impact itself: target_model = with_cap.
             TargetModel::Stick => damping::sticking_choice(
                 self.normal_contact(),
                 self.params.stiffness_ratio(),
                 target,
                 self.params.tangential_damping_ratio,
-                self.params.target_unreachable,
+                TargetUnreachable::Nearest,
                 false,
             )
             .map_err(|e| (e.range.min, e.range.max)),

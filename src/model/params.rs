@@ -20,8 +20,10 @@ pub enum TangentialDamping {
 /// gives their target.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TargetUnreachable {
-    /// Refuse: rule 3 at initialization (a model error), rule 4 at the impact (the step
-    /// is refused, the state kept at the step's start).
+    /// Refuse: rule 3 (stick) at initialization (a model error); a per-impact target
+    /// under `target_model = with_cap` at the impact (the step is refused, the state kept
+    /// at the step's start). Rule 4 under the stick model takes the nearest: eq. (19)
+    /// ignores the cap, so its range says nothing about an impact that slides.
     Refuse = 1,
     /// Take the reachable `R_et` nearest the target, over `zeta_t` in
     /// [`damping::NEAREST_ZETA_FLOOR`, 0.99]: never an undamped tangential spring.
