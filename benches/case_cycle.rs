@@ -188,12 +188,13 @@ fn main() {
         rule("target_R_et refuse", 3, 1, 1),
         quiet(rule("target_R_et refuse, no message", 3, 1, 1)),
         rule("target_R_et nearest", 3, 2, 1),
-        rule("rigid_body_per_impact refuse", 4, 1, 1),
-        quiet(rule("rigid_body_per_impact refuse, no message", 4, 1, 1)),
+        rule("rigid_body_per_impact (default)", 4, 1, 1),
         rule("rigid_body_per_impact nearest", 4, 2, 1),
     ];
     let cap_rules = [
+        rule("target_R_et refuse with_cap", 3, 1, 2),
         rule("target_R_et nearest with_cap", 3, 2, 2),
+        rule("rigid_body_per_impact refuse with_cap", 4, 1, 2),
         rule("rigid_body_per_impact nearest with_cap", 4, 2, 2),
     ];
     println!(
