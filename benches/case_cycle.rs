@@ -8,9 +8,10 @@
 //!
 //! Two case sets of seeded random impacts: "sticking" (phi = 90 deg, k_t/k_n 0.05-1.5,
 //! v_i 1-20 m/s, alpha_1 1-89 deg, R_en 0.02-0.6) and "sliding" (the same with phi
-//! 15-45 deg). Every figure is the median over the rounds of ns per case, and its ratio to
-//! the baseline (rule 1 `given` on the same set) measured in the same round, so a load from
-//! another tenant weighs on both alike. The instance logs through a logger that drops the
+//! 15-45 deg). Every figure is the median over the rounds of: the mean ns per case, its
+//! ratio to the baseline (rule 1 `given` on the same set) measured in the same round, so a
+//! load from another tenant weighs on both alike, and the median and 99th percentile of the
+//! cases' own times (the mean carries the integrator's rare slow contacts). The instance logs through a logger that drops the
 //! messages (every message is still formatted, as for a master that shows them).
 
 use point_mass_impact::fmi::description::guid;
@@ -83,8 +84,15 @@ struct Rule {
     quiet: bool,
 }
 
-/// Cycles every case once: (ns per case, refused cases, cases clamped to the nearest).
-fn cycle(c: *mut std::ffi::c_void, rule: Rule, set: &[Case]) -> (f64, usize, usize) {
+/// Cycles every case once: (mean ns per case, refused cases, cases clamped to the
+/// nearest), each case's time in `each` (ns).
+fn cycle(
+    c: *mut std::ffi::c_void,
+    rule: Rule,
+    set: &[Case],
+    each: &mut Vec<f64>,
+) -> (f64, usize, usize) {
+    each.clear();
     let mut refused = 0;
     let mut clamped = 0;
     let mut out = [0.0; OUTPUTS.len()];
@@ -94,6 +102,7 @@ fn cycle(c: *mut std::ffi::c_void, rule: Rule, set: &[Case]) -> (f64, usize, usi
     unsafe { fmi2SetDebugLogging(c, c_int::from(!rule.quiet), 1, errors.as_ptr()) };
     let start = Instant::now();
     for case in set {
+        let case_start = Instant::now();
         unsafe {
             fmi2Reset(c);
             let vrs = [
@@ -114,24 +123,21 @@ fn cycle(c: *mut std::ffi::c_void, rule: Rule, set: &[Case]) -> (f64, usize, usi
             let ivals = [rule.code, rule.unreachable, rule.model];
             fmi2SetInteger(c, ivrs.as_ptr(), 3, ivals.as_ptr());
             fmi2EnterInitializationMode(c);
-            if fmi2ExitInitializationMode(c) != 0 {
+            if fmi2ExitInitializationMode(c) != 0 || fmi2DoStep(c, 0.0, 0.02, 1) != 0 {
                 refused += 1;
-                continue;
+            } else {
+                fmi2GetReal(c, OUTPUTS.as_ptr(), OUTPUTS.len(), out.as_mut_ptr());
+                fmi2GetInteger(
+                    c,
+                    INT_OUTPUTS.as_ptr(),
+                    INT_OUTPUTS.len(),
+                    ints.as_mut_ptr(),
+                );
+                clamped += usize::from(ints[1] == 3 || ints[1] == 4);
             }
-            if fmi2DoStep(c, 0.0, 0.02, 1) != 0 {
-                refused += 1;
-                continue;
-            }
-            fmi2GetReal(c, OUTPUTS.as_ptr(), OUTPUTS.len(), out.as_mut_ptr());
-            fmi2GetInteger(
-                c,
-                INT_OUTPUTS.as_ptr(),
-                INT_OUTPUTS.len(),
-                ints.as_mut_ptr(),
-            );
-            clamped += usize::from(ints[1] == 3 || ints[1] == 4);
         }
         std::hint::black_box((&out, &ints));
+        each.push(case_start.elapsed().as_nanos() as f64);
     }
     (
         start.elapsed().as_nanos() as f64 / set.len() as f64,
@@ -205,8 +211,8 @@ fn main() {
         let cap_set = &set[..n_cap.min(n)];
         println!("\n{set_name} impacts:");
         println!(
-            "{:<40} {:>10} {:>10} {:>9} {:>9}",
-            "rule", "ns/case", "ratio", "refused", "clamped"
+            "{:<40} {:>10} {:>7} {:>10} {:>10} {:>9} {:>9}",
+            "rule", "mean ns", "ratio", "median ns", "p99 ns", "refused", "clamped"
         );
         let all: Vec<(Rule, &[Case])> = rules
             .iter()
@@ -215,22 +221,30 @@ fn main() {
             .collect();
         let mut times = vec![Vec::new(); all.len()];
         let mut ratios = vec![Vec::new(); all.len()];
+        let mut medians = vec![Vec::new(); all.len()];
+        let mut p99 = vec![Vec::new(); all.len()];
         let mut counts = vec![(0, 0); all.len()];
+        let mut each = Vec::with_capacity(n);
         for _ in 0..rounds {
-            let (base, _, _) = cycle(c, rules[0], &set);
+            let (base, _, _) = cycle(c, rules[0], &set, &mut each);
             for (k, (r, s)) in all.iter().enumerate() {
-                let (t, refused, clamped) = cycle(c, *r, s);
+                let (t, refused, clamped) = cycle(c, *r, s, &mut each);
                 times[k].push(t);
                 ratios[k].push(t / base);
+                each.sort_by(f64::total_cmp);
+                medians[k].push(each[each.len() / 2]);
+                p99[k].push(each[each.len() * 99 / 100]);
                 counts[k] = (refused, clamped);
             }
         }
         for (k, (r, s)) in all.iter().enumerate() {
             println!(
-                "{:<40} {:>10.0} {:>10.2} {:>9} {:>9}",
+                "{:<40} {:>10.0} {:>7.2} {:>10.0} {:>10.0} {:>9} {:>9}",
                 r.name,
                 median(times[k].clone()),
                 median(ratios[k].clone()),
+                median(medians[k].clone()),
+                median(p99[k].clone()),
                 format!("{}/{}", counts[k].0, s.len()),
                 counts[k].1
             );
