@@ -657,3 +657,83 @@ fn with_cap_on_a_sticking_impact_is_the_stick_solution() {
         );
     }
 }
+
+/// FMI 3.0: the new enumerations as Int64 (bad values refused with their items),
+/// target_status read as Int64, and a refused with_cap impact as fmi3Discard.
+#[test]
+fn fmi3_reads_and_refuses_the_same() {
+    use point_mass_impact::fmi::ffi3::*;
+    static LOG3: Mutex<Vec<String>> = Mutex::new(Vec::new());
+    extern "C" fn log3(_: *mut c_void, _: c_int, _: *const c_char, message: *const c_char) {
+        let text = unsafe { CStr::from_ptr(message) }
+            .to_string_lossy()
+            .into_owned();
+        LOG3.lock().unwrap().push(text);
+    }
+    let last = || LOG3.lock().unwrap().last().cloned().unwrap_or_default();
+    let token = CString::new(guid()).unwrap();
+    let c = unsafe {
+        fmi3InstantiateCoSimulation(
+            c"fmi3_target".as_ptr(),
+            token.as_ptr(),
+            std::ptr::null(),
+            0,
+            0,
+            0,
+            0,
+            std::ptr::null(),
+            0,
+            std::ptr::null_mut(),
+            Some(log3),
+            None,
+        )
+    };
+    assert!(!c.is_null());
+    unsafe {
+        assert_eq!(fmi3SetInt64(c, &VR_UNREACHABLE, 1, &3i64, 1), ERROR);
+        assert!(
+            last().contains("target_unreachable = 3 is out of range: allowed TargetUnreachable {1 = refuse, 2 = nearest}"),
+            "{}",
+            last()
+        );
+        assert_eq!(fmi3SetInt64(c, &VR_STATUS, 1, &2i64, 1), ERROR);
+        assert_eq!(fmi3Reset(c), OK);
+        // Rule 4 with the cap, no sliding, R_en = 0.5, k_t = k_n: target 0 out of reach.
+        let reals = [
+            (VR_REN, 0.5),
+            (VR_X3, 1e-3),
+            (VR_V1, 5.0),
+            (VR_V3, -8.660254037844386),
+        ];
+        for (vr, v) in reals {
+            assert_eq!(fmi3SetFloat64(c, &vr, 1, &v, 1), OK);
+        }
+        for (vr, v) in [(VR_RULE, 4i64), (VR_MODEL, 2)] {
+            assert_eq!(fmi3SetInt64(c, &vr, 1, &v, 1), OK);
+        }
+        assert_eq!(fmi3EnterInitializationMode(c, 0, 0.0, 0.0, 0, 0.0), OK);
+        assert_eq!(fmi3ExitInitializationMode(c), OK);
+        let mut status = 0i64;
+        assert_eq!(fmi3GetInt64(c, &VR_STATUS, 1, &mut status, 1), OK);
+        assert_eq!(status, 1);
+        let (mut event, mut terminate, mut early, mut t) = (0u8, 0u8, 0u8, f64::NAN);
+        let s = fmi3DoStep(
+            c,
+            0.0,
+            0.05,
+            1,
+            &mut event,
+            &mut terminate,
+            &mut early,
+            &mut t,
+        );
+        assert_eq!(s, DISCARD, "{}", last());
+        assert!(
+            last().contains("fmi3DoStep: rigid_body_per_impact"),
+            "{}",
+            last()
+        );
+        assert_eq!(t, 0.0);
+        fmi3FreeInstance(c);
+    }
+}
