@@ -304,6 +304,15 @@ fn cases() -> Vec<Case> {
         ("fmi2SetInteger", "read-only n_impacts", || {
             set_int(Fmu::new().c, 48, 1)
         }),
+        ("fmi2SetInteger", "target_unreachable = 3", || {
+            set_int(Fmu::new().c, 15, 3)
+        }),
+        ("fmi2SetInteger", "target_model = 0", || {
+            set_int(Fmu::new().c, 16, 0)
+        }),
+        ("fmi2SetInteger", "read-only target_status", || {
+            set_int(Fmu::new().c, 57, 2)
+        }),
         ("fmi2SetBoolean", "read-only contact", || unsafe {
             fmi2SetBoolean(Fmu::new().c, &40, 1, &1)
         }),
@@ -345,6 +354,21 @@ fn cases() -> Vec<Case> {
         ("fmi2DoStep", "beyond stopTime (1 s)", || unsafe {
             fmi2DoStep(Fmu::initialized().c, 0.0, 2.0, 1)
         }),
+        (
+            "fmi2DoStep",
+            "rule rigid_body_per_impact, target_model = with_cap, an unreachable target (R_en = 0.5, no sliding)",
+            || {
+                let f = Fmu::in_init();
+                set_int(f.c, 6, 4);
+                set_int(f.c, 16, 2);
+                set_real(f.c, 4, 0.5);
+                set_real(f.c, 21, 1e-3);
+                unsafe {
+                    assert_eq!(fmi2ExitInitializationMode(f.c), 0);
+                    fmi2DoStep(f.c, 0.0, 0.05, 1)
+                }
+            },
+        ),
         (
             "fmi2DoStep",
             "a step whose state overflows (F1_ext = 1e300)",

@@ -847,6 +847,8 @@ impl ContactModel {
         let (mut low, mut high) = ((f64::INFINITY, 0usize), (f64::NEG_INFINITY, 0usize));
         let mut prev: Option<(f64, f64)> = None;
         let mut samples = [None; 97];
+        // Every sample's extremes (the refusal's range), and within [floor, ceiling].
+        let mut span = (first - target, first - target);
         for i in 0..=n {
             let t = theta(i);
             let Some(r) = residual(t) else {
@@ -854,6 +856,7 @@ impl ContactModel {
                 continue;
             };
             samples[i] = Some(r);
+            (span.0, span.1) = (span.0.min(r), span.1.max(r));
             if r == 0.0 {
                 return Ok(chosen(t.sin(), target, TargetStatus::Reached));
             }
@@ -927,13 +930,10 @@ impl ContactModel {
             // No impact with the cap ends within the horizon: the sticking choice stays.
             return Ok(chosen(stick.zeta, stick.achieved, TargetStatus::NoTakeoff));
         }
-        let (min, max) = (
-            low.0.min(first - target) + target,
-            high.0.max(first - target) + target,
-        );
         if self.params.target_unreachable == TargetUnreachable::Refuse {
-            return Err((min, max));
+            return Err((span.0 + target, span.1 + target));
         }
+        let (min, max) = (low.0 + target, high.0 + target);
         // The nearest: the extreme sample on the target's side, polished by golden section
         // over its two cells (within [floor, ceiling]). Where the extreme is a plateau (an
         // impact that slides throughout, whatever zeta_t: the take-off R_et jumps to it
