@@ -1013,7 +1013,9 @@ fn handle(
         EventKind::Touchdown => {
             let mut trial = model.clone();
             let mut pending = None;
-            trial.begin_contact(&mut |e| pending = Some(*e))?;
+            // A refused target counts only for a touch-down that holds (the normal motion
+            // decides that, whatever zeta_t).
+            let begun = trial.begin_contact(&mut |e| pending = Some(*e));
             trial.choose_contact_phase(force);
             // Only the contact's end matters here; a degenerate stick/slip choice is no
             // reason to let the mass pass through the plane.
@@ -1025,6 +1027,7 @@ fn handle(
             if !stays {
                 return Ok(false);
             }
+            begun?;
             *model = trial;
             if let Some(e) = pending {
                 sink(&e);
