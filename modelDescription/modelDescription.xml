@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="PointMassImpact" guid="{cd97c1ff-1fae-1668-6105-6ca58944ecb0}" description="Impact of a point mass on a rough plane: normal and tangential spring-dashpots with a friction cap (Nishimura, tangential damping for point-mass rockfall analysis)" author="PointMassImpact developers" version="0.1.0" generationTool="PointMassImpact 0.1.0 (Rust)" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="PointMassImpact" guid="{26dd46a4-5008-d44d-3d2b-3aca8e16446c}" description="Impact of a point mass on a rough plane: normal and tangential spring-dashpots with a friction cap (Nishimura, tangential damping for point-mass rockfall analysis)" author="PointMassImpact developers" version="0.1.0" generationTool="PointMassImpact 0.1.0 (Rust)" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="PointMassImpact" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -211,7 +211,7 @@
     <ScalarVariable name="E_dissipated" valueReference="54" description="mechanical energy dissipated since the start (external work accounted for)" causality="output" variability="continuous" initial="calculated">
       <Real unit="J"/>
     </ScalarVariable>
-    <ScalarVariable name="zeta_t_impact" valueReference="55" description="tangential damping ratio in use (changes per impact under rule rigid_body_per_impact)" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="zeta_t_impact" valueReference="55" description="tangential damping ratio in use (changes per impact under rule rigid_body_per_impact, and target_R_et with target_model = with_cap)" causality="output" variability="discrete" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
     <ScalarVariable name="target_status" valueReference="57" description="how the target rule's last choice of zeta_t went (at initialization for target_R_et with the stick model, else at each touch-down)" causality="output" variability="discrete" initial="calculated">

@@ -92,8 +92,10 @@ and the paper's result does not carry over.</li>
 <li>The external force is held constant over each communication step (no input interpolation).</li>
 <li>With separation = overlap the normal force is slightly tensile just before separation, as in the paper.</li>
 <li>Calculated parameters (<code>zeta_t_used</code>, <code>eta_t</code>, <code>w</code>, <code>R_et_stick</code>,
-<code>f_22</code>, <code>region</code>) are fixed at initialization; under rule rigid_body_per_impact the
-per-impact value is the output <code>zeta_t_impact</code>.</li>
+<code>f_22</code>, <code>region</code>) are fixed at initialization; under rule rigid_body_per_impact (and
+target_R_et with target_model = with_cap) the per-impact value is the output <code>zeta_t_impact</code>,
+and <code>target_status</code> says whether the target was reached.</li>
+<li>target_unreachable = nearest takes zeta_t in [0.01, 0.99]; with_cap samples zeta_t in [0, 0.99].</li>
 <li>No directional derivatives, no input or output derivatives, no asynchronous stepping.</li>
 </ul>
 </body></html>

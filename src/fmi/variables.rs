@@ -803,7 +803,7 @@ const TABLE: &[Variable] = &[
         55,
         Discrete,
         Some("1"),
-        "tangential damping ratio in use (changes per impact under rule rigid_body_per_impact)",
+        "tangential damping ratio in use (changes per impact under rule rigid_body_per_impact, and target_R_et with target_model = with_cap)",
         Access::computed(|d| d.model.state().tangential_damping_ratio)
     ),
     output!(
