@@ -811,7 +811,7 @@ pub fn advance_until(
                 hit |= stop.matches(e);
                 sink(e)
             })
-        };
+        }?;
         if handled {
             events += 1;
             refused = [false; KINDS];
@@ -1043,19 +1043,22 @@ fn ratio(d: &super::motion::Dynamics) -> f64 {
     d.friction * d.normal_stiffness / d.tangential_stiffness
 }
 
-/// Handles one event at the current instant; `false` when it is refused (the other
-/// phase would not hold: a grazing touch), leaving the model unchanged.
+/// Handles one event at the current instant; `Ok(false)` when it is refused (the other
+/// phase would not hold: a grazing touch), leaving the model unchanged; an error when a
+/// touch-down's per-impact target is refused.
 fn handle(
     model: &mut ContactModel,
     kind: EventKind,
     force: [f64; 2],
     sink: &mut dyn FnMut(&Event),
-) -> bool {
-    match kind {
+) -> Result<bool, StepError> {
+    Ok(match kind {
         EventKind::Touchdown => {
             let mut trial = model.clone();
             let mut pending = None;
-            trial.begin_contact(&mut |e| pending = Some(*e));
+            // A refused target counts only for a touch-down that holds (the normal motion
+            // decides that, whatever zeta_t).
+            let begun = trial.begin_contact(&mut |e| pending = Some(*e));
             trial.choose_contact_phase(force);
             // Only the contact's end matters here; a degenerate stick/slip choice is no
             // reason to let the mass pass through the plane.
@@ -1065,8 +1068,9 @@ fn handle(
                 .iter()
                 .all(|(k, f)| *k != EventKind::Separation || f.heading() >= 0.0);
             if !stays {
-                return false;
+                return Ok(false);
             }
+            begun?;
             *model = trial;
             if let Some(e) = pending {
                 sink(&e);
@@ -1099,7 +1103,7 @@ fn handle(
             };
             let pm = model.dynamics.phase_motion(&trial, force);
             if !heads_inward(&pm) {
-                return false;
+                return Ok(false);
             }
             model.state.position[1] = trial.position[1];
             model.end_contact(sink);
@@ -1113,12 +1117,12 @@ fn handle(
                 && (after == Phase::Stick || model.state.slip_direction == before.1)
             {
                 model.state = saved;
-                return false;
+                return Ok(false);
             }
             report_phase(model, sink);
             true
         }
-    }
+    })
 }
 
 fn report_phase(model: &ContactModel, sink: &mut dyn FnMut(&Event)) {
