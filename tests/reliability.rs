@@ -791,10 +791,14 @@ mod fmi3_table {
                     fmi3GetFloat32(Fmu3::stepping().0, &1, 1, &mut v, 1)
                 },
             ),
-            ("fmi3GetFloat64", "in instantiated", || unsafe {
-                let mut v = 0.0;
-                fmi3GetFloat64(Fmu3::new().0, &20, 1, &mut v, 1)
-            }),
+            (
+                "fmi3GetFloat64",
+                "calculated zeta_n in instantiated",
+                || unsafe {
+                    let mut v = 0.0;
+                    fmi3GetFloat64(Fmu3::new().0, &60, 1, &mut v, 1)
+                },
+            ),
             ("fmi3DeserializeFMUState", "a truncated blob", || unsafe {
                 let f = Fmu3::stepping();
                 let mut s = null_mut();
