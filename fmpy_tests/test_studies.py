@@ -45,7 +45,7 @@ def table1(fmu, tmp_path_factory):
 
 def test_table1_simulated_equals_eq19_and_the_printed_table(table1):
     cells = table1["cells"]
-    assert len(cells) == 441 and (cells.error == "").all()
+    assert len(cells) == 441 and cells.error.isna().all()
     printed = printed_table1()
     assert len(printed) == 441
     worst = 0.0
@@ -78,13 +78,13 @@ def test_table1_regions_and_where_R_et_is_positive(table1):
 def test_figures_reproduce_model_md_section_7(fmu, tmp_path):
     result = run_study("figures", out=tmp_path, fmu=fmu, quiet=True)
     summary = result["summary"].set_index("case")
-    assert summary.loc["fig5_zn0.70_zt0.15", "R_et"] == pytest.approx(-0.110259, abs=5e-7)
-    assert summary.loc["fig6_zn0.75_zt0.15", "R_et"] == pytest.approx(0.066314, abs=5e-7)
-    assert summary.loc["fig7_zn0.36_zt0.36_k0.1", "R_et"] == pytest.approx(0.151627, abs=5e-7)
-    assert summary.loc["dem_default_zn0.75_zt0.75", "R_et"] == pytest.approx(-restitution_from_zeta(0.75), rel=1e-9)
-    assert summary.loc["fig6_zn0.75_zt0.15", "R_en"] == pytest.approx(0.028375, abs=5e-7)
+    assert summary.loc["fig5_zn0.70_zt0.15", "R_et_last"] == pytest.approx(-0.110259, abs=5e-7)
+    assert summary.loc["fig6_zn0.75_zt0.15", "R_et_last"] == pytest.approx(0.066314, abs=5e-7)
+    assert summary.loc["fig7_zn0.36_zt0.36_k0.1", "R_et_last"] == pytest.approx(0.151627, abs=5e-7)
+    assert summary.loc["dem_default_zn0.75_zt0.75", "R_et_last"] == pytest.approx(-restitution_from_zeta(0.75), rel=1e-9)
+    assert summary.loc["fig6_zn0.75_zt0.15", "R_en_last"] == pytest.approx(0.028375, abs=5e-7)
     table = pd.read_csv(tmp_path / "figures.csv")
-    assert list(table.columns) == ["case", "t", "x1", "x3", "v1", "v3"]
+    assert list(table.columns) == ["case", "t", "x1", "x3", "v1", "v3", "v_i", "alpha_1_deg", "zeta_n", "zeta_t", "k_ratio"]
     fig6 = table[table.case == "fig6_zn0.75_zt0.15"]
     # Fig. 6: v1 goes negative during contact and is positive again at take-off.
     assert fig6.v1.min() < 0 and fig6.v1.iloc[-1] > 0
@@ -99,7 +99,7 @@ def test_incidence_follows_eq7_where_the_mass_slides_throughout(fmu, tmp_path):
     result = run_study("incidence", out=tmp_path, fmu=fmu, quiet=True, R_en=0.3, k_ratio=1.0, phi_deg=30.0, step_deg=2.0,
                        rules="given,equal_to_normal,rigid_body_per_impact")
     table = result["table"]
-    assert len(table) == 3 * 45 and (result["results"].error == "").all()
+    assert len(table) == 3 * 45 and result["results"].error.isna().all()
     # The spring slips from touch-down when (k_t/k_n) tan(alpha_1) > tan(phi) (the forces'
     # ratio as t -> 0) and keeps slipping to take-off when the rigid-body v_t,r > 0 (eq. 6).
     angle = np.radians(table.alpha_1_deg)
@@ -107,11 +107,13 @@ def test_incidence_follows_eq7_where_the_mass_slides_throughout(fmu, tmp_path):
     assert sliding.sum() >= 3 * 25
     for row in table[sliding].itertuples():
         eq7 = 1 - math.tan(phi) * 1.3 / math.tan(math.radians(row.alpha_1_deg))
-        assert row.R_et == pytest.approx(eq7, abs=1e-9), row
+        assert row.R_et_last == pytest.approx(eq7, abs=1e-9), row
         assert row.R_et_rigid_body == pytest.approx(eq7, abs=1e-12)
-    assert (table.R_en - 0.3).abs().max() < 1e-10
+    assert (table.R_en_last - 0.3).abs().max() < 1e-10
     csv = pd.read_csv(tmp_path / "incidence.csv")
-    assert list(csv.columns) == ["rule", "alpha_1_deg", "R_en", "R_et", "alpha_2_deg", "R_et_rigid_body"]
+    assert list(csv.columns) == ["rule", "target_model", "v_i", "zeta_t", "R_et_target", "k_ratio", "phi_deg", "alpha_1_deg", "R_en_last",
+                                 "R_et_last", "alpha_2_last_deg", "zeta_t_impact", "target_status", "R_et_rigid_body", "error"]
+    assert (csv.v_i == 10).all() and (csv.zeta_t == 0.15).all() and (csv.phi_deg == 30).all()
 
 
 def test_incidence_equal_to_normal_rebounds_backward_at_steep_incidence(fmu, tmp_path):
@@ -119,17 +121,17 @@ def test_incidence_equal_to_normal_rebounds_backward_at_steep_incidence(fmu, tmp
     result = run_study("incidence", out=tmp_path, fmu=fmu, quiet=True, step_deg=4.0)
     table = result["table"]
     steep = table[table.alpha_1_deg <= 21]
-    back = steep.groupby("rule").R_et.max()
+    back = steep.groupby("rule").R_et_last.max()
     assert back["equal_to_normal"] < 0
-    assert (table[table.rule.isin(["target_R_et", "rigid_body_per_impact"])].R_et > -1e-9).all()
+    assert (table[table.rule.isin(["target_R_et", "rigid_body_per_impact"])].R_et_last.dropna() > -1e-9).all()
     # Without the friction cap (phi = 90 deg), a reachable target 0 is a take-off along the
     # normal to rounding; with the cap it is not exact (the cap acts at the end of contact).
     normal = run_impacts([{"tangential_damping": "target_R_et", "R_et_target": 0.0, "k_t": 1e5, "phi": math.pi / 2, "v_i": 10,
                            "alpha_1_deg": a} for a in (5, 45, 85)], fmu=fmu)
-    assert normal.R_et.abs().max() < 1e-9
+    assert normal.R_et_last.abs().max() < 1e-9
     # And with k_t = k_n, zeta_t = zeta_n the sticking impact gives R_et = -R_en exactly (MODEL.md 7).
     dem = run_impacts([{"tangential_damping": "equal_to_normal", "v_i": 10, "alpha_1_deg": a} for a in (5, 15, 25)], fmu=fmu)
-    assert dem.R_et.to_numpy() == pytest.approx(-dem.R_en.to_numpy(), rel=1e-9)
+    assert dem.R_et_last.to_numpy() == pytest.approx(-dem.R_en_last.to_numpy(), rel=1e-9)
 
 
 def eq19_root(k, lo, hi, zn):
@@ -151,10 +153,10 @@ def test_design_chart_boundary_is_eq19s_zero(fmu, tmp_path):
     assert r_en == pytest.approx(restitution_from_zeta(zn), rel=1e-12)
     table = result["table"]
     formula = np.array([sticking_ratio(k, zn, z) for k, z in zip(table.k_ratio, table.zeta_t)])
-    assert np.abs(table.R_et.to_numpy() - formula).max() < 1e-9
+    assert np.abs(table.R_et_last.to_numpy() - formula).max() < 1e-9
     edge = result["boundary"]
     # Every sign change of eq. (19) along zeta_t on the grid is one boundary point ...
-    grid = table.R_et.to_numpy().reshape(24, 24)
+    grid = table.R_et_last.to_numpy().reshape(24, 24)
     changes = sum(int(np.sign(col[j]) != np.sign(col[j + 1])) for col in grid for j in range(23))
     assert changes == len(edge) and changes > 5
     # ... at eq. (19)'s root, found here independently by bisection on the formula.
@@ -164,9 +166,9 @@ def test_design_chart_boundary_is_eq19s_zero(fmu, tmp_path):
         root = eq19_root(row.k_ratio, z_axis[j], z_axis[j + 1], zn)
         assert row.zeta_t == pytest.approx(root, abs=1e-9)
     marks = result["marks"]
-    assert marks.R_et.iloc[0] == pytest.approx(-r_en, rel=1e-9)  # k_t = k_n, zeta_t = zeta_n
-    assert marks.R_et.iloc[1] < 0
-    assert list(pd.read_csv(tmp_path / "design_chart.csv").columns) == ["R_en", "k_ratio", "zeta_t", "R_et"]
+    assert marks.R_et_last.iloc[0] == pytest.approx(-r_en, rel=1e-9)  # k_t = k_n, zeta_t = zeta_n
+    assert marks.R_et_last.iloc[1] < 0
+    assert list(pd.read_csv(tmp_path / "design_chart.csv").columns) == ["R_en", "k_ratio", "zeta_t", "v_i", "alpha_1_deg", "R_et_last"]
 
 
 def test_rockfall_energy_balance_and_losses(fmu, tmp_path):
@@ -191,7 +193,7 @@ def test_rockfall_energy_balance_and_losses(fmu, tmp_path):
     assert list(runout.rule) == ["given", "equal_to_normal", "rigid_body_per_impact"]
     assert (runout.runout_x1 > 0).all()
     csv = pd.read_csv(tmp_path / "rockfall.csv")
-    assert list(csv.columns) == ["rule", "t", "x1", "x3", "v1", "v3", "E_kin", "n_impacts"]
+    assert list(csv.columns) == ["rule", "target_model", "t", "x1", "x3", "v1", "v3", "E_kin", "n_impacts"]
 
 
 def test_monte_carlo_is_seeded_and_counts_backward_rebounds(fmu, tmp_path):
@@ -201,19 +203,21 @@ def test_monte_carlo_is_seeded_and_counts_backward_rebounds(fmu, tmp_path):
     assert a["table"].equals(b["table"])
     assert len(a["table"]) == 4 * 300
     t = a["table"]
-    assert (t.alpha_1_deg.between(1, 89)).all() and (t.R_en_set.between(0.02, 0.6)).all()
-    ok = t[t.error == ""]
-    for rule, g in ok.groupby("rule"):
-        share = a["summary"].set_index("rule").loc[rule, "backward_share"]
-        assert share == pytest.approx((g.R_et < -1e-9).mean())
-    refused = t[t.error != ""]
+    assert (t.alpha_1_deg.between(1, 89)).all() and (t.R_en.between(0.02, 0.6)).all()
+    ok = t[t.error.isna()]
+    summary = a["summary"].set_index("rule")
+    for rule, g in ok.groupby("rule", observed=True):
+        assert summary.loc[rule, "backward_share_of_simulated"] == pytest.approx((g.R_et_last < -1e-9).mean())
+        assert summary.loc[rule, "simulated"] == len(g) and summary.loc[rule, "cases"] == 300
+    refused = t[t.error.notna()]
     assert (refused.rule == "target_R_et").all()
-    assert refused.error.str.contains("R_et_target").all() and refused.R_et.isna().all()
+    assert refused.error.str.contains("R_et_target").all() and refused.R_et_last.isna().all()
+    assert (summary.simulated + summary.refused == summary.cases).all()
     # Only the DEM default at k_t = k_n and no sliding: every impact rebounds backward.
     c = run_study("monte-carlo", out=tmp_path / "c", fmu=fmu, quiet=True, cases=100, seed=1, rules="equal_to_normal",
                   distributions={"k_ratio": "1", "phi_deg": "90"})
-    assert c["summary"].backward_share.iloc[0] == 1.0
-    assert c["table"].R_et.to_numpy() == pytest.approx(-c["table"].R_en.to_numpy(), rel=1e-9)
+    assert c["summary"].backward_share_of_simulated.iloc[0] == 1.0
+    assert c["table"].R_et_last.to_numpy() == pytest.approx(-c["table"].R_en_last.to_numpy(), rel=1e-9)
 
 
 def sweep(n):
@@ -234,24 +238,33 @@ def test_serial_processes_and_dask_agree_exactly(fmu):
     assert serial.equals(processes)
     assert serial.equals(dask)
     # A refused case reports why and the sweep goes on.
-    assert "R_en = 1.5 is out of range" in serial.error[7] and math.isnan(serial.R_et[7])
+    assert "R_en = 1.5 is out of range" in serial.error[7] and math.isnan(serial.R_et_last[7])
     assert "no_such_rule" in serial.error[11]
-    assert (serial.error == "").sum() == len(cases) - 2
-    assert serial.R_et.notna().sum() == len(cases) - 2
+    assert serial.error.isna().sum() == len(cases) - 2
+    assert serial.R_et_last.notna().sum() == len(cases) - 2
 
 
 def test_batch_api_columns_and_bad_tables(fmu):
-    r = run_impacts([{"R_en": 0.5, "v_i": 10, "alpha_1_deg": 30}, {"zeta_t": 0.3}], fmu=fmu, outputs=["f_22", "w"])
-    assert list(r.columns) == ["R_en_param", "v_i", "alpha_1_deg", "zeta_t", "R_en", "R_et", "alpha_1", "alpha_2", "t_c", "n_impacts",
-                               "phase", "zeta_t_used", "error", "f_22", "w"]
-    assert r.R_en[0] == pytest.approx(0.5, rel=1e-10) and r.alpha_1[0] == pytest.approx(math.radians(30), rel=1e-12)
-    assert r.zeta_t_used[1] == 0.3 and r.phase.tolist() == ["flight", "flight"] and r.n_impacts.tolist() == [1, 1]
+    r = run_impacts([{"R_en": 0.5, "v_i": 10, "alpha_1_deg": 30}, {"R_en": 0.3, "v_i": 5, "alpha_1_deg": 20}], fmu=fmu,
+                    outputs=["f_22", "w"])
+    # Input columns as given, then the results under their own names.
+    assert list(r.columns) == ["R_en", "v_i", "alpha_1_deg", "R_en_last", "R_et_last", "alpha_1_last", "alpha_2_last", "alpha_2_last_deg",
+                               "t_c_last", "zeta_t_impact", "n_impacts", "phase", "target_status", "error", "f_22", "w"]
+    assert r.R_en.tolist() == [0.5, 0.3]
+    assert r.R_en_last[0] == pytest.approx(0.5, rel=1e-10) and r.alpha_1_last[0] == pytest.approx(math.radians(30), rel=1e-12)
+    assert r.alpha_2_last_deg[0] == pytest.approx(math.degrees(r.alpha_2_last[0]), rel=1e-15)
+    assert r.zeta_t_impact[1] == 0.15 and r.phase.tolist() == ["flight", "flight"] and r.n_impacts.tolist() == [1, 1]
+    assert r.error.isna().all() and r.error.notna().sum() == 0
     with pytest.raises(ValueError, match="unknown case columns"):
         run_impacts([{"Ren": 0.5}], fmu=fmu)
     with pytest.raises(ValueError, match="together"):
         run_impacts([{"v_i": 3}], fmu=fmu)
     with pytest.raises(ValueError, match="not a Real"):
         run_impacts([{}], fmu=fmu, outputs=["phase"])
+    with pytest.raises(ValueError, match="result names"):
+        run_impacts([{"R_en": 0.5, "R_et_last": 1.0}], fmu=fmu)
+    with pytest.raises(ValueError, match="phi .rad. or phi_deg"):
+        run_impacts([{"phi": 0.5, "phi_deg": 30}], fmu=fmu)
     stuck = run_impacts([{"g": 9.81, "R_en": 0.2, "duration": 5.0}], fmu=fmu)
     assert stuck.error[0].startswith("no take-off")
 
@@ -274,7 +287,7 @@ def test_command_line(fmu, tmp_path):
     assert (tmp_path / "design_chart.png").exists()
     bad = subprocess.run([sys.executable, "-m", "point_mass_impact.studies", "monte-carlo", "--out", str(tmp_path), "--fmu", fmu,
                           "--R-en-dist", "triangle:1:2", "--quiet"], capture_output=True, text=True)
-    assert bad.returncode != 0 and "unknown kind 'triangle'" in bad.stderr
+    assert bad.returncode == 2 and "unknown kind 'triangle'" in bad.stderr and "Traceback" not in bad.stderr
     missing = subprocess.run([sys.executable, "-m", "point_mass_impact.studies", "table1", "--fmu", str(tmp_path / "none.fmu")],
                              capture_output=True, text=True)
     assert missing.returncode != 0 and "none.fmu is missing" in missing.stderr
@@ -282,16 +295,18 @@ def test_command_line(fmu, tmp_path):
 
 def test_each_runner_gets_its_own_messages(fmu):
     """fmpy's logger proxy holds one logger per process; two live instances must still
-    each report their own refusal (a regression: the second runner took the first's)."""
+    each report their own refusal (a regression: the second runner took the first's).
+    The cases pass the package's range checks: only the FMU refuses them."""
     from point_mass_impact.batch import encode, run_plan
     from point_mass_impact.fmu import Runner
 
     with Runner(fmu) as first, Runner(fmu) as second:
-        bad_first = encode(pd.DataFrame([{"R_en": 1.5}]), first.info)
-        bad_second = encode(pd.DataFrame([{"zeta_t": 1.5}]), second.info)
-        assert "R_en = 1.5" in run_plan(first, bad_first)["error"][0]
-        assert "zeta_t = 1.5" in run_plan(second, bad_second)["error"][0]
-        assert all("zeta_t" not in m for _, _, m in first.messages)
+        bad_first = encode(pd.DataFrame([{"R_en": 0.1, "separation": "force"}]), first.info)
+        bad_second = encode(pd.DataFrame([{"tangential_damping": "target_R_et", "R_et_target": 0.9}]), second.info)
+        assert not bad_first.prep_error and not bad_second.prep_error
+        assert "R_en = 0.1" in run_plan(first, bad_first)["error"][0]
+        assert "R_et_target" in run_plan(second, bad_second)["error"][0]
+        assert all("R_et_target" not in m for _, _, m in first.messages)
 
 
 def test_simulate_fmu_phases_cover_the_run_and_unwrap(fmu):

@@ -1,34 +1,43 @@
 """The batch API: many impacts through the FMU, serially, in worker processes or on Dask.
 
 A case is one row of a table whose columns are FMU variables (parameters, inputs, the
-start values x1, x3, v1, v3), plus the conveniences `v_i` and `alpha_1_deg` (incidence
-speed and angle from the normal; v1 = v_i sin(alpha_1), v3 = -v_i cos(alpha_1), eq. 2)
-and `duration` (the first step's length; default 1.5 t_c). A missing value (NaN or
-None, as in a list of dicts with different keys) leaves that variable at its start value. Each case runs on an FMU
-instance that is reset, given the row's values, initialized and stepped across the
-impact in one `fmi2DoStep` (the exact integrator needs no small steps; if the mass is
-still in contact after it, further steps of t_c follow). Every backend runs each case
-in exactly the same way, so their results agree value for value.
+start values x1, x3, v1, v3) in the FMU's units (SI, angles in rad), or a rad variable
+in deg with the suffix `_deg` (`phi_deg`, `theta_deg`), plus the conveniences `v_i` and
+`alpha_1_deg` (incidence speed and angle from the normal; v1 = v_i sin(alpha_1),
+v3 = -v_i cos(alpha_1), eq. 2) and `duration` (the first step's length, s; default
+1.5 t_c). Every value is checked against the FMU's own range (validate.py) before
+anything runs; a missing (NaN/None) or out-of-range value makes that case an error row,
+never the start value; a column with no usable value at all is a ValueError.
+
+Each case runs on an FMU instance that is reset, given the row's values, initialized and
+stepped across the impact in one `fmi2DoStep` (the exact integrator needs no small
+steps; if the mass is still in contact after it, further steps of t_c follow). An impact
+that does not happen (moving away, zero speed, no touch-down within the simulated time,
+a start inside the plane) is an error row. Every backend runs each case in exactly the
+same way, so their results agree value for value.
 """
 
 from __future__ import annotations
 
+import atexit
 import logging
 import math
 import multiprocessing
 import os
 import pathlib
+import sys
 import tempfile
 import threading
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from ctypes import c_double, c_int, memmove
-from dataclasses import dataclass
+from ctypes import addressof, c_double, c_int, c_uint
+from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
 from tqdm.auto import tqdm
 
-from .fmu import INCIDENCE_INPUTS, RESULT_COLUMNS, FMICallException, ModelInfo, Runner, file_digest, resolve_fmu
+from .fmu import INCIDENCE_INPUTS, RESULT_COLUMNS, STATE, ModelInfo, Runner, file_digest, probe_open_ends, resolve_fmu
+from .validate import check_real, deg_columns, enum_codes
 
 #: At most this many steps of t_c after the first one, before a case reports "no take-off".
 MAX_STEPS = 64
@@ -37,124 +46,226 @@ MAX_STEPS = 64
 #: worker processes costs more than they would save.
 MIN_PARALLEL_CASES = 4000
 
+#: The Real outputs read after each impact, in RESULT_COLUMNS' order.
+REAL_OUTPUTS = ["R_en_last", "R_et_last", "alpha_1_last", "alpha_2_last", "t_c_last", "zeta_t_impact"]
+#: The phases an impact may end in (the String output `phase`), coded as small integers.
+PHASES = ["flight", "stick", "slip", "at_cap"]
+
 
 @dataclass
 class Plan:
-    """A batch encoded for the FMU: the variables each row sets and their values."""
+    """A batch encoded for the FMU: the Real and Integer/Enumeration variables each row
+    sets, as columns (constant columns kept as one value), and per-row refusals found
+    before the FMU (`prep_error`: row -> message)."""
 
+    n: int
     real_names: list[str]
     int_names: list[str]
-    real: np.ndarray  # (n, len(real_names)) float64
-    ints: np.ndarray  # (n, len(int_names)) int32
-    duration: np.ndarray  # (n,) float64, 0 = 1.5 t_c
-    prep_error: list  # per row: None or a message (a value refused before reaching the FMU)
+    real_cols: list  # per real name: an (n,) float64 array or a float
+    int_cols: list  # per int name: an (n,) int32 array or an int
+    duration: object  # (n,) float64 array or a float; 0 = 1.5 t_c
+    state: dict  # x3, v1, v3 per row (arrays or floats), to explain a case without an impact
+    prep_error: dict = field(default_factory=dict)
 
     def __len__(self):
-        return len(self.duration)
+        return self.n
 
     def chunk(self, lo, hi) -> "Plan":
-        return Plan(self.real_names, self.int_names, self.real[lo:hi], self.ints[lo:hi], self.duration[lo:hi],
-                    self.prep_error[lo:hi])
+        def cut(c):
+            return c[lo:hi] if isinstance(c, np.ndarray) else c
+
+        return Plan(hi - lo, self.real_names, self.int_names, [cut(c) for c in self.real_cols], [cut(c) for c in self.int_cols],
+                    cut(self.duration), {k: cut(v) for k, v in self.state.items()},
+                    {i - lo: m for i, m in self.prep_error.items() if lo <= i < hi})
+
+    def block(self, cols, dtype):
+        """The row-major (n, k) array of `cols`, each row one contiguous FMI value array."""
+        out = np.empty((self.n, len(cols)), dtype=dtype)
+        for j, c in enumerate(cols):
+            out[:, j] = c
+        return out
 
 
-def as_table(cases) -> pd.DataFrame:
-    if isinstance(cases, pd.DataFrame):
+def as_table(cases):
+    """A DataFrame, or a dict of columns (scalars allowed: they apply to every row), as
+    given; a list of dicts becomes a DataFrame (a key missing in a row is a missing value)."""
+    if isinstance(cases, (pd.DataFrame, dict)):
         return cases
-    if isinstance(cases, dict):
-        return pd.DataFrame(cases)
     return pd.DataFrame(list(cases))
 
 
-def encode(cases: pd.DataFrame, info: ModelInfo) -> Plan:
-    """Checks the column names against the model and turns rows into value arrays."""
-    allowed = set(info.settable()) | set(INCIDENCE_INPUTS) | {"duration"}
-    unknown = [c for c in cases.columns if c not in allowed]
+def _columns(cases):
+    """(names, n rows, getter) of a DataFrame or a dict of columns/scalars."""
+    if isinstance(cases, pd.DataFrame):
+        return list(cases.columns), len(cases), lambda name: cases[name].to_numpy()
+    lengths = {len(v) for v in cases.values() if np.ndim(v) == 1}
+    if len(lengths) > 1:
+        raise ValueError(f"columns of different lengths: {sorted(lengths)}")
+    if any(np.ndim(v) > 1 for v in cases.values()):
+        raise ValueError("a column must be one-dimensional")
+    n = lengths.pop() if lengths else 1
+    return list(cases), n, lambda name: cases[name] if np.ndim(cases[name]) == 1 else cases[name]
+
+
+def encode(cases, info: ModelInfo) -> Plan:
+    """Checks the column names and every value against the model's ranges and turns the
+    rows into value columns. Raises ValueError for a bad column; per-row problems are
+    recorded in `prep_error`."""
+    probe_open_ends(info)
+    names, n, get = _columns(cases)
+    degrees = deg_columns(info)
+    allowed = set(info.settable()) | set(degrees) | set(INCIDENCE_INPUTS) | {"duration"}
+    unknown = [c for c in names if c not in allowed]
     if unknown:
         raise ValueError(f"unknown case columns {unknown}; allowed: {sorted(allowed)}")
-    given = set(INCIDENCE_INPUTS) & set(cases.columns)
+    for deg, rad in degrees.items():
+        if deg in names and rad in names:
+            raise ValueError(f"give {rad} (rad) or {deg} (deg), not both")
+    given = set(INCIDENCE_INPUTS) & set(names)
     if given and given != set(INCIDENCE_INPUTS):
         raise ValueError("give v_i and alpha_1_deg together")
-    if given and ({"v1", "v3"} & set(cases.columns)):
+    if given and ({"v1", "v3"} & set(names)):
         raise ValueError("give either v_i and alpha_1_deg or v1/v3, not both")
-    n = len(cases)
+    errors: dict[int, str] = {}
+
+    def refuse(bad, messages):
+        for i, m in zip(np.flatnonzero(bad), messages):
+            errors.setdefault(int(i), m)
+
     real_names, real_cols, int_names, int_cols = [], [], [], []
-    prep_error = [None] * n
-    for name in cases.columns:
+    values = {}
+    for name in names:
         if name in INCIDENCE_INPUTS or name == "duration":
             continue
-        var = info.variables[name]
-        column = cases[name].to_numpy()
-        missing = pd.isna(column)
-        if missing.any():
-            column = np.where(missing, var.start, column)
+        var_name = degrees.get(name, name)
+        var = info.variables[var_name]
         if var.type == "Real":
-            real_names.append(name)
-            real_cols.append(np.asarray(column, dtype=float))
+            column = check_real(var, get(name), n, refuse, column=name, scale=180 / math.pi if name in degrees else 1.0)
+            real_names.append(var_name)
+            real_cols.append(column)
+            values[var_name] = column
         elif var.type in ("Integer", "Enumeration"):
-            codes = np.zeros(n, dtype=np.int32)
-            for i, value in enumerate(column):
-                try:
-                    codes[i] = info.code(name, value)
-                except (ValueError, TypeError, OverflowError) as exc:
-                    prep_error[i] = prep_error[i] or str(exc)
-            int_names.append(name)
-            int_cols.append(codes)
+            int_names.append(var_name)
+            int_cols.append(enum_codes(info, var_name, get(name), n, refuse))
         else:
             raise ValueError(f"{name} is a {var.type} variable, which a case cannot set")
     if given:
-        speed = cases["v_i"].to_numpy(dtype=float)
-        angle = np.radians(cases["alpha_1_deg"].to_numpy(dtype=float))
+        speed = check_real(None, get("v_i"), n, refuse, column="v_i", low=0.0, unit="m/s")
+        # alpha_1 from the normal: 0 is head-on, 90 deg grazing (v3 = 0 exactly, not cos's 6e-17).
+        angle = check_real(None, get("alpha_1_deg"), n, refuse, column="alpha_1_deg", low=0.0, high=90.0, unit="deg")
+        a = np.radians(angle)
+        v1, v3 = speed * np.sin(a), -speed * np.where(angle == 90.0, 0.0, np.cos(a))
         real_names += ["v1", "v3"]
-        missing = np.isnan(speed) | np.isnan(angle)
-        real_cols += [np.where(missing, info.variables["v1"].start, speed * np.sin(angle)),
-                      np.where(missing, info.variables["v3"].start, -speed * np.cos(angle))]
-    duration = cases["duration"].to_numpy(dtype=float) if "duration" in cases.columns else np.zeros(n)
-    duration = np.where(np.isnan(duration), 0.0, duration)
-    real = np.column_stack(real_cols) if real_cols else np.zeros((n, 0))
-    ints = np.column_stack(int_cols).astype(np.int32) if int_cols else np.zeros((n, 0), dtype=np.int32)
-    return Plan(real_names, int_names, np.ascontiguousarray(real), np.ascontiguousarray(ints), duration, prep_error)
+        real_cols += [v1, v3]
+        values.update(v1=v1, v3=v3)
+    if "duration" in names:
+        duration = check_real(None, get("duration"), n, refuse, column="duration", low=0.0, low_open=True, unit="s")
+    else:
+        duration = 0.0
+    state = {k: values.get(k, info.variables[k].start) for k in ("x3", "v1", "v3")}
+    plan = Plan(n, real_names, int_names, real_cols, int_cols, duration, state, errors)
+    _refuse_impossible(plan, info)
+    return plan
+
+
+def _refuse_impossible(plan: Plan, info: ModelInfo):
+    """A start inside the plane has no touch-down to report: refused before running."""
+    x3 = np.broadcast_to(np.asarray(plan.state["x3"], dtype=float), (plan.n,))
+    for i in np.flatnonzero(x3 < 0):
+        plan.prep_error.setdefault(int(i), f"starts inside the plane (x3 = {x3[i]:.6g} m < 0): an impact starts at or above "
+                                           "the plane (x3 >= 0)")
+
+
+def why_no_impact(plan: Plan, i: int, t_end: float) -> str:
+    """The message of a case that ran without a touch-down."""
+    x3, v1, v3 = (float(np.broadcast_to(np.asarray(plan.state[k], dtype=float), (plan.n,))[i]) for k in ("x3", "v1", "v3"))
+    simulated = f"no impact within the simulated {t_end:.6g} s"
+    if x3 <= 0 and v1 == 0 and v3 == 0:
+        return f"zero speed at the plane (v1 = v3 = 0): {simulated}"
+    if x3 <= 0 and v3 > 0:
+        return f"moving away from the plane (v3 = {v3:.6g} m/s > 0): {simulated}"
+    if x3 <= 0 and v3 == 0:
+        return f"grazing the plane (v3 = 0, v1 = {v1:.6g} m/s): {simulated}"
+    return f"starts x3 = {x3:.6g} m above the plane: {simulated} (a longer `duration` reaches it)"
 
 
 def run_plan(runner: Runner, plan: Plan, outputs=()) -> dict:
     """Runs every case of `plan` on `runner`; returns the result columns as arrays, and
-    the Real, Integer or Boolean variables named in `outputs` as read after the impact."""
+    the Real, Integer or Boolean variables named in `outputs` as read after the impact.
+
+    The loop passes raw addresses of numpy rows to the FMI functions (no per-case copies,
+    no pandas or numpy scalar work); it reads the contact flag and the outputs only."""
     n = len(plan)
-    floats = np.full((n, 6), np.nan)
+    info = runner.info
+    floats = np.full((n, len(REAL_OUTPUTS)), np.nan)
+    status_name = "target_status" if info.has("target_status") else None
+    int_out = ["n_impacts"] + ([status_name] if status_name else [])
+    ints_out = np.full((n, len(int_out)), -1, dtype=np.int32)
+    phase = np.zeros(n, dtype=np.int8)
     extra = np.full((n, len(outputs)), np.nan)
     readers = [runner.reader(name) for name in outputs]
-    impacts = np.full(n, -1, dtype=np.int64)
-    phase = [""] * n
-    error = [""] * n
-    real_vr = runner.vr_array(plan.real_names)
-    int_vr = runner.vr_array(plan.int_names)
-    real_values = (c_double * len(plan.real_names))()
-    int_values = (c_int * len(plan.int_names))()
-    real = np.ascontiguousarray(plan.real, dtype=np.float64)
-    ints = np.ascontiguousarray(plan.ints, dtype=np.int32)
-    real_base, real_row = real.ctypes.data, real.shape[1] * 8
-    int_base, int_row = ints.ctypes.data, ints.shape[1] * 4
+    error: dict[int, str] = dict(plan.prep_error)
+    real = plan.block(plan.real_cols, np.float64)
+    ints = plan.block(plan.int_cols, np.int32)
+    duration = np.broadcast_to(np.asarray(plan.duration, dtype=float), (n,)).tolist()
+    f, c = runner.fn, runner.c
+    reset, set_real, set_int, enter, exit_ = f.reset, f.setReal, f.setInteger, f.enterInit, f.exitInit
+    get_real, get_int, get_bool, do_step = f.getReal, f.getInteger, f.getBoolean, f.doStep
+    real_vr, int_vr = runner.vr_array(plan.real_names), runner.vr_array(plan.int_names)
+    n_real, n_int = len(plan.real_names), len(plan.int_names)
+    tc_vr, contact_vr = runner.vr_array(["t_c"]), runner.vr_array(["contact"])
+    out_vr, int_out_vr = runner.vr_array(REAL_OUTPUTS), runner.vr_array(int_out)
+    n_out, n_int_out = len(REAL_OUTPUTS), len(int_out)
+    tc, contact = (c_double * 1)(), (c_int * 1)()
+    tc_at, contact_at = addressof(tc), addressof(contact)
+    real_at, real_row = real.ctypes.data, real.strides[0] if n_real else 0
+    int_at, int_row = ints.ctypes.data, ints.strides[0] if n_int else 0
+    floats_at, floats_row = floats.ctypes.data, floats.strides[0]
+    io_at, io_row = ints_out.ctypes.data, ints_out.strides[0]
+    messages = runner.messages
+    skip = error.keys()
     for i in range(n):
-        if plan.prep_error[i]:
-            error[i] = plan.prep_error[i]
+        if i in skip:
             continue
-        # One copy per row into the arrays the FMI calls read (the rows are contiguous).
-        memmove(real_values, real_base + i * real_row, real_row)
-        memmove(int_values, int_base + i * int_row, int_row)
-        try:
-            runner.start_case(real_vr, real_values, int_vr, int_values)
-            r_en, r_et, a1, a2, t_c, zeta, count, ph, in_contact, t_end = runner.impact(plan.duration[i], MAX_STEPS)
-        except FMICallException as exc:
-            error[i] = runner.error_text(exc)
+        if messages:
+            messages.clear()
+        reset(c)
+        if (set_real(c, real_vr, n_real, real_at + i * real_row) if n_real else 0) > 1 \
+                or (set_int(c, int_vr, n_int, int_at + i * int_row) if n_int else 0) > 1 \
+                or enter(c) > 1 or exit_(c) > 1:
+            error[i] = runner.error_text()
             continue
-        impacts[i] = count
-        phase[i] = ph
-        if in_contact:
-            error[i] = f"no take-off: still in contact (phase {ph}) at t = {t_end:.6g} s"
+        get_real(c, tc_vr, 1, tc_at)
+        t_c = tc[0]
+        h = duration[i] or 1.5 * t_c
+        t = 0.0
+        status = 0
+        for _ in range(MAX_STEPS):
+            status = do_step(c, t, h, 1)
+            if status > 1:
+                break
+            t += h
+            get_bool(c, contact_vr, 1, contact_at)
+            if not contact[0]:
+                break
+            h = t_c
+        else:
+            get_int(c, int_out_vr, n_int_out, io_at + i * io_row)
+            ph = runner.string("phase")
+            phase[i] = PHASES.index(ph) if ph in PHASES else -1
+            error[i] = f"no take-off: still in contact (phase {ph}) at t = {t:.6g} s"
             continue
-        floats[i] = (r_en, r_et, a1, a2, t_c, zeta)
+        if status > 1:
+            error[i] = runner.error_text()
+            continue
+        get_int(c, int_out_vr, n_int_out, io_at + i * io_row)
+        if ints_out[i, 0] == 0:
+            error[i] = why_no_impact(plan, i, t)
+            continue
+        get_real(c, out_vr, n_out, floats_at + i * floats_row)
         for j, read in enumerate(readers):
             extra[i, j] = read()
-    return {"floats": floats, "n_impacts": impacts, "phase": phase, "error": error, "extra": extra}
+    return {"floats": floats, "ints": ints_out, "int_names": int_out, "phase": phase, "error": error, "extra": extra}
 
 
 # -- workers: one Runner per (process, thread, FMU file), reused across chunks ------------
@@ -186,25 +297,53 @@ def _dask_chunk(fmu_bytes: bytes, digest: str, plan: Plan, outputs=()) -> dict:
     return run_plan(_runner_for(str(path)), plan, outputs)
 
 
+#: Cases per chunk: large enough that a chunk's pickling and scheduling are small beside
+#: its impacts, small enough that a chunk's arrays stay a few MB.
+CHUNK_MAX = 50_000
+
+
 def _chunks(n: int, parts: int):
-    size = max(256, min(20000, math.ceil(n / max(1, parts))))
+    size = max(256, min(CHUNK_MAX, math.ceil(n / max(1, parts))))
     return [(lo, min(n, lo + size)) for lo in range(0, n, size)]
 
 
-def _assemble(cases: pd.DataFrame, pieces: list[dict], outputs=()) -> pd.DataFrame:
-    floats = np.concatenate([p["floats"] for p in pieces]) if pieces else np.zeros((0, 6))
-    impacts = np.concatenate([p["n_impacts"] for p in pieces]) if pieces else np.zeros(0, dtype=np.int64)
-    phase = [s for p in pieces for s in p["phase"]]
-    error = [s for p in pieces for s in p["error"]]
-    out = cases.copy()
-    # An input column named like a result (R_en: the parameter) is kept as NAME_param.
-    out = out.rename(columns={c: f"{c}_param" for c in cases.columns if c in RESULT_COLUMNS})
-    values = dict(zip(["R_en", "R_et", "alpha_1", "alpha_2", "t_c", "zeta_t_used"], floats.T))
-    counts = pd.array(np.where(impacts < 0, 0, impacts), dtype="Int64")
-    counts[impacts < 0] = pd.NA
-    values.update(n_impacts=counts, phase=phase, error=error)
+def _assemble(cases, n, pieces: list[dict], info: ModelInfo, outputs=()) -> pd.DataFrame:
+    floats = np.concatenate([p["floats"] for p in pieces]) if pieces else np.zeros((0, len(REAL_OUTPUTS)))
+    int_names = pieces[0]["int_names"] if pieces else ["n_impacts"]
+    ints = np.concatenate([p["ints"] for p in pieces]) if pieces else np.zeros((0, len(int_names)), dtype=np.int32)
+    phase = np.concatenate([p["phase"] for p in pieces]) if pieces else np.zeros(0, dtype=np.int8)
+    error = np.full(n, None, dtype=object)
+    offset = 0
+    for p in pieces:
+        for i, m in p["error"].items():
+            error[offset + i] = m
+        offset += len(p["phase"])
+    bad = np.zeros(n, dtype=bool)
+    bad[[i for i, m in enumerate(error) if m is not None]] = True
+    if isinstance(cases, pd.DataFrame):
+        out = cases.copy()
+    else:
+        out = pd.DataFrame({k: (v if np.ndim(v) == 1 else np.full(n, v)) for k, v in cases.items()})
+    results = {name: floats[:, j] for j, name in enumerate(REAL_OUTPUTS)}
+    results["alpha_2_last_deg"] = np.degrees(results["alpha_2_last"])
+    counts = pd.array(ints[:, 0], dtype="Int64")
+    counts[ints[:, 0] < 0] = pd.NA
+    results["n_impacts"] = counts
+    ran = ints[:, 0] >= 0
+    results["phase"] = pd.Categorical.from_codes(np.where(ran, phase, -1), categories=PHASES)
+    if "target_status" in int_names:
+        items = info.variables["target_status"].items
+        names = [None] * (max(items.values()) + 1)
+        for name, code in items.items():
+            names[code] = name
+        codes = ints[:, int_names.index("target_status")]
+        codes = np.where(bad | (codes < 1), -1, codes - 1)
+        results["target_status"] = pd.Categorical.from_codes(codes, categories=names[1:])
+    else:
+        results["target_status"] = pd.Categorical.from_codes(np.full(n, -1), categories=["not_applicable"])
+    results["error"] = error
     for name in RESULT_COLUMNS:
-        out[name] = values[name]
+        out[name] = results[name]
     extra = np.concatenate([p["extra"] for p in pieces]) if pieces else np.zeros((0, len(outputs)))
     for j, name in enumerate(outputs):
         out[name] = extra[:, j]
@@ -216,46 +355,60 @@ def run_impacts(cases, fmu=None, workers=None, scheduler=None, progress=None, ou
 
     Parameters
     ----------
-    cases : DataFrame, list of dicts or dict of columns
-        FMU parameters, inputs and start values per row (enumerations by name or code),
-        and optionally `v_i` with `alpha_1_deg`, and `duration`.
+    cases : DataFrame, list of dicts or dict of columns (a scalar applies to every row)
+        FMU parameters, inputs and start values per row in SI units and rad (enumerations
+        by name or code), a rad variable in deg as NAME_deg (phi_deg, theta_deg), and
+        optionally `v_i` (m/s) with `alpha_1_deg`, and `duration` (s).
     fmu : path of PointMassImpact.fmu (default: `$PMI_FMU`, else the repository's build).
     workers : worker processes (default: the machine's cores; 1: in this process).
     scheduler : None (processes), "local" (a local dask.distributed cluster of `workers`
         processes), a scheduler address ("tcp://host:8786"), or a dask Client.
-    progress : show a tqdm bar on stderr (default: yes, for runs longer than a second).
+    progress : show a tqdm bar on stderr (default: when stderr is a terminal).
     outputs : more FMU variables (Real, Integer, Boolean) to read after each impact, as
         columns of those names (e.g. the calculated parameters "f_22", "region").
 
-    Returns the table with columns R_en, R_et (take-off ratios), alpha_1, alpha_2 (rad),
-    t_c (contact time, s), n_impacts, phase (at the end), zeta_t_used (the tangential
-    damping ratio of the impact) and error ("" or the FMU's message for a refused case,
-    whose other results are NaN). Input columns named like a result are kept as NAME_param.
+    Returns the input columns unchanged, then R_en_last, R_et_last (take-off ratios),
+    alpha_1_last, alpha_2_last (rad), alpha_2_last_deg, t_c_last (contact time, s),
+    zeta_t_impact (the tangential damping ratio of the impact), n_impacts, phase (at the
+    end), target_status (the target rules': not_applicable, reached, nearest_below,
+    nearest_above) and error: None for a good row, else why the case was refused or did
+    not impact (its numbers are NaN); `error.notna()` counts the bad rows. A column with
+    no usable value raises ValueError before anything runs.
     """
-    table = as_table(cases).reset_index(drop=True) if not isinstance(cases, pd.DataFrame) else cases
+    if workers is not None and (not isinstance(workers, (int, np.integer)) or workers < 1):
+        raise ValueError(f"workers = {workers!r}: give a whole number >= 1")
+    table = as_table(cases)
     path = resolve_fmu(fmu)
     info = ModelInfo(path)
-    plan = encode(table, info)
     outputs = tuple(outputs)
+    names = list(table.columns) if isinstance(table, pd.DataFrame) else list(table)
     for name in outputs:
         if name not in info.variables or info.variables[name].type not in ("Real", "Integer", "Enumeration", "Boolean"):
             raise ValueError(f"{name!r} is not a Real, Integer or Boolean variable of the FMU")
-        if name in table.columns or name in RESULT_COLUMNS:
+        if name in names or name in RESULT_COLUMNS:
             raise ValueError(f"output {name!r} would overwrite a column of that name")
+    clash = [c for c in names if c in RESULT_COLUMNS]
+    if clash:
+        raise ValueError(f"case columns {clash} are result names; rename them")
+    plan = encode(table, info)
     n = len(plan)
     workers = workers or os.cpu_count() or 1
-    show = progress if progress is not None else True
+    show = progress if progress is not None else sys.stderr.isatty()
     if scheduler is None and (workers == 1 or n < MIN_PARALLEL_CASES):
         pieces = _serial(str(path), plan, outputs, show)
     elif scheduler is None:
         pieces = _processes(str(path), plan, outputs, workers, show, chunk_parts)
     else:
         pieces = _dask(path, plan, outputs, workers, scheduler, show, chunk_parts)
-    return _assemble(table, pieces, outputs)
+    if isinstance(table, dict) and not any(np.ndim(v) == 1 for v in table.values()):
+        table = {k: [v] for k, v in table.items()}
+    return _assemble(table, n, pieces, info, outputs)
 
 
 def _bar(n, show):
-    return tqdm(total=n, unit="impact", disable=not show or n == 0, delay=1.0, leave=False, dynamic_ncols=True)
+    # Only on a terminal: a redirected stderr gets no carriage-return redraws.
+    return tqdm(total=n, unit="impact", disable=not show or n == 0 or not sys.stderr.isatty(), delay=1.0, leave=False,
+                dynamic_ncols=True)
 
 
 def _serial(path, plan, outputs, show):
@@ -267,17 +420,42 @@ def _serial(path, plan, outputs, show):
     return pieces
 
 
+_POOLS: dict = {}
+
+
+def _pool(workers: int) -> ProcessPoolExecutor:
+    """A process pool kept for the session (a study runs several batches: the workers
+    start, import and load the FMU once)."""
+    pool = _POOLS.get(workers)
+    if pool is None:
+        # spawn: the parent may hold threads (a Dask client, a GUI); forking them is unsafe.
+        pool = _POOLS[workers] = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
+    return pool
+
+
+@atexit.register
+def _close_pools():
+    for pool in _POOLS.values():
+        pool.shutdown(wait=True, cancel_futures=True)
+    _POOLS.clear()
+
+
 def _processes(path, plan, outputs, workers, show, parts):
     spans = _chunks(len(plan), workers * parts)
     pieces = [None] * len(spans)
-    # spawn: the parent may hold threads (a Dask client, a GUI); forking them is unsafe.
-    context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool, _bar(len(plan), show) as bar:
-        futures = {pool.submit(_process_chunk, path, plan.chunk(lo, hi), outputs): k for k, (lo, hi) in enumerate(spans)}
-        for future in as_completed(futures):
-            k = futures[future]
-            pieces[k] = future.result()
-            bar.update(spans[k][1] - spans[k][0])
+    pool = _pool(workers)
+    try:
+        with _bar(len(plan), show) as bar:
+            futures = {pool.submit(_process_chunk, path, plan.chunk(lo, hi), outputs): k for k, (lo, hi) in enumerate(spans)}
+            for future in as_completed(futures):
+                k = futures[future]
+                pieces[k] = future.result()
+                bar.update(spans[k][1] - spans[k][0])
+    except BaseException:
+        # A broken or interrupted pool is not reused.
+        _POOLS.pop(workers, None)
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
     return pieces
 
 

@@ -9,13 +9,15 @@ from __future__ import annotations
 
 import hashlib
 import itertools
+import math
 import os
 import pathlib
 import shutil
 import tempfile
-from ctypes import byref, c_char_p, c_double, c_int, c_uint
+from ctypes import byref, c_char_p, c_double, c_int, c_size_t, c_uint, c_void_p
 from dataclasses import dataclass, field
 
+import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (
@@ -47,11 +49,18 @@ def resolve_fmu(fmu) -> pathlib.Path:
     return path
 
 
-#: Result columns of an impact, read after take-off (the contract of `run_impacts`).
-RESULT_COLUMNS = ["R_en", "R_et", "alpha_1", "alpha_2", "t_c", "n_impacts", "phase", "zeta_t_used", "error"]
+#: Result columns of an impact, read after take-off (the contract of `run_impacts`): the
+#: FMU's own output names (rad, s), `alpha_2_last_deg`, the tangential damping ratio the
+#: impact used, the impact count and phase at the end, the target rules' status and the
+#: error (None for a good row).
+RESULT_COLUMNS = ["R_en_last", "R_et_last", "alpha_1_last", "alpha_2_last", "alpha_2_last_deg", "t_c_last", "zeta_t_impact",
+                  "n_impacts", "phase", "target_status", "error"]
 
 #: Convenience inputs: incidence speed and angle from the normal, turned into v1, v3 by eq. (2).
 INCIDENCE_INPUTS = ("v_i", "alpha_1_deg")
+
+#: The start values of the state a case may set (outputs with initial = exact).
+STATE = ("x1", "x3", "v1", "v3")
 
 
 @dataclass
@@ -61,8 +70,36 @@ class Variable:
     type: str  # "Real", "Integer", "Enumeration", "Boolean", "String"
     causality: str
     variability: str
-    items: list[str] = field(default_factory=list)  # enumeration item names, 1-based codes
+    items: dict = field(default_factory=dict)  # enumeration item name -> code
     start: float | None = None  # the start value, where the variable has one
+    unit: str = ""
+    display_unit: str = ""
+    min: float = -math.inf
+    max: float = math.inf
+    # Whether each end is open: the XML states closed bounds only; the FMU's fmi2SetReal
+    # refuses an open end, so ModelInfo asks it (probe_open_ends).
+    min_open: bool = False
+    max_open: bool = False
+
+    def allows(self, value: float) -> bool:
+        above = value > self.min if self.min_open else value >= self.min
+        below = value < self.max if self.max_open else value <= self.max
+        return above and below
+
+    def range_text(self, scale: float = 1.0) -> str:
+        """The allowed range as an interval, e.g. "(0, 1]", in units of `scale` (1 for SI,
+        180/pi for deg)."""
+        if self.type == "Enumeration":
+            return "one of " + ", ".join(f"{n} ({c})" for n, c in self.items.items())
+        lo = "(" if self.min_open or self.min == -math.inf else "["
+        hi = ")" if self.max_open or self.max == math.inf else "]"
+        return f"{lo}{_number(self.min * scale)}, {_number(self.max * scale)}{hi}"
+
+
+def _number(x: float) -> str:
+    if math.isinf(x):
+        return "inf" if x > 0 else "-inf"
+    return f"{x:.6g}"
 
 
 class ModelInfo:
@@ -70,30 +107,113 @@ class ModelInfo:
 
     def __init__(self, fmu: pathlib.Path):
         md = read_model_description(str(fmu))
+        self.path = pathlib.Path(fmu)
         self.guid = md.guid
         self.model_identifier = md.coSimulation.modelIdentifier
         self.variables: dict[str, Variable] = {}
         for v in md.modelVariables:
-            items = [i.name for i in v.declaredType.items] if v.type == "Enumeration" and v.declaredType is not None else []
+            items = {}
+            if v.type == "Enumeration" and v.declaredType is not None:
+                items = {i.name: int(i.value) for i in v.declaredType.items}
             start = float(v.start) if v.start is not None and v.type in ("Real", "Integer", "Enumeration") else None
-            self.variables[v.name] = Variable(v.name, v.valueReference, v.type, v.causality, v.variability, items, start)
+            var = Variable(v.name, v.valueReference, v.type, v.causality, v.variability, items, start, v.unit or "",
+                           v.displayUnit or "")
+            if v.type == "Real":
+                var.min = float(v.min) if v.min is not None else -math.inf
+                var.max = float(v.max) if v.max is not None else math.inf
+            elif items:
+                var.min, var.max = float(min(items.values())), float(max(items.values()))
+            self.variables[v.name] = var
+        self.open_ends_known = False
 
     def settable(self) -> list[str]:
         """Names a case may set: parameters, inputs and start values of the state."""
         return [v.name for v in self.variables.values()
-                if v.causality in ("parameter", "input") or (v.causality == "output" and v.variability == "continuous"
-                                                               and v.type == "Real" and v.name in ("x1", "x3", "v1", "v3"))]
+                if v.causality in ("parameter", "input") or (v.causality == "output" and v.name in STATE)]
+
+    def has(self, name: str) -> bool:
+        return name in self.variables
 
     def code(self, name: str, value) -> int:
         """The integer an Integer or Enumeration variable takes for `value` (a code or an item name)."""
         var = self.variables[name]
         if isinstance(value, str):
             if value not in var.items:
-                raise ValueError(f"{name}: {value!r} is not one of {', '.join(var.items)}")
-            return var.items.index(value) + 1
-        if isinstance(value, float) and not float(value).is_integer():
-            raise ValueError(f"{name}: {value!r} is not an integer")
-        return int(value)
+                raise ValueError(f"{name} = {value!r} is not one of {', '.join(var.items)}")
+            return var.items[value]
+        if isinstance(value, (bool, np.bool_)) and var.type != "Boolean":
+            raise ValueError(f"{name} = {value!r} is not an integer")
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            raise ValueError(f"{name} = {value!r} is not an integer") from None
+        if not number.is_integer():
+            raise ValueError(f"{name} = {value!r} is not an integer")
+        if var.items and int(number) not in var.items.values():
+            raise ValueError(f"{name} = {value!r} is out of range: allowed {var.range_text()}")
+        return int(number)
+
+
+_OPEN_ENDS: dict = {}
+
+
+def probe_open_ends(info: ModelInfo) -> ModelInfo:
+    """Fills min_open/max_open of every settable Real variable with a finite bound by
+    asking the FMU (fmi2SetReal of the bound on a fresh instance): the XML's min and max
+    are closed, the FMU's ranges may be open at an end. Cached per FMU file."""
+    if info.open_ends_known:
+        return info
+    stat = info.path.stat()
+    key = (str(info.path.resolve()), stat.st_size, stat.st_mtime_ns)
+    known = _OPEN_ENDS.get(key)
+    if known is None:
+        known = {}
+        with Runner(info.path, info=info) as r:
+            for name in info.settable():
+                var = info.variables[name]
+                if var.type != "Real":
+                    continue
+                ends = []
+                for bound in (var.min, var.max):
+                    if math.isinf(bound):
+                        ends.append(False)
+                        continue
+                    r.fn.reset(r.c)
+                    value = (c_double * 1)(bound)
+                    ends.append(r.fn.setReal(r.c, r.vr_array([name]), 1, value) != 0)
+                known[name] = tuple(ends)
+            r.messages.clear()
+        _OPEN_ENDS[key] = known
+    for name, (lo, hi) in known.items():
+        info.variables[name].min_open, info.variables[name].max_open = lo, hi
+    info.open_ends_known = True
+    return info
+
+
+class _Functions:
+    """The FMI functions of the loaded library as fresh ctypes function objects, with
+    pointer arguments typed c_void_p so that a case passes raw addresses into numpy arrays
+    (fmpy's own wrappers add a Python call, a status check and optional logging per call)."""
+
+    def __init__(self, dll):
+        p, st = c_void_p, c_size_t
+
+        def fn(name, *argtypes):
+            f = dll[name]  # indexing makes a new object: fmpy's own bound functions stay as they are
+            f.argtypes = argtypes
+            f.restype = c_int
+            return f
+
+        self.reset = fn("fmi2Reset", p)
+        self.setReal = fn("fmi2SetReal", p, p, st, p)
+        self.setInteger = fn("fmi2SetInteger", p, p, st, p)
+        self.getReal = fn("fmi2GetReal", p, p, st, p)
+        self.getInteger = fn("fmi2GetInteger", p, p, st, p)
+        self.getBoolean = fn("fmi2GetBoolean", p, p, st, p)
+        self.getString = fn("fmi2GetString", p, p, st, p)
+        self.enterInit = fn("fmi2EnterInitializationMode", p)
+        self.exitInit = fn("fmi2ExitInitializationMode", p)
+        self.doStep = fn("fmi2DoStep", p, c_double, c_double, c_int)
 
 
 # fmpy's native logger proxy (addLoggerProxy) keeps one Python logger per process: the
@@ -116,11 +236,12 @@ class Runner:
     """One FMU instance (fmpy `FMU2Slave`), reset between cases.
 
     The FMU file is extracted to a private temporary folder that `close()` removes.
+    `fn` holds the raw FMI functions the batch loop calls (see `_Functions`).
     """
 
-    def __init__(self, fmu=None, name: str = "point_mass_impact"):
+    def __init__(self, fmu=None, name: str = "point_mass_impact", info: ModelInfo | None = None):
         self.path = resolve_fmu(fmu)
-        self.info = ModelInfo(self.path)
+        self.info = info if info is not None else ModelInfo(self.path)
         self._dir = tempfile.mkdtemp(prefix="pmi_")
         extract(str(self.path), self._dir)
         self.messages: list[tuple[int, str, str]] = []
@@ -137,23 +258,17 @@ class Runner:
                                instanceName=name)
         self.slave.instantiate(callbacks=self._callbacks, loggingOn=False)
         self.c = self.slave.component
-        vr = {n: v.vr for n, v in self.info.variables.items()}
-        self._tc_vr = (c_uint * 1)(vr["t_c"])
-        self._tc = (c_double * 1)()
-        names = ["R_en_last", "R_et_last", "alpha_1_last", "alpha_2_last", "t_c_last", "zeta_t_impact"]
-        self._out_vr = (c_uint * len(names))(*[vr[n] for n in names])
-        self._out = (c_double * len(names))()
-        self._n_vr = (c_uint * 1)(vr["n_impacts"])
-        self._n = (c_int * 1)()
-        self._phase_vr = (c_uint * 1)(vr["phase"])
-        self._phase = (c_char_p * 1)()
+        self.fn = _Functions(self.slave.dll)
 
     # -- helpers -------------------------------------------------------------------------
 
-    def error_text(self, exc: Exception) -> str:
-        """The FMU's own error messages since the case began, else the exception."""
-        logged = [m for s, _, m in self.messages if s >= 3]
-        return " | ".join(logged) if logged else str(exc)
+    def error_text(self, exc: Exception | str | None = None) -> str:
+        """The FMU's first error message since the case began (the later ones follow from
+        it: calls refused in the error state), else the exception."""
+        for s, _, m in self.messages:
+            if s >= 3:
+                return m
+        return str(exc) if exc is not None else "the FMU refused the case without a message"
 
     def vr_array(self, names):
         return (c_uint * len(names))(*[self.info.variables[n].vr for n in names])
@@ -162,47 +277,30 @@ class Runner:
         """A function returning the current value of a Real, Integer or Boolean variable."""
         var = self.info.variables[name]
         vr = (c_uint * 1)(var.vr)
-        s, c = self.slave, self.c
+        f, c = self.fn, self.c
         if var.type == "Real":
             value = (c_double * 1)()
-            return lambda: (s.fmi2GetReal(c, vr, 1, value), value[0])[1]
+            return lambda: (f.getReal(c, vr, 1, value), value[0])[1]
         value = (c_int * 1)()
-        get = s.fmi2GetBoolean if var.type == "Boolean" else s.fmi2GetInteger
+        get = f.getBoolean if var.type == "Boolean" else f.getInteger
         return lambda: (get(c, vr, 1, value), value[0])[1]
 
-    def start_case(self, real_vr, real_values, int_vr, int_values):
-        """Reset, set the case's values and initialize (time 0)."""
-        self.messages.clear()
-        s, c = self.slave, self.c
-        s.fmi2Reset(c)
-        if len(real_vr):
-            s.fmi2SetReal(c, real_vr, len(real_vr), real_values)
-        if len(int_vr):
-            s.fmi2SetInteger(c, int_vr, len(int_vr), int_values)
-        s.fmi2EnterInitializationMode(c)
-        s.fmi2ExitInitializationMode(c)
+    def string(self, name: str) -> str:
+        vr, value = (c_uint * 1)(self.info.variables[name].vr), (c_char_p * 1)()
+        self.fn.getString(self.c, vr, 1, value)
+        return (value[0] or b"").decode()
 
-    def impact(self, duration: float, max_steps: int):
-        """Steps across one impact: one fmi2DoStep of `duration` (default 1.5 t_c), then more
-        steps of t_c while the mass is still in contact, at most `max_steps` in all.
-        Returns (R_en, R_et, alpha_1, alpha_2, t_c, zeta_t_used, n_impacts, phase, still_in_contact)."""
-        s, c = self.slave, self.c
-        s.fmi2GetReal(c, self._tc_vr, 1, self._tc)
-        t_c = self._tc[0]
-        h = duration if duration > 0 else 1.5 * t_c
-        t = 0.0
-        for _ in range(max_steps):
-            s.fmi2DoStep(c, t, h, 1)
-            t += h
-            s.fmi2GetString(c, self._phase_vr, 1, self._phase)
-            if self._phase[0] == b"flight":
-                break
-            h = t_c
-        s.fmi2GetReal(c, self._out_vr, len(self._out_vr), self._out)
-        s.fmi2GetInteger(c, self._n_vr, 1, self._n)
-        o = self._out
-        phase = self._phase[0].decode()
-        return o[0], o[1], o[2], o[3], o[4], o[5], self._n[0], phase, phase != "flight", t
+    def start_case(self, real_vr, real_values, int_vr, int_values):
+        """Reset, set the case's values and initialize (time 0); raises FMICallException
+        (the FMU's message is in `error_text()`) where the FMU refuses."""
+        self.messages.clear()
+        f, c = self.fn, self.c
+        f.reset(c)
+        status = f.setReal(c, real_vr, len(real_vr), real_values) if len(real_vr) else 0
+        status = status or (f.setInteger(c, int_vr, len(int_vr), int_values) if len(int_vr) else 0)
+        status = status or f.enterInit(c) or f.exitInit(c)
+        if status > 1:
+            raise FMICallException(function="start_case", status=status)
 
     def close(self):
         try:
@@ -222,5 +320,5 @@ def file_digest(path: pathlib.Path) -> str:
     return hashlib.sha256(pathlib.Path(path).read_bytes()).hexdigest()
 
 
-__all__ = ["Runner", "ModelInfo", "FMICallException", "default_fmu", "resolve_fmu", "RESULT_COLUMNS", "INCIDENCE_INPUTS",
+__all__ = ["Runner", "ModelInfo", "Variable", "probe_open_ends", "STATE", "FMICallException", "default_fmu", "resolve_fmu", "RESULT_COLUMNS", "INCIDENCE_INPUTS",
            "file_digest"]

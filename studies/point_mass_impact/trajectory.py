@@ -8,7 +8,7 @@ from ctypes import c_char_p, c_double, c_int
 import numpy as np
 import pandas as pd
 
-from .batch import as_table, encode
+from .batch import encode
 from .fmu import FMICallException, Runner
 
 #: Outputs recorded by default.
@@ -23,18 +23,23 @@ class TrajectoryError(RuntimeError):
 def trajectory(values: dict, stop_time: float, dt: float, outputs=None, fmu=None, until=None, runner: Runner = None) -> pd.DataFrame:
     """Simulates one case from t = 0 to `stop_time`, sampling `outputs` every `dt`.
 
-    `values` are FMU variables (and optionally `v_i` with `alpha_1_deg`) as for
-    `run_impacts`. `until(sample)` (a dict of the outputs at one time) may end the run
+    `values` are FMU variables (and optionally `v_i` with `alpha_1_deg`, NAME_deg for a
+    rad variable) as for `run_impacts`, checked the same way (TrajectoryError names a
+    value out of range). `until(sample)` (a dict of the outputs at one time) may end the run
     early by returning True; that sample is the last row. Returns a DataFrame with a
     `time` column and one column per output.
     """
-    if not (dt > 0 and stop_time > 0):
-        raise ValueError("dt and stop_time must be > 0")
+    for label, value in (("stop_time", stop_time), ("dt", dt)):
+        if not (isinstance(value, (int, float, np.number)) and np.isfinite(value) and value > 0):
+            raise ValueError(f"{label} = {value!r} is out of range: allowed (0, inf) s")
     own = runner is None
     runner = runner or Runner(fmu)
     try:
-        plan = encode(as_table([values]), runner.info)
-        if plan.prep_error[0]:
+        try:
+            plan = encode(dict(values), runner.info)
+        except ValueError as exc:
+            raise TrajectoryError(str(exc)) from None
+        if plan.prep_error:
             raise TrajectoryError(plan.prep_error[0])
         outputs = list(outputs or DEFAULT_OUTPUTS)
         kinds = {"Real": [], "Integer": [], "Enumeration": [], "Boolean": [], "String": []}
@@ -65,8 +70,8 @@ def trajectory(values: dict, stop_time: float, dt: float, outputs=None, fmu=None
             rows.append(row)
             return row
 
-        real_values = (c_double * len(plan.real_names))(*plan.real[0])
-        int_values = (c_int * len(plan.int_names))(*[int(v) for v in plan.ints[0]])
+        real_values = (c_double * len(plan.real_names))(*plan.block(plan.real_cols, np.float64)[0])
+        int_values = (c_int * len(plan.int_names))(*[int(v) for v in plan.block(plan.int_cols, np.int32)[0]])
         try:
             runner.start_case(runner.vr_array(plan.real_names), real_values, runner.vr_array(plan.int_names), int_values)
             steps = int(np.ceil(stop_time / dt - 1e-9))

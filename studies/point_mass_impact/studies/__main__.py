@@ -1,64 +1,117 @@
 """Command line: python -m point_mass_impact.studies NAME [--out DIR] [--fmu PATH] [--workers N]
-[--scheduler local|ADDRESS] [--quiet] [study options]."""
+[--scheduler local|ADDRESS] [--quiet] [study options].
+
+A bad option exits with status 2 and one line naming the option, the value and the
+allowed range in the option's unit, before any file is written. Anything else that goes
+wrong is a bug: its traceback is shown, with a line saying so (status 1)."""
 
 import argparse
 import sys
+import traceback
 
-from . import STUDIES, run_study
+from . import STUDIES, prepare, run_study
+from ._options import flag
 from .monte_carlo import DEFAULT_DISTRIBUTIONS
+from ..validate import InputError
 
 #: Monte Carlo distribution flags and the quantity each draws.
 DISTRIBUTIONS = {"R-en-dist": "R_en", "alpha-deg-dist": "alpha_deg", "phi-deg-dist": "phi_deg", "k-ratio-dist": "k_ratio",
                  "zeta-t-dist": "zeta_t", "v-i-dist": "v_i"}
+#: Options of the command itself (every study takes them).
+GENERAL = ("name", "out", "fmu", "workers", "scheduler", "quiet")
+
+
+class Parser(argparse.ArgumentParser):
+    def error(self, message):
+        # One line, no usage block: a batch log shows what was wrong and nothing else.
+        self.exit(2, f"{self.prog}: {message} (--help lists the options)\n")
 
 
 def parser():
-    p = argparse.ArgumentParser(prog="python -m point_mass_impact.studies",
-                                description="Impact studies with the PointMassImpact FMU (through fmpy).")
+    p = Parser(prog="python -m point_mass_impact.studies",
+               description="Impact studies with the PointMassImpact FMU (through fmpy). Every option is checked against "
+                           "the FMU's ranges before anything runs; an option a study does not use is refused.")
     p.add_argument("name", choices=list(STUDIES) + ["all"], help="the study, or all of them")
     p.add_argument("--out", help="output folder (default target/study/NAME/; with all, one subfolder per study)")
     p.add_argument("--fmu", help="PointMassImpact.fmu (default: $PMI_FMU, else target/fmu/PointMassImpact.fmu)")
-    p.add_argument("--workers", type=int, help="worker processes (default: the machine's cores)")
+    p.add_argument("--workers", type=int, help="worker processes, >= 1 (default: the machine's cores)")
     p.add_argument("--scheduler", help="'local' (a local Dask cluster) or a Dask scheduler address (tcp://host:8786)")
     p.add_argument("--quiet", action="store_true", help="no summary, no progress bar")
-    s = p.add_argument_group("study options (each study uses those that apply)")
+    s = p.add_argument_group("study options (each study takes only those it uses; values in the unit named)")
     s.add_argument("--R-en", dest="R_en", type=float,
-                   help="normal restitution (default 0.028375, the paper's Fig. 6, for incidence and design-chart; 0.3 under --separation force and for rockfall)")
-    s.add_argument("--k-ratio", dest="k_ratio", type=float, help="k_t/k_n (default 0.1 for incidence and rockfall, 1 elsewhere)")
-    s.add_argument("--phi-deg", dest="phi_deg", type=float, help="friction angle in deg (default 30; 35 for rockfall)")
-    s.add_argument("--zeta-t", dest="zeta_t", type=float, help="zeta_t of rule 'given' (default 0.15)")
-    s.add_argument("--target", type=float, help="R_et target of rule 'target_R_et' (default 0)")
-    s.add_argument("--separation", choices=["overlap", "force"], help="end of contact (default overlap, the paper's)")
-    s.add_argument("--normal-damping", dest="normal_damping", choices=["restitution", "eq1"],
-                   help="eta_n: R_en achieved under the separation in use (default), or eq. (1) as DEM codes derive it")
+                   help="normal restitution in (0, 1] (incidence, design-chart, rockfall; default 0.028375, the paper's Fig. 6; "
+                        "0.3 under --separation force and for rockfall)")
+    s.add_argument("--k-ratio", dest="k_ratio", type=float, help="k_t/k_n > 0 (incidence, rockfall; default 0.1)")
+    s.add_argument("--phi-deg", dest="phi_deg", type=float, help="friction angle in deg, [0, 90] (incidence 30, rockfall 35)")
+    s.add_argument("--zeta-t", dest="zeta_t", type=float, help="zeta_t of rule 'given', [0, 1) (incidence, rockfall; default 0.15)")
+    s.add_argument("--target", type=float, help="R_et target of rule 'target_R_et', [-1, 1] (default 0)")
+    s.add_argument("--target-unreachable", dest="target_unreachable",
+                   help="rules target_R_et, rigid_body_per_impact where the target cannot be reached: refuse or nearest "
+                        "(incidence, rockfall, monte-carlo; default: refuse for incidence, nearest otherwise)")
+    s.add_argument("--target-models", dest="target_models",
+                   help="target models of rules 3 and 4, comma-separated: stick (eq. 19), with_cap (the friction cap included); "
+                        "default both, side by side")
+    s.add_argument("--separation", help="end of contact: overlap (the paper's, default) or force")
+    s.add_argument("--normal-damping", dest="normal_damping",
+                   help="eta_n: restitution (R_en achieved under the separation in use, default) or eq1 (eq. (1), as DEM codes)")
     s.add_argument("--rules", help="comma-separated rules (incidence, rockfall, monte-carlo)")
-    s.add_argument("--cases", type=int, help="monte-carlo: impacts per rule (default 20000)")
-    s.add_argument("--seed", type=int, help="monte-carlo: random seed (default 1)")
-    for flag, key in DISTRIBUTIONS.items():
-        s.add_argument(f"--{flag}", dest=f"dist_{key}",
-                       help=f"monte-carlo distribution of {key}: uniform:LO:HI, normal:MEAN:SD, loguniform:LO:HI or a number "
-                            f"(default {DEFAULT_DISTRIBUTIONS[key]})")
-    s.add_argument("--slope-deg", dest="slope_deg", type=float, help="rockfall: slope in deg (default 30)")
-    s.add_argument("--height", type=float, help="rockfall: release height above the slope in m (default 5)")
-    s.add_argument("--length", type=float, help="rockfall: slope length in m (default 60)")
-    s.add_argument("--stop-time", dest="stop_time", type=float, help="rockfall: longest simulated time in s (default 30)")
-    s.add_argument("--resolution", type=int, help="table1 heat map / design chart grid points per axis (default 99 / 80)")
+    s.add_argument("--cases", type=int, help="monte-carlo: impacts per rule, >= 1 (default 20000)")
+    s.add_argument("--seed", type=int, help="monte-carlo: random seed, >= 0 (default 1)")
+    s.add_argument("--table", help="monte-carlo: per-case table as auto (CSV up to 400,000 rows, else .npz), csv, npz or none")
+    for name, key in DISTRIBUTIONS.items():
+        s.add_argument(f"--{name}", dest=f"dist_{key}",
+                       help=f"monte-carlo distribution of {key}: uniform:LO:HI, normal:MEAN:SD (truncated to the range by "
+                            f"resampling), loguniform:LO:HI or a number (default {DEFAULT_DISTRIBUTIONS[key]})")
+    s.add_argument("--slope-deg", dest="slope_deg", type=float, help="rockfall: slope in deg, (-90, 90) (default 30)")
+    s.add_argument("--height", type=float, help="rockfall: release height above the slope in m, > 0 (default 5)")
+    s.add_argument("--length", type=float, help="rockfall: slope length in m, > 0 (default 60)")
+    s.add_argument("--stop-time", dest="stop_time", type=float, help="rockfall: longest simulated time in s, > 0 (default 30)")
+    s.add_argument("--resolution", type=int, help="table1 heat map / design chart grid points per axis, >= 2 (default 99 / 80)")
     return p
+
+
+def _label(key):
+    return "--out" if key == "out" else "--workers" if key == "workers" else flag(key)
 
 
 def main(argv=None):
     args = parser().parse_args(argv)
-    options = {k: v for k, v in vars(args).items() if k not in ("name", "out", "fmu", "workers", "scheduler", "quiet")}
+    options = {k: v for k, v in vars(args).items() if k not in GENERAL}
     options["distributions"] = {k[5:]: options.pop(k) for k in list(options) if k.startswith("dist_") and options[k] is not None}
     for k in [k for k in options if k.startswith("dist_")]:
         del options[k]
     names = list(STUDIES) if args.name == "all" else [args.name]
-    for name in names:
-        out = args.out if args.name != "all" or args.out is None else f"{args.out}/{name}"
-        try:
-            run_study(name, out=out, fmu=args.fmu, workers=args.workers, scheduler=args.scheduler, quiet=args.quiet, **options)
-        except (FileNotFoundError, ValueError) as exc:
-            sys.exit(f"{name}: {exc}")
+    name = names[0]
+    try:
+        if args.name == "all":
+            given = [k for k, v in options.items() if v is not None and v != {}]
+            common = [k for k in STUDIES["figures"].OPTIONS if all(k in STUDIES[n].OPTIONS for n in STUDIES)]
+            extra = [k for k in given if k not in common]
+            if extra:
+                raise InputError(f"{', '.join(_label(k) for k in extra)}: not used by every study; with all, only "
+                                 f"{', '.join(_label(k) for k in common)}")
+        # Every study is checked before the first one runs: nothing is written for a bad option.
+        for name in names:
+            prepare(name, out=_out(args, name), fmu=args.fmu, workers=args.workers, scheduler=args.scheduler, quiet=True,
+                    labels=_label, **options)
+        for name in names:
+            run_study(name, out=_out(args, name), fmu=args.fmu, workers=args.workers, scheduler=args.scheduler, quiet=args.quiet,
+                      labels=_label, **options)
+    except InputError as exc:
+        print(f"{name}: {exc}", file=sys.stderr)
+        sys.exit(2)
+    except KeyboardInterrupt:
+        print(f"{name}: interrupted", file=sys.stderr)
+        sys.exit(130)
+    except Exception:
+        traceback.print_exc()
+        print(f"{name}: this is a bug in point_mass_impact, not a problem with the input: please report it with the traceback above",
+              file=sys.stderr)
+        sys.exit(1)
+
+
+def _out(args, name):
+    return args.out if args.name != "all" or args.out is None else f"{args.out}/{name}"
 
 
 if __name__ == "__main__":

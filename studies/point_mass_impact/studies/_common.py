@@ -14,7 +14,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from ..batch import run_impacts  # noqa: E402
-from ..fmu import REPOSITORY, resolve_fmu  # noqa: E402
+from ..fmu import REPOSITORY, ModelInfo, resolve_fmu  # noqa: E402
 from ..reference import restitution_from_normal_damping_ratio  # noqa: E402
 
 #: R_en of the paper's Fig. 6 (zeta_n = 0.75), the default of the sticking studies.
@@ -39,6 +39,8 @@ class Context:
     quiet: bool = False
     options: dict = field(default_factory=dict)
     written: list = field(default_factory=list)
+    info: object = None  # the FMU's ModelInfo (ranges, enumerations)
+    state: dict = field(default_factory=dict)  # what a study's check() prepared for its run()
 
     def option(self, key, default):
         value = self.options.get(key)
@@ -48,15 +50,18 @@ class Context:
         """Runs a batch with the study's workers and scheduler; `local`: a small batch, in this process."""
         if local:
             return run_impacts(cases, fmu=self.fmu, workers=1, progress=False, **kw)
-        return run_impacts(cases, fmu=self.fmu, workers=self.workers, scheduler=self.scheduler, progress=not self.quiet, **kw)
+        return run_impacts(cases, fmu=self.fmu, workers=self.workers, scheduler=self.scheduler, progress=None if not self.quiet else False,
+                           **kw)
 
     def csv(self, table: pd.DataFrame, name: str):
+        self.out.mkdir(parents=True, exist_ok=True)
         path = self.out / name
         table.to_csv(path, index=False, float_format="%.17g")
         self.written.append(path)
         return path
 
     def png(self, fig, name: str):
+        self.out.mkdir(parents=True, exist_ok=True)
         path = self.out / name
         fig.savefig(path, dpi=120, bbox_inches="tight")
         plt.close(fig)
@@ -69,9 +74,10 @@ class Context:
 
 
 def make_context(name, out=None, fmu=None, workers=None, scheduler=None, quiet=False, **options) -> Context:
+    """The study's context; creates nothing (the folder is made once every check passed)."""
     folder = pathlib.Path(out) if out is not None else REPOSITORY / "target" / "study" / name
-    folder.mkdir(parents=True, exist_ok=True)
-    return Context(name, folder, resolve_fmu(fmu), workers, scheduler, quiet, options)
+    path = resolve_fmu(fmu)
+    return Context(name, folder, path, workers, scheduler, quiet, options, info=ModelInfo(path))
 
 
 #: R_en of the sweeps under separation = force unless --R-en says otherwise: the Fig. 6
@@ -97,9 +103,30 @@ def common_case(ctx, **extra):
 
 
 def rules(ctx, default=RULES):
-    """The rules a study compares: --rules as a comma-separated list, else `default`."""
+    """The rules a study compares: --rules (checked against the FMU's items), else `default`."""
     value = ctx.option("rules", default)
     return value.split(",") if isinstance(value, str) else list(value)
+
+
+def target_variants(ctx, rule_list):
+    """(rule, target model or None): rules 3 and 4 once per target model (--target-models,
+    default both) where the FMU has the parameter target_model."""
+    models = list(ctx.option("target_models", ["stick", "with_cap"])) if ctx.info.has("target_model") else [None]
+    out = []
+    for rule in rule_list:
+        out += [(rule, m) for m in models] if rule in ("target_R_et", "rigid_body_per_impact") else [(rule, None)]
+    return out
+
+
+def variant_label(rule, model):
+    return rule if not model else f"{rule} ({model})"
+
+
+#: Line styles that keep coinciding curves visible: dashes and markers differ per curve.
+LINE_STYLES = [dict(ls="-", lw=2.6, alpha=0.55), dict(ls="--", lw=1.6, marker="o", ms=3, markevery=6),
+               dict(ls="-.", lw=1.4, marker="s", ms=3, markevery=(3, 6)), dict(ls=":", lw=1.8, marker="^", ms=3, markevery=(1, 6)),
+               dict(ls=(0, (5, 2, 1, 2)), lw=1.2, marker="x", ms=4, markevery=(4, 6)),
+               dict(ls=(0, (1, 1)), lw=1.2, marker="d", ms=3, markevery=(2, 6))]
 
 
 def rebound_word(r_et):
@@ -113,4 +140,4 @@ def rebound_word(r_et):
 
 
 __all__ = ["Context", "make_context", "plt", "np", "pd", "FIG6_RESTITUTION", "RULES", "BACKWARD", "PAPER_SPEED", "separation",
-           "common_case", "rebound_word", "rules", "default_restitution"]
+           "common_case", "rebound_word", "rules", "default_restitution", "target_variants", "variant_label", "LINE_STYLES"]

@@ -1,80 +1,287 @@
 """Many impacts with parameters and incidence drawn from distributions (seeded): the share
-of backward rebounds and histograms of R_et and alpha_2 per rule."""
+of backward rebounds and histograms of R_et and alpha_2 per rule (the target rules under
+both target models, side by side), with what was drawn, clamped and refused counted.
 
-from ._common import BACKWARD, np, pd, plt, rules
+Distributions are truncated to the quantity's allowed range (the FMU's range of the
+variable it sets), never clipped: a normal law is resampled until every value lies in
+range (the truncated normal law); a uniform or log-uniform law or a constant whose
+bounds leave the range is refused before anything is drawn."""
+
+from __future__ import annotations
+
+import math
+import re
+
+from ..validate import InputError
+from ._common import BACKWARD, np, pd, plt, rules, target_variants
+from ._options import K_N, flag
+from ._options import OPTIONS as OPTION_SPECS
 
 #: Distribution per drawn quantity: "uniform:LO:HI", "normal:MEAN:SD", "loguniform:LO:HI" or a number.
 DEFAULT_DISTRIBUTIONS = {"R_en": "uniform:0.02:0.6", "alpha_deg": "uniform:1:89", "phi_deg": "uniform:20:40",
                          "k_ratio": "loguniform:0.1:1.5", "zeta_t": "uniform:0.05:0.5", "v_i": "uniform:2:20"}
-LIMITS = {"R_en": (1e-6, 1.0), "alpha_deg": (0.0, 89.999), "phi_deg": (0.0, 90.0), "k_ratio": (1e-6, np.inf),
-          "zeta_t": (0.0, 0.999), "v_i": (1e-6, np.inf)}
+OPTIONS = ["target", "separation", "normal_damping", "rules", "cases", "seed", "distributions", "target_unreachable", "target_models",
+           "table"]
+#: A normal law whose truncation to the range keeps less than this share is refused (the
+#: resampling would mostly throw draws away, and the law is not what was meant).
+MIN_ACCEPTANCE = 1e-3
+#: The per-case table is written as CSV up to this many rows, as NumPy columns (.npz) above
+#: (CSV costs about 4 us a row here, more than the impact itself); --table says otherwise.
+CSV_ROWS = 400_000
 
 
-def draw(spec, n, rng):
-    """Draws n values from a spec string (see DEFAULT_DISTRIBUTIONS)."""
-    spec = str(spec)
-    kind, *args = spec.split(":")
-    try:
+def _phi(x):
+    return math.exp(-0.5 * x * x) / math.sqrt(2 * math.pi)
+
+
+def _Phi(x):
+    return 0.5 * math.erfc(-x / math.sqrt(2))
+
+
+class Distribution:
+    """A parsed distribution of one quantity, checked against its range."""
+
+    def __init__(self, key: str, spec, info):
+        self.key, self.spec, self.info = key, str(spec).strip(), info
+        self.option = OPTION_SPECS[key]
+        label = f"{flag('dist_' + key)} {self.spec}"
+        self.label = label
+        kind, *args = self.spec.split(":")
+        self.unit = self.option.unit_of(info)
+        where = f"{self.option.range_text(info)}{(' ' + self.unit) if self.unit else ''}"
+        self.where = where
+        try:
+            numbers = [float(x) for x in (args or [kind])]
+        except ValueError:
+            raise InputError(f"{label}: expected uniform:LO:HI, normal:MEAN:SD, loguniform:LO:HI or a number") from None
         if not args:
-            return np.full(n, float(kind))
-        a, b = (float(x) for x in args)
-    except ValueError as exc:
-        raise ValueError(f"distribution {spec!r}: expected uniform:LO:HI, normal:MEAN:SD, loguniform:LO:HI or a number") from exc
-    if kind == "uniform":
-        return rng.uniform(a, b, n)
-    if kind == "normal":
-        return rng.normal(a, b, n)
-    if kind == "loguniform":
-        return np.exp(rng.uniform(np.log(a), np.log(b), n))
-    raise ValueError(f"distribution {spec!r}: unknown kind {kind!r}")
+            self.kind, self.a, self.b = "constant", numbers[0], numbers[0]
+        elif kind in ("uniform", "normal", "loguniform") and len(numbers) == 2:
+            self.kind, (self.a, self.b) = kind, numbers
+        elif kind in ("uniform", "normal", "loguniform"):
+            raise InputError(f"{label}: {kind} takes two numbers ({kind}:{'MEAN:SD' if kind == 'normal' else 'LO:HI'})")
+        else:
+            raise InputError(f"{label}: unknown kind {kind!r}; expected uniform:LO:HI, normal:MEAN:SD, loguniform:LO:HI or a number")
+        if not all(math.isfinite(x) for x in numbers):
+            raise InputError(f"{label}: the numbers must be finite")
+        inside = lambda x: bool(self.option.allowed(info, np.array([x]))[0])  # noqa: E731
+        if self.kind == "constant":
+            if not inside(self.a):
+                raise InputError(f"{label}: {self.a:g} is out of range: allowed {where}")
+        elif self.kind in ("uniform", "loguniform"):
+            if not self.a < self.b:
+                raise InputError(f"{label}: LO < HI is needed (a single value is written as a number)")
+            if self.kind == "loguniform" and self.a <= 0:
+                raise InputError(f"{label}: loguniform needs 0 < LO (log of {self.a:g})")
+            bad = [f"{name} = {x:g}" for name, x in (("LO", self.a), ("HI", self.b)) if not inside(x)]
+            if bad:
+                raise InputError(f"{label}: {' and '.join(bad)} outside the allowed range {where} (a law is truncated, "
+                                 "never clipped; give bounds inside the range)")
+        else:
+            if not self.b > 0:
+                raise InputError(f"{label}: SD must be > 0 (a single value is written as a number)")
+            self.lo, self.hi = self._range()
+            self.acceptance = _Phi((self.hi - self.a) / self.b) - _Phi((self.lo - self.a) / self.b)
+            if self.acceptance < MIN_ACCEPTANCE:
+                raise InputError(f"{label}: only {self.acceptance:.2g} of this normal law lies in the allowed range {where}")
+        self.rejected = 0
+
+    def _range(self):
+        o, info = self.option, self.info
+        if o.kind == "var":
+            var = info.variables[o.var]
+            scale = (180 / math.pi if o.deg else 1.0) / o.factor
+            return var.min * scale, var.max * scale
+        return o.low, o.high
+
+    def law(self) -> str:
+        if self.kind == "normal":
+            return f"normal({self.a:g}, {self.b:g}) truncated to {self.where} by resampling"
+        if self.kind == "constant":
+            return f"constant {self.a:g}"
+        return f"{self.kind} on [{self.a:g}, {self.b:g}]"
+
+    def truncated_moments(self):
+        """Mean and standard deviation of the law drawn (for the normal: the truncated law's)."""
+        if self.kind == "constant":
+            return self.a, 0.0
+        if self.kind == "uniform":
+            return 0.5 * (self.a + self.b), (self.b - self.a) / math.sqrt(12)
+        if self.kind == "loguniform":
+            la, lb = math.log(self.a), math.log(self.b)
+            mean = (self.b - self.a) / (lb - la)
+            second = (self.b**2 - self.a**2) / (2 * (lb - la))
+            return mean, math.sqrt(max(0.0, second - mean**2))
+        al, be = (self.lo - self.a) / self.b, (self.hi - self.a) / self.b
+        pa = _phi(al) if math.isfinite(al) else 0.0
+        pb = _phi(be) if math.isfinite(be) else 0.0
+        z = self.acceptance
+        ta = al * pa if math.isfinite(al) else 0.0
+        tb = be * pb if math.isfinite(be) else 0.0
+        mean = self.a + self.b * (pa - pb) / z
+        var = self.b**2 * (1 + (ta - tb) / z - ((pa - pb) / z) ** 2)
+        return mean, math.sqrt(max(0.0, var))
+
+    def draw(self, n: int, rng) -> np.ndarray:
+        if self.kind == "constant":
+            return np.full(n, self.a)
+        if self.kind == "uniform":
+            return rng.uniform(self.a, self.b, n)
+        if self.kind == "loguniform":
+            return np.exp(rng.uniform(math.log(self.a), math.log(self.b), n))
+        out = np.empty(n)
+        filled = 0
+        while filled < n:
+            want = n - filled
+            batch = rng.normal(self.a, self.b, int(want / self.acceptance * 1.1) + 16)
+            accepted = np.flatnonzero(self.option.allowed(self.info, batch))
+            if len(accepted) >= want:
+                self.rejected += int(accepted[want - 1] + 1 - want)  # the draws refused before the last one kept
+                accepted = accepted[:want]
+            else:
+                self.rejected += len(batch) - len(accepted)
+            out[filled:filled + len(accepted)] = batch[accepted]
+            filled += len(accepted)
+        return out
 
 
-def cases(ctx):
-    n = int(ctx.option("cases", 20000))
-    rng = np.random.default_rng(int(ctx.option("seed", 1)))
+def distributions(ctx) -> dict:
     given = ctx.option("distributions", {}) or {}
-    drawn = {}
-    for key, default in DEFAULT_DISTRIBUTIONS.items():
-        lo, hi = LIMITS[key]
-        drawn[key] = np.clip(draw(given.get(key) or default, n, rng), lo, hi)
-    frames = []
-    for rule in rules(ctx):
-        frames.append(pd.DataFrame({"tangential_damping": rule, "R_en": drawn["R_en"], "k_n": 1e6, "k_t": 1e6 * drawn["k_ratio"],
-                                    "zeta_t": drawn["zeta_t"], "R_et_target": float(ctx.option("target", 0.0)),
-                                    "phi": np.radians(drawn["phi_deg"]), "v_i": drawn["v_i"], "alpha_1_deg": drawn["alpha_deg"],
-                                    "separation": ctx.option("separation", "overlap"),
-                                    "normal_damping": ctx.option("normal_damping", "restitution")}))
-    return pd.concat(frames, ignore_index=True)
+    unknown = [k for k in given if k not in DEFAULT_DISTRIBUTIONS]
+    if unknown:
+        raise InputError(f"unknown distribution {unknown[0]!r}; one of {', '.join(DEFAULT_DISTRIBUTIONS)}")
+    return {key: Distribution(key, given.get(key) or default, ctx.info) for key, default in DEFAULT_DISTRIBUTIONS.items()}
+
+
+def variants(ctx):
+    return target_variants(ctx, rules(ctx))
+
+
+def case_columns(ctx, drawn, rule, model):
+    cases = {"tangential_damping": rule, "R_en": drawn["R_en"], "k_n": K_N, "k_t": K_N * drawn["k_ratio"], "zeta_t": drawn["zeta_t"],
+             "R_et_target": float(ctx.option("target", 0.0)), "phi_deg": drawn["phi_deg"], "v_i": drawn["v_i"],
+             "alpha_1_deg": drawn["alpha_deg"], "separation": ctx.option("separation", "overlap"),
+             "normal_damping": ctx.option("normal_damping", "restitution")}
+    if ctx.info.has("target_unreachable"):
+        cases["target_unreachable"] = ctx.option("target_unreachable", "nearest")
+    if model is not None:
+        cases["target_model"] = model
+    return cases
+
+
+def check(ctx):
+    """Before anything runs: the distributions, the table format and one case per variant
+    through the FMU's initialization (what it refuses for every case, e.g. an R_en law
+    below what separation = force can restitute, is refused here)."""
+    ctx.state["distributions"] = distributions(ctx)
+    table = ctx.option("table", "auto")
+    if table not in ("auto", "csv", "npz", "none"):
+        raise InputError(f"--table {table}: one of auto, csv, npz, none")
+    # A value each law can draw: the middle of a range, a normal's mean (or its range's end nearest it).
+    probe = {}
+    for k, d in ctx.state["distributions"].items():
+        if d.kind in ("uniform", "loguniform"):
+            probe[k] = 0.5 * (d.a + d.b)
+        elif d.kind == "normal":
+            probe[k] = d.a if d.option.allowed(ctx.info, np.array([d.a]))[0] else float(d.draw(1, np.random.default_rng(0))[0])
+        else:
+            probe[k] = d.a
+    for d in ctx.state["distributions"].values():
+        d.rejected = 0
+    return [case_columns(ctx, probe, rule, model) for rule, model in variants(ctx)]
+
+
+def reason(message: str) -> str:
+    """A refusal's message with its numbers taken out, so that refusals can be counted by cause."""
+    return re.sub(r"(?<![A-Za-z_\d.])[-+]?\d+(\.\d+)?([eE][-+]?\d+)?", "#", message)
 
 
 def run(ctx):
-    table = cases(ctx)
-    r = ctx.batch(table)
-    out = pd.DataFrame({"rule": table.tangential_damping, "case": np.tile(np.arange(len(table) // max(1, table.tangential_damping.nunique())),
-                                                                           table.tangential_damping.nunique()),
-                        "R_en_set": table.R_en, "k_ratio": table.k_t / table.k_n, "zeta_t": table.zeta_t, "phi_deg": np.degrees(table.phi),
-                        "v_i": table.v_i, "alpha_1_deg": table.alpha_1_deg, "R_en": r.R_en, "R_et": r.R_et,
-                        "alpha_2_deg": np.degrees(r.alpha_2), "zeta_t_used": r.zeta_t_used, "phase": r.phase, "error": r.error})
-    ctx.csv(out, "monte_carlo.csv")
-    summary = []
-    for rule, g in out.groupby("rule", sort=False):
-        ok = g[g.error == ""]
-        summary.append({"rule": rule, "cases": len(g), "refused": len(g) - len(ok),
-                        "backward_share": float((ok.R_et < BACKWARD).mean()) if len(ok) else np.nan,
-                        "R_et_median": float(ok.R_et.median()), "alpha_2_deg_median": float(ok.alpha_2_deg.median())})
+    n = int(ctx.option("cases", 20000))
+    rng = np.random.default_rng(int(ctx.option("seed", 1)))
+    dists = ctx.state["distributions"]
+    drawn = {key: d.draw(n, rng) for key, d in dists.items()}
+    draws = []
+    for key, d in dists.items():
+        x = drawn[key]
+        mean, sd = d.truncated_moments()
+        draws.append({"quantity": key, "spec": d.spec, "law": d.law(), "unit": d.unit, "drawn": n, "rejected_by_truncation": d.rejected,
+                      "min": float(x.min()), "max": float(x.max()), "mean": float(x.mean()), "sd": float(x.std()),
+                      "law_mean": mean, "law_sd": sd})
+    draws = pd.DataFrame(draws)
+    ctx.csv(draws, "monte_carlo_draws.csv")
+    ctx.say("  drawn (per case, shared by every rule):")
+    for row in draws.itertuples():
+        ctx.say(f"    {row.quantity}: {row.law}: {row.min:.4g} .. {row.max:.4g}, mean {row.mean:.4g}, sd {row.sd:.4g}"
+                + (f" ({row.rejected_by_truncation} draws outside the range redrawn)" if row.rejected_by_truncation else ""))
+    per_case, summary, refusals, hist = [], [], [], []
+    for rule, model in variants(ctx):
+        r = ctx.batch(case_columns(ctx, drawn, rule, model))
+        ok = r.error.isna().to_numpy()
+        label = rule if model is None else f"{rule} ({model})"
+        status = r.target_status.astype(object).to_numpy()
+        reasons = pd.Series(r.error[~ok].map(reason)).value_counts()
+        for text, count in reasons.items():
+            refusals.append({"rule": rule, "target_model": model or "", "reason": text, "count": int(count)})
+        good = r[ok]
+        backward = int((good.R_et_last < BACKWARD).sum())
+        summary.append({"rule": rule, "target_model": model or "", "cases": n, "simulated": int(ok.sum()), "refused": int((~ok).sum()),
+                        "reached": int((status == "reached").sum()), "clamped_below": int((status == "nearest_below").sum()),
+                        "clamped_above": int((status == "nearest_above").sum()), "backward": backward,
+                        "backward_share_of_simulated": backward / ok.sum() if ok.sum() else np.nan,
+                        "R_et_median": float(good.R_et_last.median()) if len(good) else np.nan,
+                        "alpha_2_deg_median": float(good.alpha_2_last_deg.median()) if len(good) else np.nan,
+                        "refusal_reasons": "; ".join(f"{c} x {t}" for t, c in reasons.items())})
+        hist.append((label, good.R_et_last.to_numpy(), good.alpha_2_last_deg.to_numpy()))
+        per_case.append(pd.DataFrame({"rule": pd.Categorical([rule] * n), "target_model": pd.Categorical([model or ""] * n),
+                                      "case": np.arange(n), "R_en": drawn["R_en"], "k_ratio": drawn["k_ratio"], "zeta_t": drawn["zeta_t"],
+                                      "phi_deg": drawn["phi_deg"], "v_i": drawn["v_i"], "alpha_1_deg": drawn["alpha_deg"],
+                                      "R_en_last": r.R_en_last.to_numpy(), "R_et_last": r.R_et_last.to_numpy(),
+                                      "alpha_2_last_deg": r.alpha_2_last_deg.to_numpy(), "zeta_t_impact": r.zeta_t_impact.to_numpy(),
+                                      "target_status": r.target_status.to_numpy(), "phase": r.phase.to_numpy(), "error": r.error.to_numpy()}))
+        del r, good
+    table = pd.concat(per_case, ignore_index=True)
+    del per_case
+    table["rule"] = table.rule.astype("category")
+    table["target_model"] = table.target_model.astype("category")
+    fmt = ctx.option("table", "auto")
+    if fmt == "auto":
+        fmt = "csv" if len(table) <= CSV_ROWS else "npz"
+    if fmt == "csv":
+        ctx.csv(table, "monte_carlo.csv")
+    elif fmt == "npz":
+        path = ctx.out / "monte_carlo.npz"
+        np.savez(path, **{c: (table[c].astype(str).to_numpy() if table[c].dtype == object or str(table[c].dtype) in ("category", "str")
+                               else table[c].to_numpy()) for c in table.columns})
+        ctx.written.append(path)
+        ctx.say(f"  per-case table: monte_carlo.npz ({len(table):,} rows > {CSV_ROWS:,}: NumPy columns, numpy.load; --table csv for CSV)")
     summary = pd.DataFrame(summary)
     ctx.csv(summary, "monte_carlo_summary.csv")
+    ctx.csv(pd.DataFrame(refusals, columns=["rule", "target_model", "reason", "count"]), "monte_carlo_refusals.csv")
     fig, axes = plt.subplots(1, 2, figsize=(11, 4))
-    for rule, g in out[out.error == ""].groupby("rule", sort=False):
-        axes[0].hist(g.R_et, bins=80, histtype="step", label=rule)
-        axes[1].hist(g.alpha_2_deg, bins=80, histtype="step", label=rule)
+    styles = ["-", "--", "-.", ":"]
+    for k, (label, ret, a2) in enumerate(hist):
+        style = dict(histtype="step", ls=styles[k % 4], lw=1.0 + 0.4 * (k // 4))
+        axes[0].hist(ret, bins=80, label=label, **style)
+        axes[1].hist(a2, bins=80, label=label, **style)
     axes[0].axvline(0, color="k", lw=0.6)
-    axes[0].set_xlabel("R_et (< 0: backward)"), axes[1].set_xlabel("alpha_2 (deg; < 0: backward)")
+    axes[0].set_xlabel("R_et (dimensionless; < 0: backward)"), axes[1].set_xlabel("alpha_2 (deg; < 0: backward)")
     for ax in axes:
-        ax.set_ylabel("impacts"), ax.legend(fontsize=7)
-    fig.suptitle(f"Monte Carlo: {len(out)} impacts, seed {ctx.option('seed', 1)}")
+        ax.set_ylabel("simulated impacts (count)"), ax.legend(fontsize=7)
+    simulated, refused = int(summary.simulated.sum()), int(summary.refused.sum())
+    fig.suptitle(f"Monte Carlo: {simulated:,} simulated impacts ({refused:,} refused cases not shown), seed {ctx.option('seed', 1)}")
     ctx.png(fig, "monte_carlo_histograms.png")
     for row in summary.itertuples():
-        ctx.say(f"  {row.rule}: {100 * row.backward_share:.2f} % backward of {row.cases - row.refused}"
-                f" ({row.refused} refused), median R_et {row.R_et_median:+.4f}")
-    return {"table": out, "summary": summary}
+        label = row.rule if not row.target_model else f"{row.rule} ({row.target_model})"
+        clamped = row.clamped_below + row.clamped_above
+        text = (f"  {label}: {100 * row.backward_share_of_simulated:.2f} % backward of {row.simulated:,} simulated"
+                if row.simulated else f"  {label}: nothing simulated")
+        text += f"; {row.refused:,} refused"
+        if row.refused:
+            text += f" ({row.refusal_reasons})"
+        if clamped:
+            text += f"; {clamped:,} clamped to the nearest reachable R_et ({row.clamped_below:,} below, {row.clamped_above:,} above the target)"
+        if row.simulated:
+            text += f"; median R_et {row.R_et_median:+.4f}"
+        ctx.say(text)
+    return {"table": table, "summary": summary, "draws": draws, "refusals": pd.DataFrame(refusals)}

@@ -9,6 +9,12 @@ from ._common import PAPER_SPEED, np, pd, plt
 GRID = [0.01] + [round(0.05 * i, 2) for i in range(1, 20)] + [0.99]
 REGION_NAMES = {1: "(a)", 2: "(b)", 3: "(c)", 4: "(d)", 5: "w>=2"}
 
+OPTIONS = ["separation", "resolution"]
+
+
+def check(ctx):
+    return cases(ctx, [0.5], [0.5])[0].to_dict("records")
+
 
 def cases(ctx, zeta_n, zeta_t):
     """The grid's cells as FMU cases. R_en is set by eq. (15) and eta_n follows eq. (1)
@@ -24,7 +30,7 @@ def simulate(ctx, zeta_n, zeta_t):
     table, zn = cases(ctx, zeta_n, zeta_t)
     r = ctx.batch(table, outputs=["zeta_n", "f_22", "region", "R_et_stick"])
     return pd.DataFrame({"zeta_n": zn, "zeta_t": table.zeta_t, "zeta_n_fmu": r.zeta_n, "f22": r.f_22, "region": r.region.astype(int),
-                         "R_et_formula": r.R_et_stick, "R_et_simulated": r.R_et, "error": r.error})
+                         "R_et_formula": r.R_et_stick, "R_et_simulated": r.R_et_last, "error": r.error})
 
 
 def run(ctx):
@@ -38,7 +44,7 @@ def run(ctx):
     fig, ax = plt.subplots(figsize=(7.5, 6))
     limit = np.nanmax(np.abs(ret))
     mesh = ax.pcolormesh(fine_axis, fine_axis, ret.T, cmap="RdBu", vmin=-limit, vmax=limit, shading="nearest")
-    fig.colorbar(mesh, ax=ax, label="R_et (simulated; < 0: rebound toward the incident side)")
+    fig.colorbar(mesh, ax=ax, label="R_et (dimensionless, simulated; < 0: rebound toward the incident side)")
     ax.contour(fine_axis, fine_axis, region.T, levels=[1.5, 2.5, 3.5, 4.5], colors="k", linewidths=0.8, linestyles="dashed")
     zero = ax.contour(fine_axis, fine_axis, ret.T, levels=[0.0], colors="gold", linewidths=1.8)
     ax.clabel(zero, fmt={0.0: "R_et = 0"}, fontsize=8)
@@ -47,8 +53,8 @@ def run(ctx):
         if len(where):
             i, j = where[len(where) // 2]
             ax.text(fine_axis[i], fine_axis[j], label, ha="center", va="center", fontsize=10, weight="bold")
-    ax.set_xlabel("zeta_n")
-    ax.set_ylabel("zeta_t")
+    ax.set_xlabel("zeta_n (dimensionless)")
+    ax.set_ylabel("zeta_t (dimensionless)")
     ax.set_title(f"Table 1 (k_t = k_n): simulated R_et; regions of eq. (21) dashed ({ctx.option('separation', 'overlap')})")
     ctx.png(fig, "table1_heatmap.png")
     diff = (cells.R_et_simulated - cells.R_et_formula).abs()
