@@ -92,7 +92,8 @@ def check_real(var: Variable | None, values, n: int, refuse, column: str, scale:
         if math.isnan(number):
             raise ValueError(f"column {column} has no value (NaN): give one in {where}")
         if not allowed(to_si(number)):
-            raise ValueError(f"column {column}: {_number(number)}{unit_text(var, deg, unit)} is out of range: allowed {where}")
+            raise ValueError(f"{column} = {_number(number)}{unit_text(var, deg, unit)} is out of range: allowed {where} (the value "
+                             "of every row)")
         return float(to_si(number))
     raw = np.asarray(values)
     if raw.dtype.kind in "fiub":

@@ -1,0 +1,247 @@
+"""Bad input at every entry point of the study package (issue 21): refused before anything
+runs, with the option, the value and the allowed range in the unit typed; no result files,
+no traceback; nothing substituted or clipped.
+
+The command line is driven in-process (`main(argv)`, the same code as `python -m`), so
+that the 30-odd refusals cost milliseconds each; one run goes through a real subprocess.
+Sampling tolerances: a mean of n draws is compared with the law's to 5 standard errors
+(sd / sqrt(n)); a standard deviation to 5 of its standard errors (about sd / sqrt(2 n)):
+both fail by chance with a probability below 1e-6.
+"""
+
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from point_mass_impact import run_impacts, trajectory
+from point_mass_impact.fmu import ModelInfo
+from point_mass_impact.studies import run_study
+from point_mass_impact.studies.__main__ import main
+from point_mass_impact.studies.monte_carlo import Distribution
+from point_mass_impact.validate import InputError
+
+#: (argv after the study name's options, words the one-line message must hold). Every
+#: example of the issue's "Found" list, and the neighbours a user would try next.
+REFUSED = [
+    (["incidence", "--R-en", "0"], ["--R-en 0", "out of range", "(0, 1]"]),
+    (["incidence", "--R-en", "1.5"], ["--R-en 1.5", "(0, 1]"]),
+    (["incidence", "--zeta-t", "1.2"], ["--zeta-t 1.2", "[0, 1)"]),
+    (["incidence", "--phi-deg", "-1"], ["--phi-deg -1 deg", "[0, 90] deg"]),
+    (["incidence", "--separation", "force", "--R-en", "0.1"], ["--R-en 0.1", "--separation force", "(0.135335, 1]"]),
+    (["incidence", "--rules", "given,nope"], ["--rules", "'nope'", "given, equal_to_normal"]),
+    (["incidence", "--separation", "bogus"], ["--separation bogus", "overlap, force"]),
+    (["design-chart", "--R-en", "0"], ["--R-en 0", "(0, 1]"]),
+    (["design-chart", "--resolution", "1"], ["--resolution 1", "[2, 2000]"]),
+    (["rockfall", "--height", "-3"], ["--height -3 m", "(0, inf) m"]),
+    (["rockfall", "--R-en", "0"], ["--R-en 0", "(0, 1]"]),
+    (["rockfall", "--k-ratio", "0"], ["--k-ratio 0", "(0, inf)"]),
+    (["rockfall", "--slope-deg", "95"], ["--slope-deg 95 deg", "(-90, 90) deg"]),
+    (["rockfall", "--stop-time", "0"], ["--stop-time 0 s", "(0, 1000000] s"]),
+    (["monte-carlo", "--cases", "0"], ["--cases 0", "[1, 100000000]"]),
+    (["monte-carlo", "--cases", "-5"], ["--cases -5", "[1, 100000000]"]),
+    (["monte-carlo", "--cases", "abc"], ["--cases", "invalid int value: 'abc'"]),
+    (["monte-carlo", "--workers", "0"], ["--workers 0", ">= 1"]),
+    (["monte-carlo", "--k-ratio-dist", "loguniform:0:1"], ["--k-ratio-dist loguniform:0:1", "0 < LO"]),
+    (["monte-carlo", "--R-en-dist", "uniform:0:0.5"], ["--R-en-dist uniform:0:0.5", "LO = 0", "(0, 1]", "never clipped"]),
+    (["monte-carlo", "--zeta-t-dist", "1.5"], ["--zeta-t-dist 1.5", "[0, 1)"]),
+    (["monte-carlo", "--alpha-deg-dist", "uniform:1:90"], ["--alpha-deg-dist uniform:1:90", "HI = 90", "[0, 90) deg"]),
+    (["monte-carlo", "--v-i-dist", "normal:-50:1"], ["--v-i-dist normal:-50:1", "(0, inf) m/s"]),
+    (["monte-carlo", "--R-en-dist", "triangle:1:2"], ["unknown kind 'triangle'"]),
+    (["monte-carlo", "--table", "xlsx"], ["--table xlsx", "auto, csv, npz, none"]),
+    (["table1", "--k-ratio", "0.5", "--phi-deg", "20"], ["--k-ratio, --phi-deg do not apply to table1", "--separation, --resolution"]),
+    (["figures", "--R-en", "0.5"], ["--R-en does not apply to figures", "its options: --separation"]),
+    (["design-chart", "--cases", "10"], ["--cases does not apply to design-chart", "--R-en"]),
+    (["all", "--R-en", "0.3"], ["--R-en", "not used by every study"]),
+]
+
+
+def run_cli(argv, capsys):
+    with pytest.raises(SystemExit) as exit_:
+        main(argv)
+    return exit_.value.code, capsys.readouterr()
+
+
+@pytest.mark.parametrize("argv,words", REFUSED, ids=[" ".join(a) for a, _ in REFUSED])
+def test_each_bad_option_exits_2_with_one_line_and_writes_nothing(argv, words, fmu, tmp_path, capsys):
+    out = tmp_path / "out"
+    code, captured = run_cli(argv + ["--out", str(out), "--fmu", fmu], capsys)
+    assert code == 2
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1, captured.err
+    for word in words:
+        assert word in lines[0], (word, lines[0])
+    assert "Traceback" not in captured.err and captured.out == ""
+    assert not out.exists()
+
+
+def test_out_naming_a_file_is_refused(fmu, tmp_path, capsys):
+    target = tmp_path / "a_file.csv"
+    target.write_text("keep me\n")
+    code, captured = run_cli(["table1", "--out", str(target), "--fmu", fmu], capsys)
+    assert code == 2 and "--out" in captured.err and "names a file" in captured.err and "Traceback" not in captured.err
+    assert target.read_text() == "keep me\n"
+    code, captured = run_cli(["table1", "--out", str(target / "below"), "--fmu", fmu], capsys)
+    assert code == 2 and "is a file" in captured.err
+
+
+def test_a_missing_fmu_is_an_input_error(tmp_path, capsys):
+    code, captured = run_cli(["table1", "--fmu", str(tmp_path / "none.fmu"), "--out", str(tmp_path / "o")], capsys)
+    assert code == 2 and "none.fmu is missing" in captured.err and "Traceback" not in captured.err
+
+
+def test_a_bug_shows_its_traceback_and_says_it_is_one(fmu, tmp_path, capsys, monkeypatch):
+    from point_mass_impact.studies import table1
+
+    def broken(ctx):
+        raise ZeroDivisionError("a deliberate bug")
+
+    monkeypatch.setattr(table1, "run", broken)
+    code, captured = run_cli(["table1", "--fmu", fmu, "--out", str(tmp_path / "o"), "--quiet"], capsys)
+    assert code == 1 and "Traceback" in captured.err and "ZeroDivisionError" in captured.err
+    assert "this is a bug in point_mass_impact" in captured.err
+
+
+def test_the_command_through_a_subprocess(fmu, tmp_path):
+    bad = subprocess.run([sys.executable, "-m", "point_mass_impact.studies", "rockfall", "--height", "-3", "--out", str(tmp_path / "r"),
+                          "--fmu", fmu], capture_output=True, text=True)
+    assert bad.returncode == 2 and bad.stderr.strip() == "rockfall: --height -3 m is out of range: allowed (0, inf) m"
+    assert not (tmp_path / "r").exists()
+
+
+def test_the_python_api_refuses_the_same_way(fmu, tmp_path):
+    with pytest.raises(InputError, match=r"R_en 0 is out of range: allowed \(0, 1\]"):
+        run_study("incidence", out=tmp_path / "i", fmu=fmu, R_en=0)
+    with pytest.raises(InputError, match="does not apply to table1"):
+        run_study("table1", out=tmp_path / "t", fmu=fmu, k_ratio=0.5)
+    with pytest.raises(InputError, match="workers 0"):
+        run_study("table1", out=tmp_path / "t", fmu=fmu, workers=0)
+    assert not (tmp_path / "i").exists() and not (tmp_path / "t").exists()
+
+
+# -- run_impacts: no silent substitution -------------------------------------------------
+
+
+def test_missing_values_are_error_rows_never_the_start_value(fmu):
+    cases = pd.DataFrame({"R_en": [0.3, np.nan, 0.3], "zeta_t": [0.2, 0.2, np.nan], "v_i": 10.0, "alpha_1_deg": 30.0})
+    r = run_impacts(cases, fmu=fmu, workers=1)
+    assert r.error.isna().tolist() == [True, False, False]
+    assert "R_en is missing" in r.error[1] and "zeta_t is missing" in r.error[2]
+    assert r.loc[1:, ["R_en_last", "R_et_last", "alpha_2_last", "t_c_last", "zeta_t_impact"]].isna().all().all()
+    assert r.n_impacts[1:].isna().all()
+    # A list of dicts with different keys: the row without a key is an error row.
+    rows = run_impacts([{"zeta_t": 0.3, "v_i": 10, "alpha_1_deg": 30}, {"v_i": 10, "alpha_1_deg": 30}], fmu=fmu)
+    assert rows.error[0] is None or pd.isna(rows.error[0])
+    assert "zeta_t is missing" in rows.error[1] and math.isnan(rows.R_et_last[1])
+    # A column with no usable value is refused before anything runs, naming it.
+    with pytest.raises(ValueError, match="column zeta_t has no usable value"):
+        run_impacts(pd.DataFrame({"zeta_t": [np.nan, np.nan]}), fmu=fmu)
+    with pytest.raises(ValueError, match="R_en = 1.5 is out of range"):
+        run_impacts({"R_en": 1.5, "zeta_t": [0.1, 0.2]}, fmu=fmu)
+    bad_text = run_impacts(pd.DataFrame({"zeta_t": [0.1, "high"]}), fmu=fmu)
+    assert "zeta_t = 'high' is not a number" in bad_text.error[1] and bad_text.error.notna().sum() == 1
+
+
+def test_impacts_that_cannot_happen_are_error_rows(fmu):
+    cases = [
+        {"v1": 1.0, "v3": 2.0},  # moving away from the plane
+        {"v1": 0.0, "v3": 0.0},  # zero speed
+        {"v1": 3.0, "v3": 0.0},  # grazing
+        {"v_i": 10.0, "alpha_1_deg": 90.0},  # grazing through the incidence angle (cos(90 deg) taken as 0 exactly)
+        {"x3": 0.5, "v1": 0.0, "v3": -1.0},  # above the plane, no touch-down within 1.5 t_c
+        {"x3": -1e-3, "v1": 0.0, "v3": 1.0},  # inside the plane
+        {"v_i": 10.0, "alpha_1_deg": 95.0},  # not an incidence angle
+        {"v1": 5.0, "v3": -8.66},  # a real impact, for contrast
+    ]
+    full = [{"x1": 0.0, "x3": 0.0, "v1": np.nan, "v3": np.nan} for _ in cases]
+    frames = []
+    for case in cases:
+        frames.append(run_impacts([case], fmu=fmu, workers=1))
+    words = ["moving away from the plane", "zero speed", "grazing the plane", "grazing the plane", "above the plane",
+             "inside the plane", "alpha_1_deg = 95 deg is out of range: allowed [0, 90] deg"]
+    for r, word in zip(frames, words):
+        assert word in r.error[0], r.error[0]
+        assert math.isnan(r.R_en_last[0]) and math.isnan(r.R_et_last[0]) and math.isnan(r.alpha_2_last[0])
+    assert pd.isna(frames[-1].error[0]) and frames[-1].n_impacts[0] == 1
+    assert len(full) == len(cases)
+    # Given time to fall, the block above the plane does land.
+    landed = run_impacts([{"x3": 0.5, "v1": 0.0, "v3": -1.0, "duration": 1.0}], fmu=fmu)
+    assert pd.isna(landed.error[0]) and landed.n_impacts[0] == 1
+
+
+def test_deg_columns_equal_their_rad_columns(fmu):
+    rad = run_impacts([{"phi": math.radians(25.0), "v_i": 10, "alpha_1_deg": 60}], fmu=fmu)
+    deg = run_impacts([{"phi_deg": 25.0, "v_i": 10, "alpha_1_deg": 60}], fmu=fmu)
+    assert rad.R_et_last[0] == deg.R_et_last[0]
+    refused = run_impacts([{"phi_deg": 95.0, "v_i": 10, "alpha_1_deg": 60}], fmu=fmu)
+    assert "phi_deg = 95 deg is out of range: allowed [0, 90] deg" in refused.error[0]
+
+
+def test_trajectory_refuses_bad_values(fmu):
+    from point_mass_impact import TrajectoryError
+
+    with pytest.raises(TrajectoryError, match=r"R_en = 0 is out of range: allowed \(0, 1\]"):
+        trajectory({"R_en": 0.0}, 0.01, 1e-3, fmu=fmu)
+    with pytest.raises(ValueError, match="dt = -1"):
+        trajectory({}, 0.01, -1, fmu=fmu)
+
+
+def test_no_progress_bar_redraws_in_a_log(fmu, capsys):
+    cases = pd.DataFrame({"zeta_t": np.linspace(0, 0.5, 3000), "v_i": 10.0, "alpha_1_deg": 30.0})
+    run_impacts(cases, fmu=fmu, workers=1, progress=True)
+    assert "\r" not in capsys.readouterr().err
+
+
+# -- distributions: truncated, never clipped ---------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def info(fmu):
+    return ModelInfo(fmu)
+
+
+def test_a_normal_law_is_truncated_by_resampling(info):
+    d = Distribution("R_en", "normal:0.3:0.3", info)
+    n = 200_000
+    x = d.draw(n, np.random.default_rng(7))
+    assert len(x) == n and (x > 0).all() and (x <= 1).all()
+    # Nothing piled on a bound: the smallest and largest values occur once, and as often
+    # near each bound as the law says (a clip put 15 % of the draws on 1e-6).
+    values, counts = np.unique(x, return_counts=True)
+    assert counts.max() == 1
+    assert (x < 0.01).mean() < 0.02
+    mean, sd = d.truncated_moments()
+    assert abs(x.mean() - mean) < 5 * sd / math.sqrt(n)
+    assert abs(x.std() - sd) < 5 * sd / math.sqrt(2 * n)
+    # The truncated law differs from the untruncated one: mean 0.3 would be wrong.
+    assert mean > 0.3 + 10 * sd / math.sqrt(n)
+    assert d.rejected > 0.1 * n  # about 16 % of the draws fell below 0 and were redrawn
+    # A seeded draw is repeatable.
+    assert np.array_equal(Distribution("R_en", "normal:0.3:0.3", info).draw(1000, np.random.default_rng(1)),
+                          Distribution("R_en", "normal:0.3:0.3", info).draw(1000, np.random.default_rng(1)))
+
+
+def test_distributions_out_of_range_are_refused_before_sampling(info):
+    with pytest.raises(InputError, match="HI = 1.2"):
+        Distribution("zeta_t", "uniform:0.1:1.2", info)
+    with pytest.raises(InputError, match=r"\[0, 1\)"):
+        Distribution("zeta_t", "1.5", info)
+    with pytest.raises(InputError, match="only"):
+        Distribution("R_en", "normal:-5:0.1", info)
+    with pytest.raises(InputError, match="SD must be > 0"):
+        Distribution("R_en", "normal:0.3:0", info)
+    assert Distribution("zeta_t", "0.999", info).draw(3, np.random.default_rng(0)).tolist() == [0.999] * 3
+
+
+def test_monte_carlo_reports_what_was_drawn(fmu, tmp_path):
+    r = run_study("monte-carlo", out=tmp_path, fmu=fmu, quiet=True, cases=400, seed=3, rules="given", workers=1,
+                  distributions={"R_en": "normal:0.3:0.3"})
+    draws = r["draws"].set_index("quantity")
+    assert draws.loc["R_en", "law"] == "normal(0.3, 0.3) truncated to (0, 1] by resampling"
+    assert draws.loc["R_en", "rejected_by_truncation"] > 0 and draws.loc["R_en", "min"] > 0
+    assert r["table"].R_en.min() == draws.loc["R_en", "min"]
+    assert (tmp_path / "monte_carlo_draws.csv").exists()
+    assert r["summary"].refused.iloc[0] == 0 and r["summary"].simulated.iloc[0] == 400
