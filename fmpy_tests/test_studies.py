@@ -97,14 +97,14 @@ def test_figures_reproduce_model_md_section_7(fmu, tmp_path):
 def test_incidence_follows_eq7_where_the_mass_slides_throughout(fmu, tmp_path):
     phi = math.radians(30)
     result = run_study("incidence", out=tmp_path, fmu=fmu, quiet=True, R_en=0.3, k_ratio=1.0, phi_deg=30.0, step_deg=2.0,
-                       rules="given,equal_to_normal,rigid_body_per_impact")
+                       rules="given,equal_to_normal,rigid_body_per_impact", target_unreachable="nearest")
     table = result["table"]
-    assert len(table) == 3 * 45 and result["results"].error.isna().all()
+    assert len(table) == 4 * 45 and result["results"].error.isna().all()  # rule 4 under both target models
     # The spring slips from touch-down when (k_t/k_n) tan(alpha_1) > tan(phi) (the forces'
     # ratio as t -> 0) and keeps slipping to take-off when the rigid-body v_t,r > 0 (eq. 6).
     angle = np.radians(table.alpha_1_deg)
     sliding = slides_throughout(math.tan(phi), 0.3, angle) & (np.tan(angle) > math.tan(phi))
-    assert sliding.sum() >= 3 * 25
+    assert sliding.sum() >= 4 * 25
     for row in table[sliding].itertuples():
         eq7 = 1 - math.tan(phi) * 1.3 / math.tan(math.radians(row.alpha_1_deg))
         assert row.R_et_last == pytest.approx(eq7, abs=1e-9), row
@@ -172,8 +172,8 @@ def test_design_chart_boundary_is_eq19s_zero(fmu, tmp_path):
 
 
 def test_rockfall_energy_balance_and_losses(fmu, tmp_path):
-    result = run_study("rockfall", out=tmp_path, fmu=fmu, quiet=True, stop_time=6.0, length=40.0)
-    assert len(result["runs"]) == 3
+    result = run_study("rockfall", out=tmp_path, fmu=fmu, quiet=True, stop_time=8.0, length=40.0)
+    assert len(result["runs"]) == 4  # rule 4 under both target models
     for h in result["runs"]:
         rule = h.rule.iloc[0]
         assert h.n_impacts.max() >= 2, rule
@@ -190,7 +190,10 @@ def test_rockfall_energy_balance_and_losses(fmu, tmp_path):
             m = f.E_kin + f.E_pot
             assert m.max() - m.min() < 1e-9 * e0, rule  # no loss in flight
     runout = result["runout"]
-    assert list(runout.rule) == ["given", "equal_to_normal", "rigid_body_per_impact"]
+    assert list(runout.rule) == ["given", "equal_to_normal", "rigid_body_per_impact", "rigid_body_per_impact"]
+    assert list(runout.target_model) == ["", "", "stick", "with_cap"]
+    # No rule is left oscillating on an undamped spring: every block comes to rest or leaves.
+    assert not runout.state.str.contains("still moving").any(), runout
     assert (runout.runout_x1 > 0).all()
     csv = pd.read_csv(tmp_path / "rockfall.csv")
     assert list(csv.columns) == ["rule", "target_model", "t", "x1", "x3", "v1", "v3", "E_kin", "n_impacts"]
@@ -201,18 +204,33 @@ def test_monte_carlo_is_seeded_and_counts_backward_rebounds(fmu, tmp_path):
     a = run_study("monte-carlo", out=tmp_path / "a", **kw)
     b = run_study("monte-carlo", out=tmp_path / "b", **kw)
     assert a["table"].equals(b["table"])
-    assert len(a["table"]) == 4 * 300
+    # Rules 1 and 2, and rules 3 and 4 under both target models: six variants of each case.
+    assert len(a["table"]) == 6 * 300
     t = a["table"]
     assert (t.alpha_1_deg.between(1, 89)).all() and (t.R_en.between(0.02, 0.6)).all()
-    ok = t[t.error.isna()]
-    summary = a["summary"].set_index("rule")
-    for rule, g in ok.groupby("rule", observed=True):
-        assert summary.loc[rule, "backward_share_of_simulated"] == pytest.approx((g.R_et_last < -1e-9).mean())
-        assert summary.loc[rule, "simulated"] == len(g) and summary.loc[rule, "cases"] == 300
+    summary = a["summary"].set_index(["rule", "target_model"])
+    assert (summary.cases == 300).all() and (summary.simulated + summary.refused == summary.cases).all()
+    for (rule, model), g in t.groupby(["rule", "target_model"], observed=True):
+        ok = g[g.error.isna()]
+        row = summary.loc[(rule, model)]
+        assert row.simulated == len(ok)
+        assert row.backward_share_of_simulated == pytest.approx((ok.R_et_last < -1e-9).mean())
+        assert row.clamped_below == (g.target_status == "nearest_below").sum()
+        assert row.clamped_above == (g.target_status == "nearest_above").sum()
+    # nearest by default: the target rules clamp instead of refusing, and say so.
+    targeted = summary.loc[["target_R_et", "rigid_body_per_impact"]]
+    assert (targeted.clamped_below + targeted.clamped_above).sum() > 300
+    assert set(t[t.rule.isin(["given", "equal_to_normal"])].target_status) == {"not_applicable"}
+    csv = pd.read_csv(tmp_path / "a" / "monte_carlo_summary.csv")
+    assert {"simulated", "refused", "clamped_below", "clamped_above", "refusal_reasons", "backward_share_of_simulated"} <= set(csv.columns)
+    # Refusing instead: the reasons are counted, in the summary and in monte_carlo_refusals.csv.
+    r = run_study("monte-carlo", out=tmp_path / "r", fmu=fmu, quiet=True, cases=300, seed=5, workers=1, rules="target_R_et",
+                  target_models="stick", target_unreachable="refuse")
+    t = r["table"]
     refused = t[t.error.notna()]
-    assert (refused.rule == "target_R_et").all()
-    assert refused.error.str.contains("R_et_target").all() and refused.R_et_last.isna().all()
-    assert (summary.simulated + summary.refused == summary.cases).all()
+    assert len(refused) > 100 and refused.error.str.contains("R_et_target").all() and refused.R_et_last.isna().all()
+    assert r["refusals"]["count"].sum() == len(refused) == r["summary"].refused.iloc[0]
+    assert str(len(refused)) in r["summary"].refusal_reasons.iloc[0]
     # Only the DEM default at k_t = k_n and no sliding: every impact rebounds backward.
     c = run_study("monte-carlo", out=tmp_path / "c", fmu=fmu, quiet=True, cases=100, seed=1, rules="equal_to_normal",
                   distributions={"k_ratio": "1", "phi_deg": "90"})
@@ -225,7 +243,8 @@ def sweep(n):
     cases = pd.DataFrame({"tangential_damping": rng.choice(["given", "equal_to_normal", "rigid_body_per_impact"], n),
                           "R_en": rng.uniform(0.05, 0.8, n), "zeta_t": rng.uniform(0, 0.6, n), "k_t": 1e6 * rng.uniform(0.1, 1.5, n),
                           "phi": rng.uniform(0.2, 1.5, n), "v_i": rng.uniform(1, 20, n), "alpha_1_deg": rng.uniform(1, 89, n)})
-    cases.loc[7, "R_en"] = 1.5  # refused by the FMU
+    cases["target_unreachable"] = "nearest"  # rule 4 takes the nearest reachable R_et where its target is not
+    cases.loc[7, "R_en"] = 1.5  # refused by the FMU's range
     cases.loc[11, "tangential_damping"] = "no_such_rule"  # refused before the FMU
     return cases
 

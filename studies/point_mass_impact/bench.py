@@ -1,30 +1,38 @@
 """Impacts per second through the FMU: `python -m point_mass_impact.bench [--cases N]`.
 
 Prints, from one run: a plain fmpy `FMU2Slave` loop (reset, set, initialize, one doStep,
-get) as the baseline, then `run_impacts` serially, with worker processes and on a local
-Dask cluster, as impacts per second and as ratios to the baseline.
+get) as the baseline, then `run_impacts` serially for every rule on two sets of cases
+(sticking: no friction cap; sliding: k_t/k_n 0.05-1.5, phi 15-45 deg), refused cases
+included, the target rules under both target models and both `target_unreachable`
+choices, then worker processes and a local Dask cluster; as impacts per second and as
+ratios to the baseline.
 """
 
 import argparse
 import os
+import platform
 import time
 
 import numpy as np
 import pandas as pd
 
 from . import run_impacts
-from .fmu import Runner
+from .fmu import ModelInfo, Runner, resolve_fmu
+
+RULES = ["given", "equal_to_normal", "target_R_et", "rigid_body_per_impact"]
 
 
-def cases(n, seed=2):
+def cases(n, seed=2, sliding=True, rule="given"):
+    """Random impacts: R_en, zeta_t, k_t/k_n, incidence, and with `sliding` a friction angle."""
     rng = np.random.default_rng(seed)
-    return pd.DataFrame({"tangential_damping": "given", "R_en": rng.uniform(0.05, 0.8, n), "zeta_t": rng.uniform(0.0, 0.6, n),
-                         "k_t": 1e6 * rng.uniform(0.1, 1.5, n), "phi": rng.uniform(0.2, 1.5, n), "v_i": rng.uniform(1, 20, n),
-                         "alpha_1_deg": rng.uniform(1, 89, n)})
+    table = {"tangential_damping": rule, "R_en": rng.uniform(0.05, 0.8, n), "zeta_t": rng.uniform(0.0, 0.6, n),
+             "k_t": 1e6 * rng.uniform(0.05 if sliding else 0.1, 1.5, n), "v_i": rng.uniform(1, 20, n), "alpha_1_deg": rng.uniform(1, 89, n)}
+    table["phi"] = np.radians(rng.uniform(15, 45, n)) if sliding else np.full(n, np.pi / 2)
+    return pd.DataFrame(table)
 
 
 def plain_loop(table, fmu=None):
-    """The baseline: fmpy's high-level FMU2Slave calls, one case after another."""
+    """The baseline: fmpy's high-level FMU2Slave calls, one case after another (rule given)."""
     with Runner(fmu) as r:
         s, vr = r.slave, {n: v.vr for n, v in r.info.variables.items()}
         names = ["R_en", "zeta_t", "k_t", "phi", "v1", "v3"]
@@ -46,29 +54,59 @@ def plain_loop(table, fmu=None):
 
 def timed(fn):
     start = time.perf_counter()
-    fn()
-    return time.perf_counter() - start
+    result = fn()
+    return time.perf_counter() - start, result
+
+
+def variants(info):
+    """(label, extra columns) per rule: the target rules under each model and unreachable choice."""
+    out = []
+    for rule in RULES:
+        if rule in ("target_R_et", "rigid_body_per_impact") and info.has("target_model"):
+            for model in info.variables["target_model"].items:
+                for unreachable in info.variables["target_unreachable"].items:
+                    out.append((f"{rule}, {model}, {unreachable}", {"tangential_damping": rule, "target_model": model,
+                                                                      "target_unreachable": unreachable}))
+        else:
+            out.append((rule, {"tangential_damping": rule}))
+    return out
 
 
 def main(argv=None):
     p = argparse.ArgumentParser(prog="python -m point_mass_impact.bench")
-    p.add_argument("--cases", type=int, default=200_000)
+    p.add_argument("--cases", type=int, default=20_000, help="impacts per measured row (default 20000)")
     p.add_argument("--workers", type=int, default=os.cpu_count())
     p.add_argument("--fmu")
+    p.add_argument("--no-parallel", action="store_true", help="only the serial rows")
     args = p.parse_args(argv)
-    table = cases(args.cases)
-    results = [("plain FMU2Slave loop (baseline)", plain_loop(table, args.fmu))]
-    results.append(("run_impacts, serial (workers=1)", timed(lambda: run_impacts(table, fmu=args.fmu, workers=1, progress=False))))
-    results.append((f"run_impacts, {args.workers} worker processes",
-                    timed(lambda: run_impacts(table, fmu=args.fmu, workers=args.workers, progress=False))))
-    results.append((f"run_impacts, local Dask cluster of {args.workers} (start-up included)",
-                    timed(lambda: run_impacts(table, fmu=args.fmu, workers=args.workers, scheduler="local", progress=False))))
-    base = args.cases / results[0][1]
-    print(f"{args.cases} impacts (rule given, random R_en, zeta_t, k_t, phi, incidence), {os.cpu_count()} cores")
-    print(f"| what | seconds | impacts/s | ratio to baseline |\n|---|---:|---:|---:|")
-    for name, seconds in results:
-        rate = args.cases / seconds
-        print(f"| {name} | {seconds:.2f} | {rate:,.0f} | {rate / base:.2f} |")
+    info = ModelInfo(resolve_fmu(args.fmu))
+    n = args.cases
+    base_seconds, _ = timed(lambda: plain_loop(cases(n, sliding=False), args.fmu))
+    base = n / base_seconds
+    print(f"{n} impacts a row; {os.cpu_count()} cores, {platform.processor() or platform.machine()}, Python {platform.python_version()}")
+    print(f"baseline: plain FMU2Slave loop, rule given, sticking set: {base:,.0f} impacts/s\n")
+    print("| run_impacts, workers=1 | sticking: impacts/s (ratio) | refused | sliding: impacts/s (ratio) | refused |")
+    print("|---|---:|---:|---:|---:|")
+    for label, extra in variants(info):
+        cells = []
+        for sliding in (False, True):
+            table = cases(n, sliding=sliding).assign(**extra)
+            seconds, r = timed(lambda: run_impacts(table, fmu=args.fmu, workers=1, progress=False))
+            cells += [f"{n / seconds:,.0f} ({n / seconds / base:.2f})", f"{int(r.error.notna().sum()):,}"]
+        print(f"| {label} | " + " | ".join(cells) + " |")
+    if args.no_parallel:
+        return
+    table = cases(n * 5, sliding=True)
+    print()
+    print(f"| rule given, sliding set, {n * 5} impacts | seconds | impacts/s | ratio to baseline |\n|---|---:|---:|---:|")
+    for label, fn in ((f"run_impacts, serial (workers=1)", lambda: run_impacts(table, fmu=args.fmu, workers=1, progress=False)),
+                      (f"run_impacts, {args.workers} worker processes (start-up included)",
+                       lambda: run_impacts(table, fmu=args.fmu, workers=args.workers, progress=False)),
+                      (f"run_impacts, local Dask cluster of {args.workers} (start-up included)",
+                       lambda: run_impacts(table, fmu=args.fmu, workers=args.workers, scheduler="local", progress=False))):
+        seconds, _ = timed(fn)
+        rate = len(table) / seconds
+        print(f"| {label} | {seconds:.2f} | {rate:,.0f} | {rate / base:.2f} |")
 
 
 if __name__ == "__main__":

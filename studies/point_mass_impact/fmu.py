@@ -263,10 +263,10 @@ class Runner:
     # -- helpers -------------------------------------------------------------------------
 
     def error_text(self, exc: Exception | str | None = None) -> str:
-        """The FMU's first error message since the case began (the later ones follow from
+        """The FMU's first discard or error message since the case began (the later ones follow from
         it: calls refused in the error state), else the exception."""
         for s, _, m in self.messages:
-            if s >= 3:
+            if s >= 2:  # fmi2Discard (a per-impact target refused), fmi2Error, fmi2Fatal
                 return m
         return str(exc) if exc is not None else "the FMU refused the case without a message"
 

@@ -21,10 +21,12 @@ def case_rows(ctx):
     rows = []
     for rule, model in target_variants(ctx, rules(ctx)):
         extra = {}
-        if ctx.info.has("target_unreachable") and ctx.options.get("target_unreachable") is not None:
-            extra["target_unreachable"] = ctx.options["target_unreachable"]
-        if model is not None:
-            extra["target_model"] = model
+        # Every row sets the same columns (a row without one would be an error row); for
+        # rules 1 and 2 the target parameters have no effect and get the FMU's first item.
+        if ctx.info.has("target_unreachable"):
+            extra["target_unreachable"] = ctx.option("target_unreachable", "refuse")
+        if ctx.info.has("target_model"):
+            extra["target_model"] = model or "stick"
         for a in angles:
             rows.append(common_case(ctx, R_en=r_en, phi_deg=float(ctx.option("phi_deg", 30.0)), tangential_damping=rule,
                                     zeta_t=float(ctx.option("zeta_t", 0.15)), R_et_target=float(ctx.option("target", 0.0)),
@@ -44,8 +46,9 @@ def run(ctx):
     phi_deg = float(ctx.option("phi_deg", 30.0))
     cases, angles = case_rows(ctx)
     r = ctx.batch(cases)
-    model = cases["target_model"] if "target_model" in cases else pd.Series([None] * len(cases))
-    table = pd.DataFrame({"rule": cases.tangential_damping, "target_model": model.fillna("").astype(str),
+    targeted = cases.tangential_damping.isin(["target_R_et", "rigid_body_per_impact"])
+    model = cases["target_model"].where(targeted, "") if "target_model" in cases else pd.Series([""] * len(cases))
+    table = pd.DataFrame({"rule": cases.tangential_damping, "target_model": model.astype(str),
                           "v_i": cases.v_i, "zeta_t": cases.zeta_t, "R_et_target": cases.R_et_target, "k_ratio": cases.k_t / cases.k_n,
                           "phi_deg": cases.phi_deg, "alpha_1_deg": cases.alpha_1_deg,
                           "R_en_last": r.R_en_last, "R_et_last": r.R_et_last, "alpha_2_last_deg": r.alpha_2_last_deg,

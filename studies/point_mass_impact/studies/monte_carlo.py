@@ -191,6 +191,24 @@ def check(ctx):
     return [case_columns(ctx, probe, rule, model) for rule, model in variants(ctx)]
 
 
+#: The per-case results kept for every rule (the rest of run_impacts' columns are inputs).
+PER_CASE_RESULTS = ["R_en_last", "R_et_last", "alpha_2_last_deg", "zeta_t_impact", "target_status", "phase", "error"]
+
+
+def long_table(inputs, results):
+    """One row per case and rule: the inputs, then that rule's results."""
+    frames = []
+    for (rule, model), res in results.items():
+        frame = pd.concat([inputs, res], axis=1)
+        frame.insert(0, "target_model", model)
+        frame.insert(0, "rule", rule)
+        frames.append(frame)
+    table = pd.concat(frames, ignore_index=True)
+    table["rule"] = table.rule.astype("category")
+    table["target_model"] = table.target_model.astype("category")
+    return table
+
+
 def reason(message: str) -> str:
     """A refusal's message with its numbers taken out, so that refusals can be counted by cause."""
     return re.sub(r"(?<![A-Za-z_\d.])[-+]?\d+(\.\d+)?([eE][-+]?\d+)?", "#", message)
@@ -214,7 +232,9 @@ def run(ctx):
     for row in draws.itertuples():
         ctx.say(f"    {row.quantity}: {row.law}: {row.min:.4g} .. {row.max:.4g}, mean {row.mean:.4g}, sd {row.sd:.4g}"
                 + (f" ({row.rejected_by_truncation} draws outside the range redrawn)" if row.rejected_by_truncation else ""))
-    per_case, summary, refusals, hist = [], [], [], []
+    inputs = pd.DataFrame({"case": np.arange(n), "R_en": drawn["R_en"], "k_ratio": drawn["k_ratio"], "zeta_t": drawn["zeta_t"],
+                           "phi_deg": drawn["phi_deg"], "v_i": drawn["v_i"], "alpha_1_deg": drawn["alpha_deg"]})
+    results, summary, refusals, hist = {}, [], [], []
     for rule, model in variants(ctx):
         r = ctx.batch(case_columns(ctx, drawn, rule, model))
         ok = r.error.isna().to_numpy()
@@ -227,34 +247,35 @@ def run(ctx):
         backward = int((good.R_et_last < BACKWARD).sum())
         summary.append({"rule": rule, "target_model": model or "", "cases": n, "simulated": int(ok.sum()), "refused": int((~ok).sum()),
                         "reached": int((status == "reached").sum()), "clamped_below": int((status == "nearest_below").sum()),
-                        "clamped_above": int((status == "nearest_above").sum()), "backward": backward,
-                        "backward_share_of_simulated": backward / ok.sum() if ok.sum() else np.nan,
+                        "clamped_above": int((status == "nearest_above").sum()), "no_takeoff_model": int((status == "no_takeoff").sum()),
+                        "backward": backward, "backward_share_of_simulated": backward / ok.sum() if ok.sum() else np.nan,
                         "R_et_median": float(good.R_et_last.median()) if len(good) else np.nan,
                         "alpha_2_deg_median": float(good.alpha_2_last_deg.median()) if len(good) else np.nan,
                         "refusal_reasons": "; ".join(f"{c} x {t}" for t, c in reasons.items())})
         hist.append((label, good.R_et_last.to_numpy(), good.alpha_2_last_deg.to_numpy()))
-        per_case.append(pd.DataFrame({"rule": pd.Categorical([rule] * n), "target_model": pd.Categorical([model or ""] * n),
-                                      "case": np.arange(n), "R_en": drawn["R_en"], "k_ratio": drawn["k_ratio"], "zeta_t": drawn["zeta_t"],
-                                      "phi_deg": drawn["phi_deg"], "v_i": drawn["v_i"], "alpha_1_deg": drawn["alpha_deg"],
-                                      "R_en_last": r.R_en_last.to_numpy(), "R_et_last": r.R_et_last.to_numpy(),
-                                      "alpha_2_last_deg": r.alpha_2_last_deg.to_numpy(), "zeta_t_impact": r.zeta_t_impact.to_numpy(),
-                                      "target_status": r.target_status.to_numpy(), "phase": r.phase.to_numpy(), "error": r.error.to_numpy()}))
+        results[(rule, model or "")] = pd.DataFrame({c: r[c].to_numpy() for c in PER_CASE_RESULTS})
         del r, good
-    table = pd.concat(per_case, ignore_index=True)
-    del per_case
-    table["rule"] = table.rule.astype("category")
-    table["target_model"] = table.target_model.astype("category")
+    rows = n * len(results)
     fmt = ctx.option("table", "auto")
     if fmt == "auto":
-        fmt = "csv" if len(table) <= CSV_ROWS else "npz"
+        fmt = "csv" if rows <= CSV_ROWS else "npz"
+    # The long table (one row per case and rule) only where it is small: at 10^6 cases its
+    # repeated inputs alone would take half a GB. `cases` and `results` always hold it all.
+    table = long_table(inputs, results) if rows <= CSV_ROWS or fmt == "csv" else None
     if fmt == "csv":
         ctx.csv(table, "monte_carlo.csv")
     elif fmt == "npz":
         path = ctx.out / "monte_carlo.npz"
-        np.savez(path, **{c: (table[c].astype(str).to_numpy() if table[c].dtype == object or str(table[c].dtype) in ("category", "str")
-                               else table[c].to_numpy()) for c in table.columns})
+        columns = {f"case_{c}": inputs[c].to_numpy() for c in inputs.columns}
+        for k, ((rule, model), res) in enumerate(results.items()):
+            for c in PER_CASE_RESULTS:
+                v = res[c]
+                columns[f"{k}_{c}"] = v.astype(str).to_numpy() if v.dtype == object or str(v.dtype) in ("category", "str") else v.to_numpy()
+        columns["variants"] = np.array([f"{k}: {rule}" + (f" ({model})" if model else "") for k, (rule, model) in enumerate(results)])
+        np.savez(path, **columns)
         ctx.written.append(path)
-        ctx.say(f"  per-case table: monte_carlo.npz ({len(table):,} rows > {CSV_ROWS:,}: NumPy columns, numpy.load; --table csv for CSV)")
+        ctx.say(f"  per-case table: monte_carlo.npz ({rows:,} impacts > {CSV_ROWS:,}: NumPy columns, numpy.load; case_* the inputs, "
+                f"K_* the results of variants[K]; --table csv for CSV)")
     summary = pd.DataFrame(summary)
     ctx.csv(summary, "monte_carlo_summary.csv")
     ctx.csv(pd.DataFrame(refusals, columns=["rule", "target_model", "reason", "count"]), "monte_carlo_refusals.csv")
@@ -281,7 +302,10 @@ def run(ctx):
             text += f" ({row.refusal_reasons})"
         if clamped:
             text += f"; {clamped:,} clamped to the nearest reachable R_et ({row.clamped_below:,} below, {row.clamped_above:,} above the target)"
+        if row.no_takeoff_model:
+            text += f"; {row.no_takeoff_model:,} where the with_cap model found no take-off (the stick model's zeta_t kept)"
         if row.simulated:
             text += f"; median R_et {row.R_et_median:+.4f}"
         ctx.say(text)
-    return {"table": table, "summary": summary, "draws": draws, "refusals": pd.DataFrame(refusals)}
+    return {"table": table, "cases": inputs, "results": results, "summary": summary, "draws": draws,
+            "refusals": pd.DataFrame(refusals, columns=["rule", "target_model", "reason", "count"])}
