@@ -29,7 +29,7 @@ import sys
 import tempfile
 import threading
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from ctypes import addressof, c_double, c_int, c_uint
+from ctypes import byref, c_double, c_int, c_size_t, c_void_p
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -208,20 +208,27 @@ def run_plan(runner: Runner, plan: Plan, outputs=()) -> dict:
     real = plan.block(plan.real_cols, np.float64)
     ints = plan.block(plan.int_cols, np.int32)
     duration = np.broadcast_to(np.asarray(plan.duration, dtype=float), (n,)).tolist()
-    f, c = runner.fn, runner.c
-    reset, set_real, set_int, enter, exit_ = f.reset, f.setReal, f.setInteger, f.enterInit, f.exitInit
-    get_real, get_int, get_bool, do_step = f.getReal, f.getInteger, f.getBoolean, f.doStep
+    raw = runner.fn.raw
+    reset, set_real, set_int = raw["fmi2Reset"], raw["fmi2SetReal"], raw["fmi2SetInteger"]
+    enter, exit_ = raw["fmi2EnterInitializationMode"], raw["fmi2ExitInitializationMode"]
+    get_real, get_int, get_bool = raw["fmi2GetReal"], raw["fmi2GetInteger"], raw["fmi2GetBoolean"]
+    do_step = runner.fn.doStep
+    c = c_void_p(runner.c)
     real_vr, int_vr = runner.vr_array(plan.real_names), runner.vr_array(plan.int_names)
-    n_real, n_int = len(plan.real_names), len(plan.int_names)
+    n_real, n_int = c_size_t(len(plan.real_names)), c_size_t(len(plan.int_names))
     tc_vr, contact_vr = runner.vr_array(["t_c"]), runner.vr_array(["contact"])
     out_vr, int_out_vr = runner.vr_array(REAL_OUTPUTS), runner.vr_array(int_out)
-    n_out, n_int_out = len(REAL_OUTPUTS), len(int_out)
+    n_out, n_int_out, one = c_size_t(len(REAL_OUTPUTS)), c_size_t(len(int_out)), c_size_t(1)
     tc, contact = (c_double * 1)(), (c_int * 1)()
-    tc_at, contact_at = addressof(tc), addressof(contact)
-    real_at, real_row = real.ctypes.data, real.strides[0] if n_real else 0
-    int_at, int_row = ints.ctypes.data, ints.strides[0] if n_int else 0
-    floats_at, floats_row = floats.ctypes.data, floats.strides[0]
-    io_at, io_row = ints_out.ctypes.data, ints_out.strides[0]
+    # ctypes views of the numpy arrays (no copies): a case passes byref(view, offset of its row).
+    real_view = _view(real, c_double)
+    int_view = _view(ints, c_int)
+    floats_view, io_view = _view(floats, c_double), _view(ints_out, c_int)
+    real_row = real.strides[0] if real.shape[1] else 0
+    int_row = ints.strides[0] if ints.shape[1] else 0
+    floats_row, io_row = floats.strides[0], ints_out.strides[0]
+    has_real, has_int = bool(real.shape[1]), bool(ints.shape[1])
+    io_cols = ints_out.shape[1]
     messages = runner.messages
     skip = error.keys()
     for i in range(n):
@@ -230,12 +237,12 @@ def run_plan(runner: Runner, plan: Plan, outputs=()) -> dict:
         if messages:
             messages.clear()
         reset(c)
-        if (set_real(c, real_vr, n_real, real_at + i * real_row) if n_real else 0) > 1 \
-                or (set_int(c, int_vr, n_int, int_at + i * int_row) if n_int else 0) > 1 \
+        if (set_real(c, real_vr, n_real, byref(real_view, i * real_row)) if has_real else 0) > 1 \
+                or (set_int(c, int_vr, n_int, byref(int_view, i * int_row)) if has_int else 0) > 1 \
                 or enter(c) > 1 or exit_(c) > 1:
             error[i] = runner.error_text()
             continue
-        get_real(c, tc_vr, 1, tc_at)
+        get_real(c, tc_vr, one, tc)
         t_c = tc[0]
         h = duration[i] or 1.5 * t_c
         t = 0.0
@@ -245,12 +252,12 @@ def run_plan(runner: Runner, plan: Plan, outputs=()) -> dict:
             if status > 1:
                 break
             t += h
-            get_bool(c, contact_vr, 1, contact_at)
+            get_bool(c, contact_vr, one, contact)
             if not contact[0]:
                 break
             h = t_c
         else:
-            get_int(c, int_out_vr, n_int_out, io_at + i * io_row)
+            get_int(c, int_out_vr, n_int_out, byref(io_view, i * io_row))
             ph = runner.string("phase")
             phase[i] = PHASES.index(ph) if ph in PHASES else -1
             error[i] = f"no take-off: still in contact (phase {ph}) at t = {t:.6g} s"
@@ -258,14 +265,21 @@ def run_plan(runner: Runner, plan: Plan, outputs=()) -> dict:
         if status > 1:
             error[i] = runner.error_text()
             continue
-        get_int(c, int_out_vr, n_int_out, io_at + i * io_row)
-        if ints_out[i, 0] == 0:
+        get_int(c, int_out_vr, n_int_out, byref(io_view, i * io_row))
+        if io_view[i * io_cols] == 0:
             error[i] = why_no_impact(plan, i, t)
             continue
-        get_real(c, out_vr, n_out, floats_at + i * floats_row)
+        get_real(c, out_vr, n_out, byref(floats_view, i * floats_row))
         for j, read in enumerate(readers):
             extra[i, j] = read()
     return {"floats": floats, "ints": ints_out, "int_names": int_out, "phase": phase, "error": error, "extra": extra}
+
+
+def _view(array: np.ndarray, ctype):
+    """A ctypes array sharing `array`'s memory (one element for an empty array)."""
+    if array.size == 0:
+        return (ctype * 1)()
+    return (ctype * array.size).from_buffer(array)
 
 
 # -- workers: one Runner per (process, thread, FMU file), reused across chunks ------------

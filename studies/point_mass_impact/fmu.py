@@ -214,6 +214,15 @@ class _Functions:
         self.enterInit = fn("fmi2EnterInitializationMode", p)
         self.exitInit = fn("fmi2ExitInitializationMode", p)
         self.doStep = fn("fmi2DoStep", p, c_double, c_double, c_int)
+        # The same functions untyped, for the batch loop: every argument a ctypes object
+        # (c_void_p, c_size_t, byref into an array), which ctypes passes without the
+        # per-argument from_param conversion (about 0.4 us a pointer here).
+        self.raw = {}
+        for name in ("fmi2Reset", "fmi2SetReal", "fmi2SetInteger", "fmi2GetReal", "fmi2GetInteger", "fmi2GetBoolean",
+                     "fmi2EnterInitializationMode", "fmi2ExitInitializationMode"):
+            f = dll[name]
+            f.restype = c_int
+            self.raw[name] = f
 
 
 # fmpy's native logger proxy (addLoggerProxy) keeps one Python logger per process: the
