@@ -71,7 +71,7 @@ def test_table1_regions_and_where_R_et_is_positive(table1):
     assert not forward.region.isin([1, 2]).any()
     assert set(forward.region) == {3, 4, 5}
     csv = pd.read_csv(table1["folder"] / "table1.csv")
-    assert list(csv.columns) == ["zeta_n", "zeta_t", "f22", "region", "R_et_formula", "R_et_simulated"]
+    assert list(csv.columns) == ["zeta_n", "zeta_t", "k_ratio", "v_i", "alpha_1_deg", "f22", "region", "R_et_formula", "R_et_simulated"]
     assert np.array_equal(csv.R_et_simulated.to_numpy(), cells.R_et_simulated.to_numpy())  # written with 17 digits
 
 
@@ -343,3 +343,20 @@ def test_simulate_fmu_phases_cover_the_run_and_unwrap(fmu):
         assert sum(parts) <= m[key]["total"]
     assert [getattr(owner, name) for _, owner, name in bench.PHASES] == before
     assert fmpy.simulation.simulateCS is before[4]
+
+
+def test_monte_carlo_numpy_table_holds_every_case(fmu, tmp_path):
+    r = run_study("monte-carlo", out=tmp_path, fmu=fmu, quiet=True, cases=200, seed=2, workers=1, rules="given,target_R_et",
+                  target_models="with_cap", target_unreachable="refuse", table="npz")
+    assert not (tmp_path / "monte_carlo.csv").exists()
+    z = np.load(tmp_path / "monte_carlo.npz")  # plain arrays: no pickle needed
+    assert list(z["variants"]) == ["given", "target_R_et (with_cap)"]
+    assert np.array_equal(z["case_R_en"], r["cases"].R_en.to_numpy())
+    for k, key in enumerate(r["results"]):
+        res = r["results"][key]
+        assert np.array_equal(z[f"{k}_R_et_last"], res.R_et_last.to_numpy(), equal_nan=True)
+        assert list(z[f"{k}_error_rows"]) == list(np.flatnonzero(res.error.notna()))
+        assert list(z[f"{k}_error_text"]) == res.error.dropna().tolist()
+        status = z["target_status_items"][z[f"{k}_target_status"][res.error.isna().to_numpy()]]
+        assert list(status) == res.target_status[res.error.isna()].astype(str).tolist()
+    assert len(z["1_error_rows"]) > 0

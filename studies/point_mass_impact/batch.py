@@ -321,7 +321,7 @@ def _chunks(n: int, parts: int):
     return [(lo, min(n, lo + size)) for lo in range(0, n, size)]
 
 
-def _assemble(cases, n, pieces: list[dict], info: ModelInfo, outputs=()) -> pd.DataFrame:
+def _assemble(cases, n, pieces: list[dict], info: ModelInfo, outputs=(), inputs=True) -> pd.DataFrame:
     floats = np.concatenate([p["floats"] for p in pieces]) if pieces else np.zeros((0, len(REAL_OUTPUTS)))
     int_names = pieces[0]["int_names"] if pieces else ["n_impacts"]
     ints = np.concatenate([p["ints"] for p in pieces]) if pieces else np.zeros((0, len(int_names)), dtype=np.int32)
@@ -334,7 +334,9 @@ def _assemble(cases, n, pieces: list[dict], info: ModelInfo, outputs=()) -> pd.D
         offset += len(p["phase"])
     bad = np.zeros(n, dtype=bool)
     bad[[i for i, m in enumerate(error) if m is not None]] = True
-    if isinstance(cases, pd.DataFrame):
+    if not inputs:
+        out = pd.DataFrame(index=pd.RangeIndex(n))
+    elif isinstance(cases, pd.DataFrame):
         out = cases.copy()
     else:
         out = pd.DataFrame({k: (v if np.ndim(v) == 1 else np.full(n, v)) for k, v in cases.items()})
@@ -364,7 +366,7 @@ def _assemble(cases, n, pieces: list[dict], info: ModelInfo, outputs=()) -> pd.D
     return out
 
 
-def run_impacts(cases, fmu=None, workers=None, scheduler=None, progress=None, outputs=(), chunk_parts=4) -> pd.DataFrame:
+def run_impacts(cases, fmu=None, workers=None, scheduler=None, progress=None, outputs=(), chunk_parts=4, inputs=True) -> pd.DataFrame:
     """Runs one impact per case and returns the cases with the take-off results.
 
     Parameters
@@ -380,6 +382,8 @@ def run_impacts(cases, fmu=None, workers=None, scheduler=None, progress=None, ou
     progress : show a tqdm bar on stderr (default: when stderr is a terminal).
     outputs : more FMU variables (Real, Integer, Boolean) to read after each impact, as
         columns of those names (e.g. the calculated parameters "f_22", "region").
+    inputs : False: return the result columns only (a large batch whose inputs the caller
+        holds need not have them copied into the table).
 
     Returns the input columns unchanged, then R_en_last, R_et_last (take-off ratios),
     alpha_1_last, alpha_2_last (rad), alpha_2_last_deg, t_c_last (contact time, s),
@@ -416,7 +420,7 @@ def run_impacts(cases, fmu=None, workers=None, scheduler=None, progress=None, ou
         pieces = _dask(path, plan, outputs, workers, scheduler, show, chunk_parts)
     if isinstance(table, dict) and not any(np.ndim(v) == 1 for v in table.values()):
         table = {k: [v] for k, v in table.items()}
-    return _assemble(table, n, pieces, info, outputs)
+    return _assemble(table, n, pieces, info, outputs, inputs)
 
 
 def _bar(n, show):

@@ -42,6 +42,9 @@ def trajectory(values: dict, stop_time: float, dt: float, outputs=None, fmu=None
         if plan.prep_error:
             raise TrajectoryError(plan.prep_error[0])
         outputs = list(outputs or DEFAULT_OUTPUTS)
+        unknown = [name for name in outputs if name not in runner.info.variables]
+        if unknown:
+            raise ValueError(f"outputs {unknown} are not variables of the FMU")
         kinds = {"Real": [], "Integer": [], "Enumeration": [], "Boolean": [], "String": []}
         for name in outputs:
             kinds[runner.info.variables[name].type].append(name)

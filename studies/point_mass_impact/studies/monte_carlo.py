@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 import re
 
+from ..batch import PHASES
 from ..validate import InputError
 from ._common import BACKWARD, np, pd, plt, rules, target_variants
 from ._options import K_N, flag
@@ -209,6 +210,25 @@ def long_table(inputs, results):
     return table
 
 
+def npz_columns(inputs, results, status_items) -> dict:
+    """The per-case table as plain NumPy arrays (numpy.load needs no pickle): `case_NAME`
+    the inputs, `variants` the rule (target model) of each K, `K_NAME` its float results,
+    `K_target_status` and `K_phase` codes into `target_status_items` and `phase_items`
+    (-1: none), and the refused cases sparse: `K_error_rows` with `K_error_text`."""
+    columns = {f"case_{c}": inputs[c].to_numpy() for c in inputs.columns}
+    columns["variants"] = np.array([rule + (f" ({model})" if model else "") for rule, model in results])
+    for k, res in enumerate(results.values()):
+        for c in ("R_en_last", "R_et_last", "alpha_2_last_deg", "zeta_t_impact"):
+            columns[f"{k}_{c}"] = res[c].to_numpy()
+        for c, items in (("target_status", status_items), ("phase", PHASES)):
+            columns[f"{c}_items"] = np.array(items, dtype=str)
+            columns[f"{k}_{c}"] = pd.Categorical(res[c], categories=items).codes.astype(np.int8)
+        bad = res.error.notna().to_numpy()
+        columns[f"{k}_error_rows"] = np.flatnonzero(bad)
+        columns[f"{k}_error_text"] = np.array(res.error[bad].tolist(), dtype=str)
+    return columns
+
+
 def reason(message: str) -> str:
     """A refusal's message with its numbers taken out, so that refusals can be counted by cause."""
     return re.sub(r"(?<![A-Za-z_\d.])[-+]?\d+(\.\d+)?([eE][-+]?\d+)?", "#", message)
@@ -236,7 +256,7 @@ def run(ctx):
                            "phi_deg": drawn["phi_deg"], "v_i": drawn["v_i"], "alpha_1_deg": drawn["alpha_deg"]})
     results, summary, refusals, hist = {}, [], [], []
     for rule, model in variants(ctx):
-        r = ctx.batch(case_columns(ctx, drawn, rule, model))
+        r = ctx.batch(case_columns(ctx, drawn, rule, model), inputs=False)
         ok = r.error.isna().to_numpy()
         label = rule if model is None else f"{rule} ({model})"
         status = r.target_status.astype(object).to_numpy()
@@ -252,7 +272,8 @@ def run(ctx):
                         "R_et_median": float(good.R_et_last.median()) if len(good) else np.nan,
                         "alpha_2_deg_median": float(good.alpha_2_last_deg.median()) if len(good) else np.nan,
                         "refusal_reasons": "; ".join(f"{c} x {t}" for t, c in reasons.items())})
-        hist.append((label, good.R_et_last.to_numpy(), good.alpha_2_last_deg.to_numpy()))
+        # float32 is plenty for a histogram, and halves what the variants keep.
+        hist.append((label, good.R_et_last.to_numpy(np.float32), good.alpha_2_last_deg.to_numpy(np.float32)))
         results[(rule, model or "")] = pd.DataFrame({c: r[c].to_numpy() for c in PER_CASE_RESULTS})
         del r, good
     rows = n * len(results)
@@ -266,16 +287,10 @@ def run(ctx):
         ctx.csv(table, "monte_carlo.csv")
     elif fmt == "npz":
         path = ctx.out / "monte_carlo.npz"
-        columns = {f"case_{c}": inputs[c].to_numpy() for c in inputs.columns}
-        for k, ((rule, model), res) in enumerate(results.items()):
-            for c in PER_CASE_RESULTS:
-                v = res[c]
-                columns[f"{k}_{c}"] = v.astype(str).to_numpy() if v.dtype == object or str(v.dtype) in ("category", "str") else v.to_numpy()
-        columns["variants"] = np.array([f"{k}: {rule}" + (f" ({model})" if model else "") for k, (rule, model) in enumerate(results)])
-        np.savez(path, **columns)
+        np.savez(path, **npz_columns(inputs, results, list(ctx.info.variables["target_status"].items)))
         ctx.written.append(path)
-        ctx.say(f"  per-case table: monte_carlo.npz ({rows:,} impacts > {CSV_ROWS:,}: NumPy columns, numpy.load; case_* the inputs, "
-                f"K_* the results of variants[K]; --table csv for CSV)")
+        ctx.say(f"  per-case table: monte_carlo.npz ({rows:,} impacts > {CSV_ROWS:,}: NumPy columns, numpy.load; see "
+                f"monte_carlo.npz_columns in the package; --table csv for CSV)")
     summary = pd.DataFrame(summary)
     ctx.csv(summary, "monte_carlo_summary.csv")
     ctx.csv(pd.DataFrame(refusals, columns=["rule", "target_model", "reason", "count"]), "monte_carlo_refusals.csv")

@@ -35,7 +35,8 @@ def simulate(ctx, zeta_n, zeta_t):
 
 def run(ctx):
     cells = simulate(ctx, GRID, GRID)
-    ctx.csv(cells[["zeta_n", "zeta_t", "f22", "region", "R_et_formula", "R_et_simulated"]], "table1.csv")
+    cells = cells.assign(k_ratio=1.0, v_i=PAPER_SPEED, alpha_1_deg=30.0)
+    ctx.csv(cells[["zeta_n", "zeta_t", "k_ratio", "v_i", "alpha_1_deg", "f22", "region", "R_et_formula", "R_et_simulated"]], "table1.csv")
     fine_axis = np.round(np.linspace(0.01, 0.99, int(ctx.option("resolution", 99))), 6)
     fine = simulate(ctx, fine_axis, fine_axis)
     n = len(fine_axis)
