@@ -75,8 +75,11 @@ def test_nearest_is_the_scans_closest_reachable_R_et(fmu, rule, model, case, tar
         assert status == "nearest_below"
     # Refusing instead: the same case is an error row whose message says the target is out of reach.
     refused = run_impacts([{**case, "tangential_damping": rule, "target_model": model, "target_unreachable": "refuse"}], fmu=fmu)
-    if status == "reached":
+    if status == "reached" or (rule, model) == ("rigid_body_per_impact", "stick"):
+        # Rule 4 under the stick model always takes the nearest (README: eq. (19)'s range says
+        # nothing of an impact that slides), and says so in target_status.
         assert pd.isna(refused.error[0]) and refused.R_et_last[0] == pytest.approx(got, abs=1e-12)
+        assert refused.target_status[0] == status
     else:
         assert refused.error.notna()[0] and math.isnan(refused.R_et_last[0])
 
