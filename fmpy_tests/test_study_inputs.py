@@ -245,3 +245,17 @@ def test_monte_carlo_reports_what_was_drawn(fmu, tmp_path):
     assert r["table"].R_en.min() == draws.loc["R_en", "min"]
     assert (tmp_path / "monte_carlo_draws.csv").exists()
     assert r["summary"].refused.iloc[0] == 0 and r["summary"].simulated.iloc[0] == 400
+
+
+def test_refusals_without_messages_are_still_error_rows(fmu):
+    cases = pd.DataFrame({"tangential_damping": "target_R_et", "R_et_target": 0.0, "target_unreachable": "refuse", "R_en": 0.3,
+                          "k_t": [1e5, 1e6], "phi_deg": 90.0, "v_i": 10.0, "alpha_1_deg": 30.0})
+    loud = run_impacts(cases, fmu=fmu, workers=1)
+    quiet = run_impacts(cases, fmu=fmu, workers=1, messages=False)
+    assert loud.error.isna().tolist() == quiet.error.isna().tolist() == [True, False]
+    assert "R_et_target" in loud.error[1]
+    assert "refused the case at initialization" in quiet.error[1] and "messages=True" in quiet.error[1]
+    assert quiet.R_et_last[0] == loud.R_et_last[0] and math.isnan(quiet.R_et_last[1])
+    # The runner's messages come back on for the next batch.
+    again = run_impacts(cases, fmu=fmu, workers=1)
+    assert again.error[1] == loud.error[1]

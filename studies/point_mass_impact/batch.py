@@ -66,6 +66,7 @@ class Plan:
     duration: object  # (n,) float64 array or a float; 0 = 1.5 t_c
     state: dict  # x3, v1, v3 per row (arrays or floats), to explain a case without an impact
     prep_error: dict = field(default_factory=dict)
+    messages: bool = True  # the FMU's error messages for refused cases (False: the status only)
 
     def __len__(self):
         return self.n
@@ -76,7 +77,7 @@ class Plan:
 
         return Plan(hi - lo, self.real_names, self.int_names, [cut(c) for c in self.real_cols], [cut(c) for c in self.int_cols],
                     cut(self.duration), {k: cut(v) for k, v in self.state.items()},
-                    {i - lo: m for i, m in self.prep_error.items() if lo <= i < hi})
+                    {i - lo: m for i, m in self.prep_error.items() if lo <= i < hi}, self.messages)
 
     def block(self, cols, dtype):
         """The row-major (n, k) array of `cols`, each row one contiguous FMI value array."""
@@ -208,6 +209,7 @@ def run_plan(runner: Runner, plan: Plan, outputs=()) -> dict:
     real = plan.block(plan.real_cols, np.float64)
     ints = plan.block(plan.int_cols, np.int32)
     duration = np.broadcast_to(np.asarray(plan.duration, dtype=float), (n,)).tolist()
+    runner.set_messages(plan.messages)
     raw = runner.fn.raw
     reset, set_real, set_int = raw["fmi2Reset"], raw["fmi2SetReal"], raw["fmi2SetInteger"]
     enter, exit_ = raw["fmi2EnterInitializationMode"], raw["fmi2ExitInitializationMode"]
@@ -240,7 +242,7 @@ def run_plan(runner: Runner, plan: Plan, outputs=()) -> dict:
         if (set_real(c, real_vr, n_real, byref(real_view, i * real_row)) if has_real else 0) > 1 \
                 or (set_int(c, int_vr, n_int, byref(int_view, i * int_row)) if has_int else 0) > 1 \
                 or enter(c) > 1 or exit_(c) > 1:
-            error[i] = runner.error_text()
+            error[i] = runner.error_text("the FMU refused the case at initialization")
             continue
         get_real(c, tc_vr, one, tc)
         t_c = tc[0]
@@ -263,7 +265,7 @@ def run_plan(runner: Runner, plan: Plan, outputs=()) -> dict:
             error[i] = f"no take-off: still in contact (phase {ph}) at t = {t:.6g} s"
             continue
         if status > 1:
-            error[i] = runner.error_text()
+            error[i] = runner.error_text(f"the FMU {'discarded' if status == 2 else 'refused'} the step at t = {t:.6g} s")
             continue
         get_int(c, int_out_vr, n_int_out, byref(io_view, i * io_row))
         if io_view[i * io_cols] == 0:
@@ -366,7 +368,8 @@ def _assemble(cases, n, pieces: list[dict], info: ModelInfo, outputs=(), inputs=
     return out
 
 
-def run_impacts(cases, fmu=None, workers=None, scheduler=None, progress=None, outputs=(), chunk_parts=4, inputs=True) -> pd.DataFrame:
+def run_impacts(cases, fmu=None, workers=None, scheduler=None, progress=None, outputs=(), chunk_parts=4, inputs=True,
+                messages=True) -> pd.DataFrame:
     """Runs one impact per case and returns the cases with the take-off results.
 
     Parameters
@@ -384,6 +387,10 @@ def run_impacts(cases, fmu=None, workers=None, scheduler=None, progress=None, ou
         columns of those names (e.g. the calculated parameters "f_22", "region").
     inputs : False: return the result columns only (a large batch whose inputs the caller
         holds need not have them copied into the table).
+    messages : False: the FMU's error messages switched off (logStatusError), so that a
+        refused case costs what an accepted one does (the FMU then skips the suggested
+        k_t/k_n of an unreachable target, tens of microseconds); a refused row's error then
+        names the call the FMU refused, not the FMU's reason.
 
     Returns the input columns unchanged, then R_en_last, R_et_last (take-off ratios),
     alpha_1_last, alpha_2_last (rad), alpha_2_last_deg, t_c_last (contact time, s),
@@ -409,6 +416,7 @@ def run_impacts(cases, fmu=None, workers=None, scheduler=None, progress=None, ou
     if clash:
         raise ValueError(f"case columns {clash} are result names; rename them")
     plan = encode(table, info)
+    plan.messages = bool(messages)
     n = len(plan)
     workers = workers or os.cpu_count() or 1
     show = progress if progress is not None else sys.stderr.isatty()

@@ -4,7 +4,8 @@ Prints, from one run: a plain fmpy `FMU2Slave` loop (reset, set, initialize, one
 get) as the baseline, then `run_impacts` serially for every rule on two sets of cases
 (sticking: no friction cap; sliding: k_t/k_n 0.05-1.5, phi 15-45 deg), refused cases
 included, the target rules under both target models and both `target_unreachable`
-choices, then worker processes and a local Dask cluster; as impacts per second and as
+choices (refuse also with the FMU's error messages off, `messages=False`), then worker
+processes and a local Dask cluster; as impacts per second and as
 ratios to the baseline.
 """
 
@@ -65,10 +66,12 @@ def variants(info):
         if rule in ("target_R_et", "rigid_body_per_impact") and info.has("target_model"):
             for model in info.variables["target_model"].items:
                 for unreachable in info.variables["target_unreachable"].items:
-                    out.append((f"{rule}, {model}, {unreachable}", {"tangential_damping": rule, "target_model": model,
-                                                                      "target_unreachable": unreachable}))
+                    extra = {"tangential_damping": rule, "target_model": model, "target_unreachable": unreachable}
+                    out.append((f"{rule}, {model}, {unreachable}", extra, True))
+                    if unreachable == "refuse":
+                        out.append((f"{rule}, {model}, {unreachable}, messages=False", extra, False))
         else:
-            out.append((rule, {"tangential_damping": rule}))
+            out.append((rule, {"tangential_damping": rule}, True))
     return out
 
 
@@ -87,11 +90,11 @@ def main(argv=None):
     print(f"baseline: plain FMU2Slave loop, rule given, sticking set: {base:,.0f} impacts/s\n")
     print("| run_impacts, workers=1 | sticking: impacts/s (ratio) | refused | sliding: impacts/s (ratio) | refused |")
     print("|---|---:|---:|---:|---:|")
-    for label, extra in variants(info):
+    for label, extra, messages in variants(info):
         cells = []
         for sliding in (False, True):
             table = cases(n, sliding=sliding).assign(**extra)
-            seconds, r = timed(lambda: run_impacts(table, fmu=args.fmu, workers=1, progress=False))
+            seconds, r = timed(lambda: run_impacts(table, fmu=args.fmu, workers=1, progress=False, messages=messages))
             cells += [f"{n / seconds:,.0f} ({n / seconds / base:.2f})", f"{int(r.error.notna().sum()):,}"]
         print(f"| {label} | " + " | ".join(cells) + " |")
     if args.no_parallel:

@@ -268,16 +268,27 @@ class Runner:
         self.slave.instantiate(callbacks=self._callbacks, loggingOn=False)
         self.c = self.slave.component
         self.fn = _Functions(self.slave.dll)
+        self.messages_on = True  # the FMU logs warnings and errors unless told otherwise
 
     # -- helpers -------------------------------------------------------------------------
 
     def error_text(self, exc: Exception | str | None = None) -> str:
         """The FMU's first discard or error message since the case began (the later ones follow from
-        it: calls refused in the error state), else the exception."""
+        it: calls refused in the error state), else the exception or `exc`'s text."""
         for s, _, m in self.messages:
             if s >= 2:  # fmi2Discard (a per-impact target refused), fmi2Error, fmi2Fatal
                 return m
-        return str(exc) if exc is not None else "the FMU refused the case without a message"
+        text = str(exc) if exc is not None else "the FMU refused the case"
+        return text if self.messages_on else f"{text} (error messages off: run with messages=True for the FMU's reason)"
+
+    def set_messages(self, on: bool):
+        """Switches the FMU's error and warning messages (logStatusError, logStatusWarning)
+        on or off; off, the FMU skips work done only for a message."""
+        if on == self.messages_on:
+            return
+        categories = (c_char_p * 2)(b"logStatusError", b"logStatusWarning")
+        self.slave.fmi2SetDebugLogging(self.c, 1 if on else 0, 2, categories)
+        self.messages_on = on
 
     def vr_array(self, names):
         return (c_uint * len(names))(*[self.info.variables[n].vr for n in names])
