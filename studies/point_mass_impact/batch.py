@@ -329,13 +329,14 @@ def _assemble(cases, n, pieces: list[dict], info: ModelInfo, outputs=(), inputs=
     ints = np.concatenate([p["ints"] for p in pieces]) if pieces else np.zeros((0, len(int_names)), dtype=np.int32)
     phase = np.concatenate([p["phase"] for p in pieces]) if pieces else np.zeros(0, dtype=np.int8)
     error = np.full(n, None, dtype=object)
+    bad = np.zeros(n, dtype=bool)
     offset = 0
     for p in pieces:
-        for i, m in p["error"].items():
-            error[offset + i] = m
+        if p["error"]:
+            rows = offset + np.fromiter(p["error"].keys(), dtype=np.int64, count=len(p["error"]))
+            error[rows] = list(p["error"].values())
+            bad[rows] = True
         offset += len(p["phase"])
-    bad = np.zeros(n, dtype=bool)
-    bad[[i for i, m in enumerate(error) if m is not None]] = True
     if not inputs:
         out = pd.DataFrame(index=pd.RangeIndex(n))
     elif isinstance(cases, pd.DataFrame):
