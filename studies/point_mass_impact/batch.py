@@ -36,7 +36,7 @@ import numpy as np
 import pandas as pd
 from tqdm.auto import tqdm
 
-from .fmu import INCIDENCE_INPUTS, RESULT_COLUMNS, STATE, ModelInfo, Runner, file_digest, probe_open_ends, resolve_fmu
+from .fmu import INCIDENCE_INPUTS, RESULT_COLUMNS, ModelInfo, Runner, file_digest, probe_open_ends, resolve_fmu
 from .validate import check_real, deg_columns, enum_codes
 
 #: At most this many steps of t_c after the first one, before a case reports "no take-off".

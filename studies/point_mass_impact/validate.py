@@ -44,7 +44,7 @@ def range_of(var: Variable | None, deg: bool, low=-math.inf, low_open=False, hig
         return var.range_text(180 / math.pi if deg else 1.0)
     lo = "(" if low_open or low == -math.inf else "["
     hi = ")" if high_open or high == math.inf else "]"
-    return f"{lo}{_number(low)}, {_number(high)}{hi}".replace("inf", "inf")
+    return f"{lo}{_number(low)}, {_number(high)}{hi}"
 
 
 def check_value(info: ModelInfo, name: str, value, option: str | None = None, deg: bool = False) -> float:

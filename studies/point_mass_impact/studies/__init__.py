@@ -10,7 +10,6 @@ it refuses for the combination, e.g. R_en <= exp(-2) under separation = force); 
 is the folder made and the study run. A refusal raises InputError (a ValueError).
 """
 
-import math
 import pathlib
 import time
 
