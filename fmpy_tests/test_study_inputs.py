@@ -56,6 +56,8 @@ REFUSED = [
     (["figures", "--R-en", "0.5"], ["--R-en does not apply to figures", "its options: --separation"]),
     (["design-chart", "--cases", "10"], ["--cases does not apply to design-chart", "--R-en"]),
     (["all", "--R-en", "0.3"], ["--R-en", "not used by every study"]),
+    (["table1", "--scheduler", "nowhere"], ["--scheduler nowhere", "tcp://host:8786"]),
+    (["monte-carlo", "--cas", "5"], ["unrecognized arguments: --cas 5"]),  # no abbreviations
 ]
 
 

@@ -59,6 +59,9 @@ def prepare(name, out=None, fmu=None, workers=None, scheduler=None, quiet=False,
         raise InputError(f"unknown study {name!r}; one of {', '.join(STUDIES)}")
     module = STUDIES[name]
     workers = check_workers(workers, labels("workers"))
+    if scheduler is not None and not (scheduler == "local" or (isinstance(scheduler, str) and "://" in scheduler)
+                                      or hasattr(scheduler, "scheduler_info")):
+        raise InputError(f"{labels('scheduler')} {scheduler}: give local or a scheduler address such as tcp://host:8786")
     _check_out(out, labels("out"))
     try:
         ctx = make_context(name, out, fmu, workers, scheduler, quiet)

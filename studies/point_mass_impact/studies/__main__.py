@@ -28,7 +28,8 @@ class Parser(argparse.ArgumentParser):
 
 
 def parser():
-    p = Parser(prog="python -m point_mass_impact.studies",
+    # allow_abbrev off: a mistyped option is refused, never read as another one.
+    p = Parser(prog="python -m point_mass_impact.studies", allow_abbrev=False,
                description="Impact studies with the PointMassImpact FMU (through fmpy). Every option is checked against "
                            "the FMU's ranges before anything runs; an option a study does not use is refused.")
     p.add_argument("name", choices=list(STUDIES) + ["all"], help="the study, or all of them")
@@ -71,7 +72,7 @@ def parser():
 
 
 def _label(key):
-    return "--out" if key == "out" else "--workers" if key == "workers" else flag(key)
+    return f"--{key}" if key in ("out", "workers", "scheduler") else flag(key)
 
 
 def main(argv=None):
@@ -99,6 +100,11 @@ def main(argv=None):
                       labels=_label, **options)
     except InputError as exc:
         print(f"{name}: {exc}", file=sys.stderr)
+        sys.exit(2)
+    except OSError as exc:
+        # The environment, not the package: a folder that cannot be written, a scheduler
+        # that cannot be reached.
+        print(f"{name}: {type(exc).__name__}: {exc}", file=sys.stderr)
         sys.exit(2)
     except KeyboardInterrupt:
         print(f"{name}: interrupted", file=sys.stderr)
