@@ -143,6 +143,8 @@ def test_missing_values_are_error_rows_never_the_start_value(fmu):
         run_impacts(pd.DataFrame({"zeta_t": [np.nan, np.nan]}), fmu=fmu)
     with pytest.raises(ValueError, match="R_en = 1.5 is out of range"):
         run_impacts({"R_en": 1.5, "zeta_t": [0.1, 0.2]}, fmu=fmu)
+    # An empty table is an empty result, not an error.
+    assert len(run_impacts(pd.DataFrame({"R_en": [], "tangential_damping": []}), fmu=fmu)) == 0
     bad_text = run_impacts(pd.DataFrame({"zeta_t": [0.1, "high"]}), fmu=fmu)
     assert "zeta_t = 'high' is not a number" in bad_text.error[1] and bad_text.error.notna().sum() == 1
 

@@ -103,7 +103,7 @@ def check_real(var: Variable | None, values, n: int, refuse, column: str, scale:
         numbers = pd.to_numeric(pd.Series(raw, dtype=object), errors="coerce").to_numpy(dtype=float)
         not_number = np.isnan(numbers) & ~pd.isna(raw)
     missing = np.isnan(numbers) & ~not_number
-    if (missing | not_number).all():
+    if len(numbers) and (missing | not_number).all():
         raise ValueError(f"column {column} has no usable value (every row is missing or not a number): give values in {where}")
     si = to_si(numbers)
     with np.errstate(invalid="ignore"):
@@ -143,7 +143,7 @@ def enum_codes(info: ModelInfo, name: str, values, n: int, refuse):
         except ValueError as exc:
             messages[k] = str(exc)
     missing = inverse < 0
-    if missing.all():
+    if len(missing) and missing.all():
         raise ValueError(f"column {name} has no value: give one of {info.variables[name].range_text()}")
     codes[~missing] = code_of[inverse[~missing]]
     if missing.any():
