@@ -13,6 +13,9 @@
 //! `modelDescription/fmi3/modelDescription.xml` instead (a test compares them with the
 //! table). `--library PATH` and `--fmi3-library PATH` package those libraries instead of
 //! the default ones (the set-up script passes the glibc-2.17 builds of cargo-zigbuild).
+//! `--all-platforms` packages every platform of `.ci/platforms` instead, from the tree
+//! `.ci/build-all` writes: `target/platforms/fmi2/binaries/FOLDER/FILE` and
+//! `target/platforms/fmi3/binaries/FOLDER/FILE`.
 
 use point_mass_impact::fmi::package::Version;
 use point_mass_impact::fmi::{description, description3, package};
@@ -32,6 +35,19 @@ fn write(path: &Path, text: String) -> bool {
     }
 }
 
+/// The committed model descriptions were written from the current variable table.
+fn model_descriptions_current() -> bool {
+    let guid = description::guid();
+    if guid != description::COMMITTED_GUID || guid != description::COMMITTED_INSTANTIATION_TOKEN {
+        eprintln!(
+            "package_fmu: the variable table changed since the committed model descriptions were written; \
+             run `package_fmu --model-description`, rebuild, then package"
+        );
+        return false;
+    }
+    true
+}
+
 fn main() -> ExitCode {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let args: Vec<String> = std::env::args().collect();
@@ -45,6 +61,40 @@ fn main() -> ExitCode {
         } else {
             ExitCode::FAILURE
         };
+    }
+    if args.iter().any(|a| a == "--all-platforms") {
+        if !model_descriptions_current() {
+            return ExitCode::FAILURE;
+        }
+        for (name, version, tree) in [
+            ("PointMassImpact.fmu", Version::Fmi2, "fmi2"),
+            ("PointMassImpact-fmi3.fmu", Version::Fmi3, "fmi3"),
+        ] {
+            let staged = root.join("target/platforms").join(tree);
+            let binaries: Vec<(String, PathBuf)> = package::binary_paths(version)
+                .into_iter()
+                .map(|p| {
+                    let file = staged.join(&p);
+                    (p, file)
+                })
+                .collect();
+            if let Some((_, missing)) = binaries.iter().find(|(_, f)| !f.exists()) {
+                eprintln!(
+                    "package_fmu: {} not found; build every platform first with `bash .ci/build-all`",
+                    missing.display()
+                );
+                return ExitCode::FAILURE;
+            }
+            let fmu = root.join("target/fmu").join(name);
+            match package::write_fmu_binaries(&binaries, &fmu, version) {
+                Ok(()) => println!("{} ({} binaries)", fmu.display(), binaries.len()),
+                Err(e) => {
+                    eprintln!("package_fmu: cannot write {}: {e}", fmu.display());
+                    return ExitCode::FAILURE;
+                }
+            }
+        }
+        return ExitCode::SUCCESS;
     }
     let given = |flag: &str| {
         args.iter()
@@ -76,12 +126,7 @@ fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     }
-    let guid = description::guid();
-    if guid != description::COMMITTED_GUID || guid != description::COMMITTED_INSTANTIATION_TOKEN {
-        eprintln!(
-            "package_fmu: the variable table changed since the committed model descriptions were written; \
-             run `package_fmu --model-description`, rebuild, then package"
-        );
+    if !model_descriptions_current() {
         return ExitCode::FAILURE;
     }
     for (lib, name, version) in [

@@ -151,26 +151,113 @@ pub enum Version {
     Fmi3,
 }
 
+/// One platform of the FMUs, a row of `.ci/platforms` (the one list that drives the
+/// all-platform build, the packaging and the platform tests).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Platform {
+    /// The Rust target triple it is built for.
+    pub rust_target: &'static str,
+    /// The oldest glibc (Linux) or macOS (darwin) it loads on.
+    pub floor: Option<&'static str>,
+    /// Its folder under `binaries/` in the FMI 2.0 FMU, if it has one there.
+    pub fmi2_folder: Option<&'static str>,
+    /// Its folder under `binaries/` in the FMI 3.0 FMU.
+    pub fmi3_folder: &'static str,
+    /// The library's file name in that folder.
+    pub file: &'static str,
+    /// How the tests reach it: `native`, `qemu`, `wine` or `read` (not run here).
+    pub runner: &'static str,
+}
+
+impl Platform {
+    /// Its folder in the FMU of a version.
+    pub fn folder(&self, version: Version) -> Option<&'static str> {
+        match version {
+            Version::Fmi2 => self.fmi2_folder,
+            Version::Fmi3 => Some(self.fmi3_folder),
+        }
+    }
+}
+
+/// The platforms table, `.ci/platforms`, compiled in.
+pub const PLATFORMS_TABLE: &str = include_str!("../../.ci/platforms");
+
+/// The rows of `.ci/platforms`; a malformed row is a build defect, so it panics.
+pub fn platforms() -> Vec<Platform> {
+    let dash = |s: &'static str| (s != "-").then_some(s);
+    PLATFORMS_TABLE
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && !l.starts_with('#'))
+        .map(|line| {
+            let f: Vec<&'static str> = line.split_whitespace().collect();
+            assert_eq!(
+                f.len(),
+                6,
+                ".ci/platforms: six columns expected in {line:?}"
+            );
+            Platform {
+                rust_target: f[0],
+                floor: dash(f[1]),
+                fmi2_folder: dash(f[2]),
+                fmi3_folder: f[3],
+                file: f[4],
+                runner: f[5],
+            }
+        })
+        .collect()
+}
+
+/// The binaries of an FMU of a version, `binaries/FOLDER/FILE` each once (FMI 2.0's
+/// `darwin64` is one universal file for both darwin rows).
+pub fn binary_paths(version: Version) -> Vec<String> {
+    let mut paths: Vec<String> = Vec::new();
+    for p in platforms() {
+        if let Some(folder) = p.folder(version) {
+            let path = format!("binaries/{folder}/{}", p.file);
+            if !paths.contains(&path) {
+                paths.push(path);
+            }
+        }
+    }
+    paths
+}
+
 /// Writes the FMI 2.0 `.fmu` with the given shared library as
 /// `binaries/linux64/PointMassImpact.so`.
 pub fn write_fmu(library: &Path, fmu: &Path) -> std::io::Result<()> {
     write_fmu_version(library, fmu, Version::Fmi2)
 }
 
-/// Writes the `.fmu` of a version: FMI 2.0's binary directory is `linux64`, FMI 3.0's
-/// `x86_64-linux`; the documentation and the reference result are the same.
+/// Writes the `.fmu` of a version with one binary, the host's: FMI 2.0's binary directory
+/// is `linux64`, FMI 3.0's `x86_64-linux`; the documentation and the reference result are
+/// the same.
 pub fn write_fmu_version(library: &Path, fmu: &Path, version: Version) -> std::io::Result<()> {
-    let (xml, binary_path) = match version {
-        Version::Fmi2 => (
-            description::model_description_xml(),
-            "binaries/linux64/PointMassImpact.so",
-        ),
-        Version::Fmi3 => (
-            super::description3::model_description_xml(),
-            "binaries/x86_64-linux/PointMassImpact.so",
-        ),
+    let binary_path = match version {
+        Version::Fmi2 => "binaries/linux64/PointMassImpact.so",
+        Version::Fmi3 => "binaries/x86_64-linux/PointMassImpact.so",
     };
-    let binary = std::fs::read(library)?;
+    write_fmu_binaries(
+        &[(binary_path.to_string(), library.to_path_buf())],
+        fmu,
+        version,
+    )
+}
+
+/// Writes the `.fmu` of a version with the given binaries: (path in the archive, library).
+pub fn write_fmu_binaries(
+    binaries: &[(String, std::path::PathBuf)],
+    fmu: &Path,
+    version: Version,
+) -> std::io::Result<()> {
+    let xml = match version {
+        Version::Fmi2 => description::model_description_xml(),
+        Version::Fmi3 => super::description3::model_description_xml(),
+    };
+    let mut libraries = Vec::new();
+    for (path, library) in binaries {
+        libraries.push((path.as_str(), std::fs::read(library)?));
+    }
     if let Some(dir) = fmu.parent() {
         std::fs::create_dir_all(dir)?;
     }
@@ -183,20 +270,18 @@ pub fn write_fmu_version(library: &Path, fmu: &Path, version: Version) -> std::i
     // files stay deflated.
     let stored =
         zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
-    let entries: [(&str, Vec<u8>); 4] = [
-        ("modelDescription.xml", xml.into_bytes()),
-        (binary_path, binary),
-        (
-            "documentation/index.html",
-            documentation_html().into_bytes(),
-        ),
-        (
-            "documentation/reference_result.csv",
-            reference_csv().into_bytes(),
-        ),
-    ];
+    let mut entries: Vec<(&str, Vec<u8>)> = vec![("modelDescription.xml", xml.into_bytes())];
+    entries.extend(libraries);
+    entries.push((
+        "documentation/index.html",
+        documentation_html().into_bytes(),
+    ));
+    entries.push((
+        "documentation/reference_result.csv",
+        reference_csv().into_bytes(),
+    ));
     for (name, bytes) in entries {
-        let options = if name == binary_path {
+        let options = if name.starts_with("binaries/") {
             stored
         } else {
             deflated
