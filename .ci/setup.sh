@@ -31,3 +31,6 @@ else
     echo "warning: cargo-zigbuild unavailable: packaging the plain builds (they need this machine's glibc)" >&2
     target/release/package_fmu
 fi
+# The study package finds the FMUs inside itself, as when installed from the wheel.
+mkdir -p studies/point_mass_impact/fmus
+cp target/fmu/PointMassImpact.fmu target/fmu/PointMassImpact-fmi3.fmu studies/point_mass_impact/fmus/

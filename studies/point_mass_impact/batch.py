@@ -219,7 +219,7 @@ def run_impacts(cases, fmu=None, workers=None, scheduler=None, progress=None, ou
     cases : DataFrame, list of dicts or dict of columns
         FMU parameters, inputs and start values per row (enumerations by name or code),
         and optionally `v_i` with `alpha_1_deg`, and `duration`.
-    fmu : path of PointMassImpact.fmu (default: `$PMI_FMU`, else the repository's build).
+    fmu : path of PointMassImpact.fmu (default: `$PMI_FMU`, else the one inside the package).
     workers : worker processes (default: the machine's cores; 1: in this process).
     scheduler : None (processes), "local" (a local dask.distributed cluster of `workers`
         processes), a scheduler address ("tcp://host:8786"), or a dask Client.

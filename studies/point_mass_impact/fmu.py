@@ -29,22 +29,40 @@ from fmpy.fmi2 import (
 )
 from fmpy.logging import addLoggerProxy
 
-#: The repository this package lives in (the FMU is built into its `target/fmu/`).
-REPOSITORY = pathlib.Path(__file__).resolve().parents[2]
+_PACKAGE = pathlib.Path(__file__).resolve().parent
+
+#: The FMUs inside the package (package data, both FMI 2.0 and 3.0 with every platform
+#: built): the wheel carries them; in a checkout .ci/setup.sh and .ci/build-all copy the
+#: built FMUs of target/fmu here.
+PACKAGED_FMUS = _PACKAGE / "fmus"
+
+#: Where the studies write target/study/NAME: the checkout this package lives in, or,
+#: installed from the wheel, the current folder.
+REPOSITORY = _PACKAGE.parent.parent if (_PACKAGE.parent.parent / "Cargo.toml").is_file() else pathlib.Path.cwd()
 
 
 def default_fmu() -> pathlib.Path:
-    """The FMU the studies use: `$PMI_FMU`, else the repository's built FMU."""
-    return pathlib.Path(os.environ.get("PMI_FMU", REPOSITORY / "target" / "fmu" / "PointMassImpact.fmu"))
+    """The FMU the studies use: `$PMI_FMU`, else the FMI 2.0 FMU inside the package (a
+    checkout's target/fmu is used only when given: fmu=..., --fmu PATH or PMI_FMU)."""
+    return pathlib.Path(os.environ.get("PMI_FMU", PACKAGED_FMUS / "PointMassImpact.fmu"))
 
 
 def resolve_fmu(fmu) -> pathlib.Path:
     path = pathlib.Path(fmu) if fmu is not None else default_fmu()
     if not path.is_file():
         raise FileNotFoundError(
-            f"{path} is missing: build it with `cargo build --release && target/release/package_fmu` "
-            "(or pass fmu=... / --fmu PATH / set PMI_FMU)")
+            f"{path} is missing: in a checkout, `bash .ci/setup.sh` builds the FMUs and copies them into the package "
+            "(or pass fmu=... / --fmu PATH / set PMI_FMU, e.g. target/fmu/PointMassImpact.fmu)")
     return path
+
+
+def fmu_platforms(fmu) -> list[str]:
+    """The platforms an FMU has binaries for (its binaries/ folders)."""
+    import zipfile
+
+    with zipfile.ZipFile(fmu) as z:
+        return sorted({n.split("/")[1] for n in z.namelist() if n.startswith("binaries/") and n.count("/") >= 2
+                       and not n.endswith("/")})
 
 
 #: Result columns of an impact, read after take-off (the contract of `run_impacts`).
@@ -133,8 +151,17 @@ class Runner:
         self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
         addLoggerProxy(byref(self._callbacks))
-        self.slave = FMU2Slave(guid=self.info.guid, unzipDirectory=self._dir, modelIdentifier=self.info.model_identifier,
-                               instanceName=name)
+        try:
+            self.slave = FMU2Slave(guid=self.info.guid, unzipDirectory=self._dir,
+                                   modelIdentifier=self.info.model_identifier, instanceName=name)
+        except Exception as exc:
+            # fmpy's own message (no binary for this platform, or it does not load), and
+            # the platforms the FMU does have.
+            from fmpy import platform
+            shutil.rmtree(self._dir, ignore_errors=True)
+            _MESSAGES.pop(name, None)
+            raise RuntimeError(f"{exc} (this machine is {platform}; {self.path.name} has binaries for: "
+                               f"{', '.join(fmu_platforms(self.path)) or 'none'})") from exc
         self.slave.instantiate(callbacks=self._callbacks, loggingOn=False)
         self.c = self.slave.component
         vr = {n: v.vr for n, v in self.info.variables.items()}
@@ -222,5 +249,5 @@ def file_digest(path: pathlib.Path) -> str:
     return hashlib.sha256(pathlib.Path(path).read_bytes()).hexdigest()
 
 
-__all__ = ["Runner", "ModelInfo", "FMICallException", "default_fmu", "resolve_fmu", "RESULT_COLUMNS", "INCIDENCE_INPUTS",
+__all__ = ["Runner", "ModelInfo", "FMICallException", "default_fmu", "resolve_fmu", "fmu_platforms", "PACKAGED_FMUS", "RESULT_COLUMNS", "INCIDENCE_INPUTS",
            "file_digest"]
