@@ -225,8 +225,9 @@ def master(runner):
                     "wine": ("x86_64-windows-gnu", "master-x86_64-windows.exe")}[runner]
     out = WORK / name
     libs = [] if runner == "wine" else ["-ldl"]
-    subprocess.run(zig_cc() + ["-target", target, "-O1", "-std=c11", "-Wall", "-Wextra", "-Werror", "-o", str(out),
-                               str(source)] + libs, check=True, capture_output=True, text=True)
+    r = subprocess.run(zig_cc() + ["-target", target, "-O1", "-std=c11", "-Wall", "-Wextra", "-Werror", "-o", str(out),
+                                   str(source)] + libs, capture_output=True, text=True)
+    assert r.returncode == 0, f"zig cc -target {target} {source.name}:\n{r.stderr}"
     return out
 
 

@@ -15,10 +15,12 @@
  *                                 FMU state: take one, serialize it (prints the size),
  *                                 deserialize the blob, set the deserialized state, a
  *                                 truncated blob (must be refused), reset, free the instance
+ *   clock                         print a monotonic clock in seconds (benches/platforms.py)
  *   # ...                         printed as is (a scenario's title)
  * Every call's status is printed ("status CALL CODE") and every logged message
  * ("log CODE CATEGORY: TEXT"), so the outputs of two platforms compare line by line.
  * Exit status 0 when the script ran to its end, 2 on a usage or loading problem. */
+#define _POSIX_C_SOURCE 200809L /* clock_gettime under -std=c11 */
 #include <stdarg.h>
 #include <stdbool.h>
 #include <stdint.h>
@@ -29,11 +31,23 @@
 #include <windows.h>
 static HMODULE lib;
 static void *symbol(const char *name) { return (void *)GetProcAddress(lib, name); }
+static double seconds(void) {
+    LARGE_INTEGER t, f;
+    QueryPerformanceCounter(&t);
+    QueryPerformanceFrequency(&f);
+    return (double)t.QuadPart / (double)f.QuadPart;
+}
 static int load(const char *path) { lib = LoadLibraryA(path); return lib != NULL; }
 static void unload(void) { FreeLibrary(lib); }
 #else
 #include <dlfcn.h>
+#include <time.h>
 static void *lib;
+static double seconds(void) {
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
 static void *symbol(const char *name) { return dlsym(lib, name); }
 static int load(const char *path) {
     lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
@@ -293,6 +307,8 @@ int main(int argc, char **argv) {
             char *t;
             while (n < 64 && (t = strtok(NULL, " "))) vr[n++] = (VR)strtoul(t, NULL, 10);
             if (!strcmp(cmd, "get")) get_reals(vr, n); else get_ints(vr, n);
+        } else if (!strcmp(cmd, "clock")) {
+            printf("clock %.9f\n", seconds());
         } else if (!strcmp(cmd, "string")) {
             get_string((VR)strtoul(strtok(NULL, " "), NULL, 10));
         } else {
