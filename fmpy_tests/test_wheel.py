@@ -79,7 +79,7 @@ def test_the_wheel_runs_a_study_and_run_impacts_outside_the_checkout(wheel, tmp_
 
 def test_a_missing_platform_names_the_ones_the_fmu_has(tmp_path):
     """An FMU without this machine's binary: fmpy's message, and the platforms it has."""
-    from point_mass_impact.fmu import Runner
+    from point_mass_impact.fmu import MissingPlatformError, Runner
 
     src = ROOT / "target" / "fmu" / "PointMassImpact.fmu"
     stripped = tmp_path / "PointMassImpact.fmu"
@@ -87,7 +87,13 @@ def test_a_missing_platform_names_the_ones_the_fmu_has(tmp_path):
         for item in zin.infolist():
             if not item.filename.startswith("binaries/linux64/"):
                 zout.writestr(item, zin.read(item.filename))
-    with pytest.raises(RuntimeError) as err:
+    with pytest.raises(MissingPlatformError) as err:
         Runner(stripped)
     text = str(err.value)
     assert "linux64" in text and "has binaries for: darwin64, win64" in text, text
+    # The command line says so in one line, no traceback, no result files.
+    out = subprocess.run([sys.executable, "-m", "point_mass_impact.studies", "figures", "--fmu", str(stripped),
+                          "--out", str(tmp_path / "out"), "--quiet"], capture_output=True, text=True, timeout=300)
+    assert out.returncode != 0 and "Traceback" not in out.stderr, out.stderr
+    assert "has binaries for: darwin64, win64" in out.stderr and len(out.stderr.strip().splitlines()) == 1, out.stderr
+    assert not any((tmp_path / "out").rglob("*.*"))

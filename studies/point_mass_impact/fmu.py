@@ -130,6 +130,10 @@ def _dispatch(env, instance, status, category, message):
 _LOGGER = fmi2CallbackLoggerTYPE(_dispatch)
 
 
+class MissingPlatformError(FileNotFoundError):
+    """The FMU has no binary for the running platform (the message names those it has)."""
+
+
 class Runner:
     """One FMU instance (fmpy `FMU2Slave`), reset between cases.
 
@@ -155,13 +159,14 @@ class Runner:
             self.slave = FMU2Slave(guid=self.info.guid, unzipDirectory=self._dir,
                                    modelIdentifier=self.info.model_identifier, instanceName=name)
         except Exception as exc:
-            # fmpy's own message (no binary for this platform, or it does not load), and
-            # the platforms the FMU does have.
             from fmpy import platform
             shutil.rmtree(self._dir, ignore_errors=True)
             _MESSAGES.pop(name, None)
-            raise RuntimeError(f"{exc} (this machine is {platform}; {self.path.name} has binaries for: "
-                               f"{', '.join(fmu_platforms(self.path)) or 'none'})") from exc
+            if platform in fmu_platforms(self.path):
+                raise
+            # No binary for this platform: fmpy's own message, and the platforms the FMU has.
+            raise MissingPlatformError(f"{exc} (this machine is {platform}; {self.path.name} has binaries for: "
+                                       f"{', '.join(fmu_platforms(self.path)) or 'none'})") from exc
         self.slave.instantiate(callbacks=self._callbacks, loggingOn=False)
         self.c = self.slave.component
         vr = {n: v.vr for n, v in self.info.variables.items()}
@@ -249,5 +254,6 @@ def file_digest(path: pathlib.Path) -> str:
     return hashlib.sha256(pathlib.Path(path).read_bytes()).hexdigest()
 
 
-__all__ = ["Runner", "ModelInfo", "FMICallException", "default_fmu", "resolve_fmu", "fmu_platforms", "PACKAGED_FMUS", "RESULT_COLUMNS", "INCIDENCE_INPUTS",
+__all__ = ["Runner", "ModelInfo", "FMICallException", "default_fmu", "resolve_fmu", "fmu_platforms", "PACKAGED_FMUS",
+           "MissingPlatformError", "RESULT_COLUMNS", "INCIDENCE_INPUTS",
            "file_digest"]
