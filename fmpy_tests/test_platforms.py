@@ -386,3 +386,27 @@ def test_each_platform_gives_the_x86_64_linux_outputs(version, folder):
     (WORK / f"fmi{version}-{folder}.compare").write_text(
         f"{len(nums)} values, {differing} differ from x86_64 Linux, worst relative {worst:.3g}\n")
     print(f"FMI {version}.0 {folder}: {len(nums)} values, {differing} differ, worst relative {worst:.3g}")
+
+
+# -- a toolchain piece that cannot be had ---------------------------------------------------
+
+def test_a_toolchain_piece_that_cannot_be_installed_is_named(tmp_path):
+    """.ci/toolchain (sourced by .ci/build-all and .ci/run) stops with a message naming the
+    piece and how to get it, here with a rustup and an apt-get that fail."""
+    fake = tmp_path / "bin"
+    fake.mkdir()
+    for tool in ("rustup", "apt-get"):
+        (fake / tool).write_text("#!/bin/sh\nexit 1\n")
+        (fake / tool).chmod(0o755)
+    env = dict(os.environ, PATH=f"{fake}:/usr/bin:/bin")
+    cases = {
+        "need_rust_target riscv64gc-unknown-linux-gnu": "the Rust standard library for riscv64gc-unknown-linux-gnu "
+        "could not be installed; run `rustup target add riscv64gc-unknown-linux-gnu`",
+        "need_apt no-such-tool-here wine64 'running the Windows DLLs'": "running the Windows DLLs needs "
+        "`no-such-tool-here` from Debian's wine64, which could not be installed; install it (as root: apt-get install wine64)",
+    }
+    for call, message in cases.items():
+        r = subprocess.run(["bash", "-c", f"set -euo pipefail; ROOT={ROOT}; VENV={ROOT}/.venv; "
+                            f"source {ROOT}/.ci/toolchain; {call}; echo went on"], capture_output=True, text=True, env=env)
+        assert r.returncode == 1 and "went on" not in r.stdout, (call, r.stdout, r.stderr)
+        assert message in r.stderr and "The host-only build (bash .ci/setup.sh) does not need it." in r.stderr, r.stderr
