@@ -306,6 +306,10 @@ def script(version):
               "save", "step 0.01 50", "## straight"] + reads + ["serialize", "deserialize", "truncated", "restore",
               "step 0.01 50", "## restored"] + reads + ["reset", "restore", "step 0.01 50", "## reset_restored"] \
         + reads + ["## end", "free"]
+    if version == 3:
+        # FMI 3.0 early return: every touch-down and take-off on the slope met at its instant.
+        lines += ["# early return at every event on the slope (FMI 3.0 event mode)", "new_events events"] \
+            + [setting(n, x) for n, x in slope.items()] + ["init", "events 0.1 30"] + reads + ["free"]
     return "\n".join(lines) + "\n", v.token
 
 
@@ -331,12 +335,13 @@ def test_the_native_outputs_are_what_the_scenarios_should_give():
     refused value was refused with its message, the state round trip reproduced the run."""
     for version in (2, 3):
         out = outputs(version, "linux64" if version == 2 else "x86_64-linux")
-        assert out.count("instantiated yes") == 1
+        assert out.count("instantiated yes") == (1 if version == 2 else 2)
         sections = dict(re.findall(r"^# (.*)\n((?:(?!# ).*\n)*)", out, re.M))
-        assert len(sections) == 12, list(sections)
+        assert len(sections) == (12 if version == 2 else 13), list(sections)
         for title, body in sections.items():
             if not title.startswith("refused"):
-                assert "status exit 0" in body and "status step 0 after" in body, (version, title, body[:500])
+                assert "status exit 0" in body and re.search(r"status (step|events) 0 after", body), (version, title,
+                                                                                                  body[:500])
         refused = sections["refused: R_en = 1.5"]
         assert refused.count("status real 3\n") == 2 and "not allowed" not in refused, refused
         # ... and lost nothing: the run after the resets is the Fig. 6 impact's.
@@ -353,6 +358,13 @@ def test_the_native_outputs_are_what_the_scenarios_should_give():
         impacts = int(re.findall(r"^int \d+ (\d+)$", sections["bounces and settling on a 0.3 rad slope with gravity"],
                                  re.M)[-2])
         assert impacts > 3
+        if version == 3:
+            early = sections["early return at every event on the slope (FMI 3.0 event mode)"]
+            times = [float(t) for t in re.findall(r"^real 0 (\S+)$", early, re.M)]
+            # Each touch-down and take-off ends a step early (more than one per impact).
+            assert len(times) > 2 * impacts and times == sorted(times), early[:2000]
+            assert re.search(rf"status events 0 after 30 steps, {len(times)} events", early), early[-500:]
+            assert "status event 0" in early and "status stepmode 0" in early and "status update 0" in early
 
 
 def numbers_and_text(out):

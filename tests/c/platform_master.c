@@ -6,10 +6,13 @@
  * script read from stdin, one command a line (fmpy_tests/test_platforms.py writes them
  * from the model description, so value references are never typed here):
  *   new NAME                      instantiate (co-simulation; warnings and errors logged)
+ *   new_events NAME               FMI 3.0: instantiate with event mode and early return
  *   real VR VALUE | enum VR VALUE | bool VR 0|1   set one value (fmi2SetReal/Integer/Boolean,
  *                                 fmi3SetFloat64/Int64/Boolean)
  *   init                          setup, enter and exit initialization mode, start time 0
  *   step H N                      N steps of H from the instance's time
+ *   events H N                    FMI 3.0, event mode: N steps of H, each returning early at
+ *                                 every event (printed as "real 0 TIME"), event mode handled
  *   get VR...  | int VR... | string VR    print values (Real/Float64 with %.17g)
  *   save | serialize | deserialize | restore | truncated | reset | free
  *                                 FMU state: take one, serialize it (prints the size),
@@ -98,17 +101,19 @@ static char *blob;
 static size_t blob_size;
 static double now;
 static Callbacks2 callbacks2;
+static bool event_mode; /* FMI 3.0 instance made with eventModeUsed and earlyReturnAllowed */
 
 static void status(const char *call, int s) { printf("status %s %d\n", call, s); }
 
-static void instantiate(const char *name) {
+static void instantiate(const char *name, bool events) {
+    event_mode = events;
     if (version == 2) {
         void *(*f)(const char *, int, const char *, const char *, const Callbacks2 *, int, int) = fn("fmi2Instantiate");
         instance = f(name, 1, guid, "file:///tmp", &callbacks2, 0, 0);
     } else {
         void *(*f)(const char *, const char *, const char *, bool, bool, bool, bool, const VR *, size_t, void *,
                    void (*)(void *, int, const char *, const char *), void *) = fn("fmi3InstantiateCoSimulation");
-        instance = f(name, guid, "/tmp", false, false, false, false, NULL, 0, NULL, logger3, NULL);
+        instance = f(name, guid, "/tmp", false, false, events, events, NULL, 0, NULL, logger3, NULL);
     }
     printf("instantiated %s\n", instance ? "yes" : "no");
     now = 0.0;
@@ -150,6 +155,46 @@ static void set_one(const char *kind, VR vr, const char *text) {
     status(kind, s);
 }
 
+/* FMI 3.0 event mode: update the discrete states until settled, then back to step mode. */
+static void leave_event_mode(void) {
+    int (*update)(void *, bool *, bool *, bool *, bool *, bool *, double *) = fn("fmi3UpdateDiscreteStates");
+    int (*step_mode)(void *) = fn("fmi3EnterStepMode");
+    bool again = true, terminate, nominals, values, next_defined;
+    double next;
+    int s = 0, rounds = 0;
+    while (again && s == 0 && rounds++ < 10) s = update(instance, &again, &terminate, &nominals, &values, &next_defined, &next);
+    status("update", s);
+    status("stepmode", step_mode(instance));
+}
+
+/* FMI 3.0 with early return: N steps of H on a fixed grid, each cut at its events. */
+static void event_steps(double h, long n) {
+    int (*f)(void *, double, double, bool, bool *, bool *, bool *, double *) = fn("fmi3DoStep");
+    int (*event)(void *) = fn("fmi3EnterEventMode");
+    double start = now;
+    int s = 0;
+    long k, events = 0;
+    for (k = 1; k <= n && s == 0; k++) {
+        double grid = start + (double)k * h;
+        while (now < grid && s == 0) {
+            bool needed, terminate, early;
+            double last;
+            s = f(instance, now, grid - now, true, &needed, &terminate, &early, &last);
+            if (s != 0) break;
+            if (early && last < grid) {
+                printf("real 0 %.17g\n", last);
+                now = last;
+                events++;
+                status("event", event(instance));
+                leave_event_mode();
+            } else {
+                now = grid;
+            }
+        }
+    }
+    printf("status events %d after %ld steps, %ld events\n", s, k - 1, events);
+}
+
 static void initialize(void) {
     if (version == 2) {
         int (*setup)(void *, int, double, double, int, double) = fn("fmi2SetupExperiment");
@@ -163,6 +208,7 @@ static void initialize(void) {
     int (*exit_init)(void *) = fn(version == 2 ? "fmi2ExitInitializationMode" : "fmi3ExitInitializationMode");
     status("exit", exit_init(instance));
     now = 0.0;
+    if (event_mode) leave_event_mode();
 }
 
 static void steps(double h, long n) {
@@ -290,8 +336,8 @@ int main(int argc, char **argv) {
         if (line[0] == '#') { printf("%s\n", line); continue; }
         char *cmd = strtok(line, " ");
         if (!cmd) continue;
-        if (!strcmp(cmd, "new")) {
-            instantiate(strtok(NULL, " "));
+        if (!strcmp(cmd, "new") || (version == 3 && !strcmp(cmd, "new_events"))) {
+            instantiate(strtok(NULL, " "), !strcmp(cmd, "new_events"));
             if (!instance) return 1;
         } else if (!strcmp(cmd, "real") || !strcmp(cmd, "enum") || !strcmp(cmd, "bool")) {
             char *vr = strtok(NULL, " "), *value = strtok(NULL, " ");
@@ -301,6 +347,9 @@ int main(int argc, char **argv) {
         } else if (!strcmp(cmd, "step")) {
             char *h = strtok(NULL, " "), *n = strtok(NULL, " ");
             steps(strtod(h, NULL), strtol(n, NULL, 10));
+        } else if (version == 3 && !strcmp(cmd, "events")) {
+            char *h = strtok(NULL, " "), *n = strtok(NULL, " ");
+            event_steps(strtod(h, NULL), strtol(n, NULL, 10));
         } else if (!strcmp(cmd, "get") || !strcmp(cmd, "int")) {
             VR vr[64];
             size_t n = 0;
