@@ -201,9 +201,9 @@ def check_macho_headers(folder, arch, headers):
 
 
 def test_the_universal_darwin64_dylib_is_both_darwin_builds():
-    """FMI 2.0's darwin64 file holds, architecture by architecture, the same code as the
-    FMI 3.0 FMU's two darwin files would for FMI 2.0: checked by its slices' load commands
-    and exports above; here, that it is a universal (fat) Mach-O of x86_64 and arm64."""
+    """FMI 2.0's darwin64 file is one universal (fat) Mach-O of an x86_64 and an arm64
+    slice, so that it loads on Intel and Apple-silicon Macs (each slice's exports and load
+    commands are checked above)."""
     lib = library(2, "darwin64", "PointMassImpact.dylib")
     info = run([llvm("llvm-lipo"), "-info", str(lib)])
     assert "Architectures in the fat file" in info and "x86_64" in info and "arm64" in info, info
