@@ -198,6 +198,9 @@ def check_macho_headers(folder, arch, headers):
     assert minimum is not None, (folder, arch, headers)
     floor = (10, 12) if arch == "x86_64" else (11, 0)
     assert tuple(int(x) for x in minimum.split(".")[:2]) <= floor, (folder, arch, minimum)
+    if arch == "arm64":
+        # Apple silicon loads no unsigned arm64 code: the linker's ad-hoc signature is there.
+        assert any("cmd LC_CODE_SIGNATURE" in c for c in commands), (folder, arch)
 
 
 def test_the_universal_darwin64_dylib_is_both_darwin_builds():
