@@ -379,7 +379,7 @@ def run_impacts(cases, fmu=None, workers=None, scheduler=None, progress=None, ou
         FMU parameters, inputs and start values per row in SI units and rad (enumerations
         by name or code), a rad variable in deg as NAME_deg (phi_deg, theta_deg), and
         optionally `v_i` (m/s) with `alpha_1_deg`, and `duration` (s).
-    fmu : path of PointMassImpact.fmu (default: `$PMI_FMU`, else the repository's build).
+    fmu : path of PointMassImpact.fmu (default: `$PMI_FMU`, else the one inside the package).
     workers : worker processes (default: the machine's cores; 1: in this process).
     scheduler : None (processes), "local" (a local dask.distributed cluster of `workers`
         processes), a scheduler address ("tcp://host:8786"), or a dask Client.
