@@ -63,7 +63,7 @@ def test_the_wheel_runs_a_study_and_run_impacts_outside_the_checkout(wheel, tmp_
         "print(default_fmu().resolve())\n"
         "r = p.run_impacts(pd.DataFrame({'tangential_damping': ['given', 'target_R_et'], 'R_et_target': 0.05,"
         " 'v_i': 10.0, 'alpha_1_deg': 30.0}), workers=2, progress=False)\n"
-        "print(repr(float(r['R_et'][0])), repr(float(r['R_et'][1])))\n"
+        "print(repr(float(r['R_et_last'][0])), repr(float(r['R_et_last'][1])))\n"
     )
     out = subprocess.run([str(venv / "bin" / "python"), "-c", code], cwd=elsewhere, env=env, capture_output=True,
                          text=True, timeout=600)
