@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="PointMassImpact" guid="{26dd46a4-5008-d44d-3d2b-3aca8e16446c}" description="Impact of a point mass on a rough plane: normal and tangential spring-dashpots with a friction cap (Nishimura, tangential damping for point-mass rockfall analysis)" author="PointMassImpact developers" version="0.1.0" generationTool="PointMassImpact 0.1.0 (Rust)" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="PointMassImpact" guid="{68e22f79-9fba-e22e-93b0-b395396dc42f}" description="Impact of a point mass on a rough plane: normal and tangential spring-dashpots with a friction cap (Nishimura, tangential damping for point-mass rockfall analysis)" author="PointMassImpact developers" version="0.1.0" generationTool="PointMassImpact 0.1.0 (Rust)" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="PointMassImpact" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -79,7 +79,7 @@
     <SimpleType name="TargetStatus">
       <Enumeration>
         <Item name="not_applicable" value="1" description="rules given and equal_to_normal; a per-impact rule before its first touch-down"/>
-        <Item name="reached" value="2" description="a zeta_t gives the target"/>
+        <Item name="reached" value="2" description="the target model's solve reached the target (under stick, eq. (19)'s: an impact that slides takes off otherwise)"/>
         <Item name="nearest_below" value="3" description="target below the reachable range: its minimum taken (target_unreachable = nearest)"/>
         <Item name="nearest_above" value="4" description="target above the reachable range: its maximum taken (target_unreachable = nearest)"/>
         <Item name="no_takeoff" value="5" description="target_model = with_cap: the contact does not end within 8 t_c (a mass coming to rest); the stick model's zeta_t kept"/>

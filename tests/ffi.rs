@@ -1191,3 +1191,33 @@ fn quick_paths_give_what_the_full_paths_give() {
     assert_eq!(out, [7.0; 3]);
     assert!(last_message("quick paths, a fresh instance").contains("99"));
 }
+
+/// A message longer than the old 320-byte logger buffer (the refusal of R_en under
+/// separation = force, with its two ways out) reaches the master whole.
+#[test]
+fn long_messages_reach_the_master_whole() {
+    use point_mass_impact::model::{ContactModel, NormalDamping, Parameters, Separation};
+    let params = Parameters {
+        normal_restitution: 0.123456789012345,
+        separation: Separation::Force,
+        normal_damping: NormalDamping::Restitution,
+        ..Parameters::default()
+    };
+    let expected = ContactModel::new(params, [0.0, 0.0], [5.0, -8.66])
+        .err()
+        .expect("refused")
+        .to_string();
+    let expected = format!("fmi2ExitInitializationMode: {expected}");
+    assert!(expected.len() > 320, "{} bytes: {expected}", expected.len());
+    let f = Fmu::new("long-message");
+    let (r_en, separation) = (4u32, 11u32);
+    assert_eq!(f.set(r_en, 0.123456789012345), OK);
+    assert_eq!(unsafe { fmi2SetInteger(f.c, &separation, 1, &2) }, OK);
+    unsafe {
+        fmi2SetupExperiment(f.c, 0, 0.0, 0.0, 0, 0.0);
+        fmi2EnterInitializationMode(f.c);
+        assert_eq!(fmi2ExitInitializationMode(f.c), ERROR);
+    }
+    let message = last_message("long-message");
+    assert_eq!(message, expected);
+}

@@ -464,7 +464,7 @@ fn target_status_codes_and_refusals_through_the_c_abi() {
         text.contains("fmi2DoStep: rigid_body_per_impact")
             && text.contains("alpha_1 = 30.0000 deg")
             && text.contains("target R_et = 0.000000")
-            && text.contains("out of reach: with the friction cap the impact gives R_et in [")
+            && text.contains("out of reach: with the friction cap the impacts simulated for zeta_t in [0, 0.99] give R_et in [")
             && text.contains("target_unreachable = nearest")
             && text.contains("the state is kept at t = 0"),
         "{text}"

@@ -179,9 +179,14 @@ impl Snapshot {
     }
 }
 
+/// The longest message passed to the logger, its NUL included: room for the longest the
+/// FMU writes (a refused target with its range and suggestion, about 400 bytes); a longer
+/// one ends in "..." rather than mid-word without a sign.
+const MESSAGE_CAPACITY: usize = 1024;
+
 /// A fixed-capacity message buffer, so event logging allocates nothing.
 struct MessageBuffer {
-    bytes: [u8; 320],
+    bytes: [u8; MESSAGE_CAPACITY],
     len: usize,
 }
 
@@ -209,12 +214,15 @@ fn send(
     message: &[u8],
 ) {
     let mut buf = MessageBuffer {
-        bytes: [0; 320],
+        bytes: [0; MESSAGE_CAPACITY],
         len: 0,
     };
     // Interior NULs would cut the message short; show them as '?'.
     for &b in message {
         let _ = buf.write(&[if b == 0 { b'?' } else { b }]);
+    }
+    if message.len() >= MESSAGE_CAPACITY {
+        buf.bytes[MESSAGE_CAPACITY - 4..MESSAGE_CAPACITY - 1].copy_from_slice(b"...");
     }
     buf.bytes[buf.len] = 0;
     match logger {
@@ -394,7 +402,7 @@ impl Instance {
             return;
         }
         let mut buf = MessageBuffer {
-            bytes: [0; 320],
+            bytes: [0; MESSAGE_CAPACITY],
             len: 0,
         };
         let _ = buf.write_fmt(args);
@@ -1099,7 +1107,7 @@ impl Instance {
         let result = self.data.model.advance_general(h, force, stop, &mut |e| {
             if log_events {
                 let mut buf = MessageBuffer {
-                    bytes: [0; 320],
+                    bytes: [0; MESSAGE_CAPACITY],
                     len: 0,
                 };
                 event_message(e, &mut buf);

@@ -244,7 +244,10 @@ const TARGET_STATUS_ITEMS: &[(&str, &str)] = &[
         "not_applicable",
         "rules given and equal_to_normal; a per-impact rule before its first touch-down",
     ),
-    ("reached", "a zeta_t gives the target"),
+    (
+        "reached",
+        "the target model's solve reached the target (under stick, eq. (19)'s: an impact that slides takes off otherwise)",
+    ),
     (
         "nearest_below",
         "target below the reachable range: its minimum taken (target_unreachable = nearest)",

@@ -126,14 +126,16 @@ pub struct TargetRefusal {
 
 impl fmt::Display for TargetRefusal {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        // Short: a logger line holds about 300 characters.
         let (rule, target) = match self.rule {
             TangentialDamping::RigidBodyPerImpact => ("rigid_body_per_impact", "eq. (7), >= 0"),
             _ => ("target_R_et", "R_et_target"),
         };
         let model = match self.model {
             TargetModel::Stick => "eq. (19) gives",
-            TargetModel::WithCap => "with the friction cap the impact gives",
+            // The search's samples, not polished extremes: a refusal needs no more.
+            TargetModel::WithCap => {
+                "with the friction cap the impacts simulated for zeta_t in [0, 0.99] give"
+            }
         };
         write!(
             f,
