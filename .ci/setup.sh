@@ -21,6 +21,11 @@ cargo build --release --locked --quiet
 FMI3_DIR=target/fmi3
 cargo build --release --locked --quiet --lib --features fmi3 --target-dir "$FMI3_DIR"
 GLIBC_TARGET=x86_64-unknown-linux-gnu.2.17
+if [ "$(uname -m)" != x86_64 ]; then
+    echo "error: the host-only build packages x86_64 Linux binaries and needs an x86_64 Linux host" \
+        "(this is $(uname -m)); bash .ci/build-all cross-builds every platform" >&2
+    exit 2
+fi
 if [ -x "$VENV/bin/cargo-zigbuild" ] \
     && PATH="$VENV/bin:$PATH" cargo zigbuild --release --locked --quiet --lib --target "$GLIBC_TARGET" \
     && PATH="$VENV/bin:$PATH" cargo zigbuild --release --locked --quiet --lib --features fmi3 --target-dir "$FMI3_DIR" --target "$GLIBC_TARGET"; then
@@ -34,3 +39,5 @@ fi
 # The study package finds the FMUs inside itself, as when installed from the wheel.
 mkdir -p studies/point_mass_impact/fmus
 cp target/fmu/PointMassImpact.fmu target/fmu/PointMassImpact-fmi3.fmu studies/point_mass_impact/fmus/
+echo "== host-only FMUs: x86_64 Linux binaries only (bash .ci/build-all packages every platform;" \
+    "it replaces these, and this script replaces its)"

@@ -50,12 +50,35 @@ def default_fmu() -> pathlib.Path:
 
 
 def resolve_fmu(fmu) -> pathlib.Path:
-    path = pathlib.Path(fmu) if fmu is not None else default_fmu()
+    """The FMU's absolute path (fmpy may leave the working folder elsewhere after a failed
+    load, so a relative one would not be found again); a missing or FMI 3.0 file refused."""
+    given = fmu is not None or "PMI_FMU" in os.environ
+    path = (pathlib.Path(fmu) if fmu is not None else default_fmu()).absolute()
     if not path.is_file():
+        if given:
+            raise FileNotFoundError(f"{path} is missing")
         raise FileNotFoundError(
             f"{path} is missing: in a checkout, `bash .ci/setup.sh` builds the FMUs and copies them into the package "
             "(or pass fmu=... / --fmu PATH / set PMI_FMU, e.g. target/fmu/PointMassImpact.fmu)")
+    version = _fmi_version(path)
+    if version != "2.0":
+        raise FileNotFoundError(
+            f"{path.name} is an FMI {version} FMU: the studies drive the FMI 2.0 one (PointMassImpact.fmu)")
     return path
+
+
+def _fmi_version(path: pathlib.Path) -> str:
+    """The fmiVersion attribute of the FMU's model description ("unknown" if unreadable)."""
+    import re
+    import zipfile
+
+    try:
+        with zipfile.ZipFile(path) as z:
+            head = z.read("modelDescription.xml")[:4096].decode("utf-8", errors="replace")
+    except (OSError, KeyError, zipfile.BadZipFile):
+        return "unknown"
+    m = re.search(r'fmiVersion\s*=\s*"([^"]*)"', head)
+    return m.group(1) if m else "unknown"
 
 
 def fmu_platforms(fmu) -> list[str]:
@@ -285,18 +308,27 @@ class Runner:
         self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
         addLoggerProxy(byref(self._callbacks))
+        cwd = os.getcwd()
         try:
             self.slave = FMU2Slave(guid=self.info.guid, unzipDirectory=self._dir,
                                    modelIdentifier=self.info.model_identifier, instanceName=name)
         except Exception as exc:
+            import platform as host
             from fmpy import platform
+            os.chdir(cwd)  # fmpy leaves the working folder in the extracted FMU when a load fails
             shutil.rmtree(self._dir, ignore_errors=True)
             _MESSAGES.pop(name, None)
-            if platform in fmu_platforms(self.path):
+            has = fmu_platforms(self.path)
+            if host.system() == "Linux" and host.machine() in ("aarch64", "arm64"):
+                # FMI 2.0 has no aarch64 Linux platform: fmpy looks in linux64, which holds x86-64.
+                raise MissingPlatformError(
+                    f"{exc} (this machine is aarch64 Linux, which FMI 2.0 has no binary folder for; {self.path.name}'s "
+                    f"linux64 binary is x86-64; its binaries: {', '.join(has) or 'none'})") from exc
+            if platform in has:
                 raise
             # No binary for this platform: fmpy's own message, and the platforms the FMU has.
             raise MissingPlatformError(f"{exc} (this machine is {platform}; {self.path.name} has binaries for: "
-                                       f"{', '.join(fmu_platforms(self.path)) or 'none'})") from exc
+                                       f"{', '.join(has) or 'none'})") from exc
         self.slave.instantiate(callbacks=self._callbacks, loggingOn=False)
         self.c = self.slave.component
         self.fn = _Functions(self.slave.dll)
