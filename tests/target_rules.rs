@@ -435,7 +435,8 @@ fn target_status_codes_and_refusals_through_the_c_abi() {
     assert!(r < 0.0);
     let (s, _, status) = fmu_case(&f, case, 3, 0.15, -0.999, 2, 1);
     assert_eq!((s, status), (OK, 3));
-    // Refused at initialization, the range and the suggested ratio named.
+    // Refused at initialization, the range named; the suggested ratio only where the
+    // master asked for diagnostics (its search costs more than the case).
     let (s, _, _) = fmu_case(&f, case, 3, 0.15, 0.0, 1, 1);
     assert_eq!(s, ERROR);
     let text = last_message("status");
@@ -443,8 +444,22 @@ fn target_status_codes_and_refusals_through_the_c_abi() {
         text.contains("fmi2ExitInitializationMode")
             && text.contains("R_et = 0")
             && text.contains(&format!("[{:.6}, {:.6}]", range.min, range.max))
-            && text.contains("reachable at k_t/k_n"),
+            && !text.contains("reachable at k_t/k_n"),
         "{text}"
+    );
+    let events = CString::new("logEvents").unwrap();
+    let categories = [events.as_ptr()];
+    assert_eq!(
+        unsafe { fmi2SetDebugLogging(f.c, 1, 1, categories.as_ptr()) },
+        OK
+    );
+    let (s, _, _) = fmu_case(&f, case, 3, 0.15, 0.0, 1, 1);
+    assert_eq!(s, ERROR);
+    let text = last_message("status");
+    assert!(text.contains("reachable at k_t/k_n"), "{text}");
+    assert_eq!(
+        unsafe { fmi2SetDebugLogging(f.c, 0, 1, categories.as_ptr()) },
+        OK
     );
     // Rule 4, stick, no sliding: target 0 is out of eq. (19)'s reach. Under the stick
     // model rule 4 takes the nearest whatever target_unreachable says (eq. (19) is no

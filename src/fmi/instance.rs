@@ -599,9 +599,11 @@ impl Instance {
     }
 
     fn refresh(&mut self, function: &'static str) -> Result<(), FmiError> {
-        // The suggested k_t/k_n of a refused target costs tens of microseconds: searched
-        // only when the message goes to the logger.
-        let shown = self.log.errors;
+        // The suggested k_t/k_n of a refused target costs tens of microseconds, more than
+        // the whole case: searched only when the master asked for diagnostics (loggingOn,
+        // or the logEvents or logAll category), so a batch's refusals cost what its
+        // accepted cases do while their messages still give the reason and the range.
+        let shown = self.log.errors && (self.log.events || self.log.all);
         self.data.refresh_with(shown).map_err(|e| FmiError::Model {
             function,
             message: e.to_string(),
