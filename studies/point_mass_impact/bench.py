@@ -10,6 +10,7 @@ ratios to the baseline.
 """
 
 import argparse
+import math
 import os
 import platform
 import time
@@ -75,13 +76,38 @@ def variants(info):
     return out
 
 
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        # One line, exit 2: a bad option is refused before anything is measured.
+        self.exit(2, f"{self.prog}: {message} (--help lists the options)\n")
+
+
+def _whole_number_at_least_1(label):
+    def parse(text):
+        try:
+            value = float(text)
+        except ValueError:
+            value = math.nan
+        if not (math.isfinite(value) and value.is_integer() and value >= 1):
+            raise argparse.ArgumentTypeError(f"{label} {text}: allowed whole numbers >= 1")
+        return int(value)
+    parse.__name__ = label
+    return parse
+
+
 def main(argv=None):
-    p = argparse.ArgumentParser(prog="python -m point_mass_impact.bench")
-    p.add_argument("--cases", type=int, default=20_000, help="impacts per measured row (default 20000)")
-    p.add_argument("--workers", type=int, default=os.cpu_count())
+    p = _Parser(prog="python -m point_mass_impact.bench", allow_abbrev=False)
+    p.add_argument("--cases", type=_whole_number_at_least_1("--cases"), default=20_000,
+                   help="impacts per measured row, >= 1 (default 20000)")
+    p.add_argument("--workers", type=_whole_number_at_least_1("--workers"), default=os.cpu_count(),
+                   help="worker processes of the parallel rows, >= 1 (default: the machine's cores)")
     p.add_argument("--fmu")
     p.add_argument("--no-parallel", action="store_true", help="only the serial rows")
     args = p.parse_args(argv)
+    try:
+        resolve_fmu(args.fmu)
+    except FileNotFoundError as exc:
+        p.error(f"--fmu: {exc}")
     info = ModelInfo(resolve_fmu(args.fmu))
     n = args.cases
     base_seconds, _ = timed(lambda: plain_loop(cases(n, sliding=False), args.fmu))
