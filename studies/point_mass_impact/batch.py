@@ -29,6 +29,7 @@ import sys
 import tempfile
 import threading
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from ctypes import byref, c_double, c_int, c_size_t, c_void_p
 from dataclasses import dataclass, field
 
@@ -360,7 +361,8 @@ def _assemble(cases, n, pieces: list[dict], info: ModelInfo, outputs=(), inputs=
         results["target_status"] = pd.Categorical.from_codes(codes, categories=names[1:])
     else:
         results["target_status"] = pd.Categorical.from_codes(np.full(n, -1), categories=["not_applicable"])
-    results["error"] = error
+    # An object column whatever pandas would infer: a good row's error is None, never NaN.
+    results["error"] = pd.Series(error, index=out.index, dtype=object)
     for name in RESULT_COLUMNS:
         out[name] = results[name]
     extra = np.concatenate([p["extra"] for p in pieces]) if pieces else np.zeros((0, len(outputs)))
@@ -401,7 +403,7 @@ def run_impacts(cases, fmu=None, workers=None, scheduler=None, progress=None, ou
     not impact (its numbers are NaN); `error.notna()` counts the bad rows. A column with
     no usable value raises ValueError before anything runs.
     """
-    if workers is not None and (not isinstance(workers, (int, np.integer)) or workers < 1):
+    if workers is not None and (isinstance(workers, (bool, np.bool_)) or not isinstance(workers, (int, np.integer)) or workers < 1):
         raise ValueError(f"workers = {workers!r}: give a whole number >= 1")
     table = as_table(cases)
     path = resolve_fmu(fmu)
@@ -467,7 +469,18 @@ def _close_pools():
     _POOLS.clear()
 
 
+#: Why worker processes die at start-up when the calling script has no main guard.
+MAIN_GUARD = ("run_impacts with worker processes (a batch of {n} cases or more, workers > 1) was called while the script's "
+              "module is imported by a starting worker: put the code that calls it under `if __name__ == \"__main__\":` "
+              "(worker processes are spawned, and each imports the main script), or pass workers=1")
+
+
 def _processes(path, plan, outputs, workers, show, parts):
+    if getattr(multiprocessing.current_process(), "_inheriting", False):
+        # In a spawned worker importing an unguarded main script: one line, then the
+        # worker ends (the caller then raises the same explanation, not BrokenProcessPool).
+        print(f"point_mass_impact: {MAIN_GUARD.format(n=MIN_PARALLEL_CASES)}", file=sys.stderr)
+        raise SystemExit(1)
     spans = _chunks(len(plan), workers * parts)
     pieces = [None] * len(spans)
     pool = _pool(workers)
@@ -478,6 +491,11 @@ def _processes(path, plan, outputs, workers, show, parts):
                 k = futures[future]
                 pieces[k] = future.result()
                 bar.update(spans[k][1] - spans[k][0])
+    except BrokenProcessPool:
+        _POOLS.pop(workers, None)
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise RuntimeError(f"the worker processes died: {MAIN_GUARD.format(n=MIN_PARALLEL_CASES)}; if the script is "
+                           "guarded, a worker crashed (run with workers=1 to see the case)") from None
     except BaseException:
         # A broken or interrupted pool is not reused.
         _POOLS.pop(workers, None)

@@ -30,13 +30,20 @@ def trajectory(values: dict, stop_time: float, dt: float, outputs=None, fmu=None
     `time` column and one column per output.
     """
     for label, value in (("stop_time", stop_time), ("dt", dt)):
-        if not (isinstance(value, (int, float, np.number)) and np.isfinite(value) and value > 0):
+        if isinstance(value, (bool, np.bool_)) or not (isinstance(value, (int, float, np.number)) and np.isfinite(value) and value > 0):
             raise ValueError(f"{label} = {value!r} is out of range: allowed (0, inf) s")
     own = runner is None
     runner = runner or Runner(fmu)
     try:
+        values = dict(values)
+        # One case: a list or array would be read as rows, of which only the first would run.
+        several = [name for name, value in values.items() if np.ndim(value) != 0]
+        if several:
+            raise TrajectoryError(f"{', '.join(several)}: trajectory simulates one case, so each value must be a single "
+                                  f"number or item, not a list or array ({several[0]} = {values[several[0]]!r}); "
+                                  "run_impacts takes columns")
         try:
-            plan = encode(dict(values), runner.info)
+            plan = encode(values, runner.info)
         except ValueError as exc:
             raise TrajectoryError(str(exc)) from None
         if plan.prep_error:

@@ -75,16 +75,20 @@ def check_real(var: Variable | None, values, n: int, refuse, column: str, scale:
 
     def allowed(x):
         x = np.asarray(x, dtype=float)
+        # An infinite value is never a value a case can run with, whatever the bounds.
+        finite = np.isfinite(x)
         if var is not None:
             lo_ok = x > var.min if var.min_open else x >= var.min
             hi_ok = x < var.max if var.max_open else x <= var.max
         else:
             lo_ok = x > low if low_open else x >= low
             hi_ok = x < high if high_open else x <= high
-        return lo_ok & hi_ok
+        return lo_ok & hi_ok & finite
 
     to_si = np.radians if deg else (lambda x: x)
     if np.ndim(values) == 0:
+        if isinstance(values, (bool, np.bool_)):
+            raise ValueError(f"column {column}: {values!r} is a boolean, not a number (allowed {where})")
         try:
             number = float(values)
         except (TypeError, ValueError):
@@ -96,12 +100,21 @@ def check_real(var: Variable | None, values, n: int, refuse, column: str, scale:
                              "of every row)")
         return float(to_si(number))
     raw = np.asarray(values)
-    if raw.dtype.kind in "fiub":
+    if isinstance(values, (list, tuple)) and raw.dtype.kind in "fiu":
+        # A list mixing booleans and numbers becomes a float array: look at its items first.
+        items = np.asarray(values, dtype=object)
+        if any(isinstance(v, (bool, np.bool_)) for v in values):
+            raw = items
+    if raw.dtype.kind == "b":
+        raise ValueError(f"column {column} holds booleans (True/False), not numbers: give values in {where}")
+    if raw.dtype.kind in "fiu":
         numbers = raw.astype(float)
         not_number = np.zeros(len(numbers), dtype=bool)
     else:
-        numbers = pd.to_numeric(pd.Series(raw, dtype=object), errors="coerce").to_numpy(dtype=float)
-        not_number = np.isnan(numbers) & ~pd.isna(raw)
+        # A boolean among numbers is not read as 0 or 1.
+        booleans = np.fromiter((isinstance(v, (bool, np.bool_)) for v in raw), dtype=bool, count=len(raw))
+        numbers = pd.to_numeric(pd.Series(np.where(booleans, None, raw), dtype=object), errors="coerce").to_numpy(dtype=float)
+        not_number = (np.isnan(numbers) & ~pd.isna(raw)) | booleans
     missing = np.isnan(numbers) & ~not_number
     if len(numbers) and (missing | not_number).all():
         raise ValueError(f"column {column} has no usable value (every row is missing or not a number): give values in {where}")
