@@ -215,14 +215,14 @@ def test_monte_carlo_is_seeded_and_counts_backward_rebounds(fmu, tmp_path):
         row = summary.loc[(rule, model)]
         assert row.simulated == len(ok)
         assert row.backward_share_of_simulated == pytest.approx((ok.R_et_last < -1e-9).mean())
-        assert row.clamped_below == (g.target_status == "nearest_below").sum()
-        assert row.clamped_above == (g.target_status == "nearest_above").sum()
+        assert row.target_below_range == (g.target_status == "nearest_below").sum()
+        assert row.target_above_range == (g.target_status == "nearest_above").sum()
     # nearest by default: the target rules clamp instead of refusing, and say so.
     targeted = summary.loc[["target_R_et", "rigid_body_per_impact"]]
-    assert (targeted.clamped_below + targeted.clamped_above).sum() > 300
+    assert (targeted.target_below_range + targeted.target_above_range).sum() > 300
     assert set(t[t.rule.isin(["given", "equal_to_normal"])].target_status) == {"not_applicable"}
     csv = pd.read_csv(tmp_path / "a" / "monte_carlo_summary.csv")
-    assert {"simulated", "refused", "clamped_below", "clamped_above", "refusal_reasons", "backward_share_of_simulated"} <= set(csv.columns)
+    assert {"simulated", "refused", "target_below_range", "target_above_range", "refusal_reasons", "backward_share_of_simulated"} <= set(csv.columns)
     # Refusing instead: the reasons are counted, in the summary and in monte_carlo_refusals.csv.
     r = run_study("monte-carlo", out=tmp_path / "r", fmu=fmu, quiet=True, cases=300, seed=5, workers=1, rules="target_R_et",
                   target_models="stick", target_unreachable="refuse")

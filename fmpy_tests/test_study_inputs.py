@@ -43,7 +43,7 @@ REFUSED = [
     (["rockfall", "--stop-time", "0"], ["--stop-time 0 s", "(0, 1000000] s"]),
     (["monte-carlo", "--cases", "0"], ["--cases 0", "[1, 100000000]"]),
     (["monte-carlo", "--cases", "-5"], ["--cases -5", "[1, 100000000]"]),
-    (["monte-carlo", "--cases", "abc"], ["--cases", "invalid int value: 'abc'"]),
+    (["monte-carlo", "--cases", "abc"], ["--cases 'abc' is not a number", "[1, 100000000]"]),
     (["monte-carlo", "--workers", "0"], ["--workers 0", ">= 1"]),
     (["monte-carlo", "--k-ratio-dist", "loguniform:0:1"], ["--k-ratio-dist loguniform:0:1", "0 < LO"]),
     (["monte-carlo", "--R-en-dist", "uniform:0:0.5"], ["--R-en-dist uniform:0:0.5", "LO = 0", "(0, 1]", "never clipped"]),
@@ -263,3 +263,211 @@ def test_refusals_without_messages_are_still_error_rows(fmu):
     # The runner's messages come back on for the next batch.
     again = run_impacts(cases, fmu=fmu, workers=1)
     assert again.error[1] == loud.error[1]
+
+
+# -- the review of the study package (issue 21, second round) ----------------------------
+
+
+def assert_one_line_exit_2(code, captured, *words):
+    assert code == 2, captured.err
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1, captured.err
+    for word in words:
+        assert word in lines[0], (word, lines[0])
+    assert "Traceback" not in captured.err
+
+
+@pytest.mark.parametrize("name", ["table1", "all"])
+def test_an_empty_out_is_refused_and_nothing_is_written(name, fmu, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code, captured = run_cli([name, "--out", "", "--fmu", fmu, "--quiet"], capsys)
+    assert_one_line_exit_2(code, captured, "--out ''", "empty")
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("name", ["table1", "all"])
+def test_the_filesystem_root_is_refused_as_out(name, fmu, capsys):
+    code, captured = run_cli([name, "--out", "/", "--fmu", fmu, "--quiet"], capsys)
+    assert_one_line_exit_2(code, captured, "--out /", "filesystem root")
+
+
+def test_all_builds_its_subfolders_with_pathlib():
+    from point_mass_impact.studies.__main__ import _out, parser
+
+    args = parser().parse_args(["all", "--out", "results/"])
+    assert _out(args, "table1") == __import__("pathlib").Path("results") / "table1"
+
+
+def test_an_unguarded_script_gets_one_clear_error_not_broken_process_pool(fmu, tmp_path):
+    script = tmp_path / "unguarded.py"
+    script.write_text(
+        "from point_mass_impact import batch, run_impacts\n"
+        "batch.MIN_PARALLEL_CASES = 8\n"
+        f"r = run_impacts({{'v_i': [10.0] * 600, 'alpha_1_deg': 30.0}}, fmu={fmu!r}, workers=2, progress=False)\n"
+        "print('ran', len(r))\n")
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, cwd=tmp_path, timeout=300)
+    assert done.returncode != 0
+    assert "BrokenProcessPool" not in done.stderr, done.stderr
+    assert 'if __name__ == "__main__":' in done.stderr.strip().splitlines()[-1], done.stderr
+    assert "ran" not in done.stdout
+
+
+def test_monte_carlo_says_which_side_of_the_target_a_clamped_r_et_lies(fmu, tmp_path, capsys):
+    # with_cap: the impact itself is solved, so R_et_last is the R_et the status speaks of (under
+    # stick it is eq. (19)'s, which a sliding impact does not follow).
+    r = run_study("monte-carlo", out=tmp_path / "m", fmu=fmu, cases=400, seed=3, workers=1, rules="target_R_et", target_models="with_cap",
+                  target=0.0)
+    said = capsys.readouterr().out
+    assert "with the target above the reachable range, R_et below it" in said, said
+    assert "above the target)" not in said
+    res = r["results"][("target_R_et", "with_cap")]
+    above = res[res.target_status == "nearest_above"]
+    below = res[res.target_status == "nearest_below"]
+    assert len(above) > 0
+    # nearest_above: the target (0) is above every reachable R_et, so R_et is below it: backward.
+    assert (above.R_et_last < 0).all() and (below.R_et_last > 0).all()
+    assert (above.R_et_last < -1e-9).sum() == len(above)
+    summary = r["summary"].iloc[0]
+    assert summary.target_above_range == len(above) and summary.target_below_range == len(below)
+
+
+#: The review's command lines that ran (exit 0) or tracebacked: each exits 2 with one line.
+REVIEW_REFUSED = [
+    (["monte-carlo", "--k-ratio-dist", "loguniform:1e-12:1e-6", "--cases", "200", "--rules", "given"],
+     ["--k-ratio-dist loguniform:1e-12:1e-6", "LO = 1e-12", "the FMU refuses"]),
+    (["monte-carlo", "--separation", "force", "--R-en-dist", "uniform:0.05:0.6"],
+     ["--R-en-dist uniform:0.05:0.6", "LO = 0.05", "the FMU refuses", "0.135335"]),
+    (["monte-carlo", "--separation", "force", "--R-en-dist", "0.1"], ["--R-en-dist 0.1", "the FMU refuses", "0.135335"]),
+    (["incidence", "--rules", "given", "--target", "0.5", "--target-models", "with_cap", "--target-unreachable", "nearest"],
+     ["--target, --target-models, --target-unreachable", "no effect with --rules given", "target_R_et and rigid_body_per_impact"]),
+    (["monte-carlo", "--rules", "given", "--target-models", "with_cap", "--target", "0.5"],
+     ["--target, --target-models", "no effect with --rules given"]),
+    (["rockfall", "--rules", "given,equal_to_normal", "--target", "0.2"], ["--target has no effect", "target_R_et"]),
+    (["monte-carlo", "--R-en-dist", ""], ["--R-en-dist ''", "empty", "uniform:LO:HI"]),
+    (["incidence", "--phi-deg", "nan"], ["--phi-deg 'nan' is not a number", "[0, 90] deg"]),
+    (["incidence", "--phi-deg", "thirty"], ["--phi-deg 'thirty' is not a number", "[0, 90] deg"]),
+    (["incidence", "--phi-deg", "inf"], ["--phi-deg inf deg is out of range", "[0, 90] deg"]),
+    (["monte-carlo", "--cases", "abc"], ["--cases 'abc' is not a number", "[1, 100000000]"]),
+    (["monte-carlo", "--cases", "2.5"], ["--cases 2.5 is not a whole number", "[1, 100000000]"]),
+    (["table1", "--resolution", "many"], ["--resolution 'many' is not a number", "[2, 2000]"]),
+    (["incidence", "--step-deg", "0"], ["--step-deg 0 deg is out of range", "(0, 89] deg"]),
+    (["incidence", "--cases", "5"], ["--cases does not apply to incidence", "--step-deg"]),
+]
+
+
+@pytest.mark.parametrize("argv,words", REVIEW_REFUSED, ids=[" ".join(a) for a, _ in REVIEW_REFUSED])
+def test_the_reviews_refusals_exit_2_with_one_line_and_write_nothing(argv, words, fmu, tmp_path, capsys):
+    out = tmp_path / "out"
+    code, captured = run_cli(argv + ["--out", str(out), "--fmu", fmu], capsys)
+    assert_one_line_exit_2(code, captured, *words)
+    assert captured.out == "" and not out.exists()
+
+
+def test_incidence_lists_exactly_the_options_it_accepts(fmu, tmp_path, capsys):
+    from point_mass_impact.studies import incidence
+
+    code, captured = run_cli(["incidence", "--seed", "1", "--out", str(tmp_path / "o"), "--fmu", fmu], capsys)
+    listed = captured.err.split("its options: ")[1].strip().split(", ")
+    accepted = {a.option_strings[0] for a in __import__("point_mass_impact.studies.__main__", fromlist=["parser"]).parser()._actions
+                if a.option_strings}
+    assert set(listed) <= accepted, set(listed) - accepted
+    assert len(listed) == len(incidence.OPTIONS)
+
+
+def test_a_refusal_during_the_run_leaves_no_folder(fmu, tmp_path, capsys):
+    out = tmp_path / "new" / "rockfall"
+    code, captured = run_cli(["rockfall", "--target-unreachable", "refuse", "--target-models", "with_cap", "--rules",
+                              "target_R_et,given", "--out", str(out), "--fmu", fmu], capsys)
+    assert code == 2 and "Traceback" not in captured.err
+    assert "writing into" not in captured.out
+    assert not (tmp_path / "new").exists()
+    # A folder that was there before the run stays.
+    out.mkdir(parents=True)
+    run_cli(["rockfall", "--target-unreachable", "refuse", "--target-models", "with_cap", "--rules", "target_R_et,given", "--out",
+             str(out), "--fmu", fmu, "--quiet"], capsys)
+    assert out.is_dir()
+
+
+def test_an_unreachable_scheduler_leaves_no_folder(fmu, tmp_path, capsys, monkeypatch):
+    import dask
+
+    out = tmp_path / "t"
+    with dask.config.set({"distributed.comm.timeouts.connect": "1s"}):
+        code, captured = run_cli(["table1", "--scheduler", "tcp://127.0.0.1:1", "--out", str(out), "--fmu", fmu, "--quiet"], capsys)
+    assert code == 2 and "Traceback" not in captured.err and len(captured.err.strip().splitlines()) == 1
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("argv,words", [(["--cases", "0"], ["--cases 0", ">= 1"]), (["--workers", "0"], ["--workers 0", ">= 1"]),
+                                        (["--cases", "ten"], ["--cases ten", ">= 1"])])
+def test_bench_refuses_bad_options_up_front(argv, words, fmu, capsys):
+    from point_mass_impact import bench
+
+    with pytest.raises(SystemExit) as exit_:
+        bench.main(argv + ["--fmu", fmu])
+    assert_one_line_exit_2(exit_.value.code, capsys.readouterr(), *words)
+    assert capsys.readouterr().out == ""
+
+
+def test_a_good_rows_error_is_none_in_a_mixed_batch(fmu):
+    for cases in (pd.DataFrame({"v_i": [10.0, -1.0], "alpha_1_deg": 30.0}), {"v_i": [10.0, -1.0], "alpha_1_deg": 30.0},
+                  pd.DataFrame({"v_i": [10.0, 5.0], "alpha_1_deg": 30.0})):
+        r = run_impacts(cases, fmu=fmu, workers=1, progress=False)
+        assert r.error.dtype == object
+        assert r.error[0] is None
+        assert r.error.notna().sum() == (np.asarray(cases["v_i"]) < 0).sum()
+
+
+def test_trajectory_refuses_several_values(fmu):
+    from point_mass_impact.trajectory import TrajectoryError
+
+    with pytest.raises(TrajectoryError, match=r"R_en: trajectory simulates one case.*\[0.3, 0.5\]"):
+        trajectory({"R_en": [0.3, 0.5]}, 0.01, 0.001, fmu=fmu)
+    with pytest.raises(TrajectoryError, match="not a list or array"):
+        trajectory({"v_i": np.array([10.0]), "alpha_1_deg": 30.0}, 0.01, 0.001, fmu=fmu)
+
+
+def test_booleans_are_not_numbers(fmu):
+    from point_mass_impact.trajectory import TrajectoryError
+
+    with pytest.raises(ValueError, match="workers = True"):
+        run_impacts({"v_i": 10.0, "alpha_1_deg": 30.0}, fmu=fmu, workers=True)
+    with pytest.raises(ValueError, match=r"column R_en: True is a boolean, not a number \(allowed \(0, 1\]\)"):
+        run_impacts({"R_en": True, "v_i": 10.0, "alpha_1_deg": 30.0}, fmu=fmu, workers=1)
+    with pytest.raises(ValueError, match="column R_en holds booleans"):
+        run_impacts({"R_en": [True, False], "v_i": 10.0, "alpha_1_deg": 30.0}, fmu=fmu, workers=1)
+    r = run_impacts({"R_en": [True, 0.5], "v_i": 10.0, "alpha_1_deg": 30.0}, fmu=fmu, workers=1, progress=False)
+    assert r.error[0] == "R_en = True is not a number (allowed (0, 1])" and r.error[1] is None
+    with pytest.raises(ValueError, match="stop_time = True"):
+        trajectory({}, True, 0.001, fmu=fmu)
+    with pytest.raises(TrajectoryError, match="R_en: True is a boolean"):
+        trajectory({"R_en": True}, 0.01, 0.001, fmu=fmu)
+
+
+def test_infinite_values_name_the_users_column_and_range(fmu):
+    r = run_impacts({"v_i": [10.0, math.inf], "alpha_1_deg": 30.0, "duration": [math.inf, 0.01]}, fmu=fmu, workers=1, progress=False)
+    assert r.error[0] == "duration = inf s is out of range: allowed (0, inf) s"
+    assert r.error[1] == "v_i = inf m/s is out of range: allowed [0, inf) m/s"
+    with pytest.raises(ValueError, match=r"v_i = inf m/s is out of range: allowed \[0, inf\) m/s"):
+        run_impacts({"v_i": math.inf, "alpha_1_deg": 30.0}, fmu=fmu, workers=1)
+    with pytest.raises(ValueError, match=r"k_t = inf N/m is out of range"):
+        run_impacts({"k_t": math.inf, "v_i": 10.0, "alpha_1_deg": 30.0}, fmu=fmu, workers=1)
+
+
+def test_table1_under_force_says_where_r_et_is_positive(fmu, tmp_path, capsys):
+    run_study("table1", out=tmp_path / "t", fmu=fmu, separation="force", resolution=2, workers=1)
+    said = capsys.readouterr().out
+    line = [x for x in said.splitlines() if "R_et > 0 in" in x][0]
+    assert not line.rstrip().endswith(":")
+    assert line.strip() == "R_et > 0 in no cell" or "by region: (" in line
+
+
+def test_monte_carlo_csv_reads_back_with_one_type_per_column(fmu, tmp_path):
+    import warnings
+
+    run_study("monte-carlo", out=tmp_path / "m", fmu=fmu, quiet=True, cases=60_000, seed=1, workers=1, rules="given,target_R_et",
+              target_models="stick", table="csv")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        t = pd.read_csv(tmp_path / "m" / "monte_carlo.csv")
+    assert set(t.target_model) == {"none", "stick"}

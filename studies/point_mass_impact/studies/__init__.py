@@ -34,7 +34,13 @@ STUDIES = {
 def _check_out(out, label):
     if out is None:
         return
+    if str(out).strip() == "":
+        # pathlib reads "" as the current folder: an empty option is a mistake, not a choice.
+        raise InputError(f"{label} {str(out)!r} is empty: give a folder (it is created if missing)")
     path = pathlib.Path(out)
+    resolved = path.resolve()
+    if resolved == pathlib.Path(resolved.anchor):
+        raise InputError(f"{label} {out} is the filesystem root: give a folder below it (it is created if missing)")
     if path.exists() and not path.is_dir():
         raise InputError(f"{label} {out} names a file, not a folder: give a folder (it is created if missing)")
     for parent in path.parents:
@@ -50,6 +56,23 @@ def check_workers(workers, label="workers"):
     if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
         raise InputError(f"{label} {workers} is out of range: allowed whole numbers >= 1 (processes)")
     return int(workers)
+
+
+#: The rules that use a target (R_et_target, target_model, target_unreachable).
+TARGET_RULES = ("target_R_et", "rigid_body_per_impact")
+#: The options only those rules use.
+TARGET_OPTIONS = ("target", "target_models", "target_unreachable")
+
+
+def _refuse_target_options_without_target_rules(options, labels):
+    """A target option with --rules naming none of the target rules would have no effect."""
+    chosen = options.get("rules")
+    given = [k for k in TARGET_OPTIONS if options.get(k) is not None]
+    if chosen is None or not given or any(rule in TARGET_RULES for rule in chosen):
+        return
+    names = ", ".join(labels(k) for k in given)
+    raise InputError(f"{names} {'has' if len(given) == 1 else 'have'} no effect with {labels('rules')} {','.join(chosen)}: "
+                     f"only the rules {' and '.join(TARGET_RULES)} use {'it' if len(given) == 1 else 'them'}")
 
 
 def prepare(name, out=None, fmu=None, workers=None, scheduler=None, quiet=False, labels=None, **options):
@@ -68,6 +91,7 @@ def prepare(name, out=None, fmu=None, workers=None, scheduler=None, quiet=False,
     except FileNotFoundError as exc:
         raise InputError(str(exc)) from None
     ctx.options = check_options(ctx.info, name, module.OPTIONS, options, labels)
+    _refuse_target_options_without_target_rules(ctx.options, labels)
     probe = module.check(ctx) if hasattr(module, "check") else []
     if probe:
         # The rule given: the combination's physics, not a target that some cases cannot reach.
@@ -87,9 +111,18 @@ def run_study(name, out=None, fmu=None, workers=None, scheduler=None, quiet=Fals
     not use, or a combination the FMU refuses."""
     ctx = prepare(name, out, fmu, workers, scheduler, quiet, labels, **options)
     start = time.perf_counter()
-    ctx.out.mkdir(parents=True, exist_ok=True)
-    ctx.say(f"{name}: writing into {ctx.out}")
-    result = STUDIES[name].run(ctx)
+    # The folders this run would make (the missing ancestors too): removed again if a
+    # refusal or failure leaves them empty. The study makes them at its first file.
+    made = [p for p in [ctx.out, *ctx.out.parents] if not p.exists()]
+    try:
+        result = STUDIES[name].run(ctx)
+    except BaseException:
+        for folder in made:
+            try:
+                folder.rmdir()  # only an empty folder goes
+            except OSError:
+                break
+        raise
     result["folder"] = ctx.out
     result["files"] = list(ctx.written)
     result["seconds"] = time.perf_counter() - start

@@ -6,10 +6,11 @@ allowed range in the option's unit, before any file is written. Anything else th
 wrong is a bug: its traceback is shown, with a line saying so (status 1)."""
 
 import argparse
+import pathlib
 import sys
 import traceback
 
-from . import STUDIES, prepare, run_study
+from . import STUDIES, _check_out, prepare, run_study
 from ._options import flag
 from .monte_carlo import DEFAULT_DISTRIBUTIONS
 from ..validate import InputError
@@ -39,13 +40,15 @@ def parser():
     p.add_argument("--scheduler", help="'local' (a local Dask cluster) or a Dask scheduler address (tcp://host:8786)")
     p.add_argument("--quiet", action="store_true", help="no summary, no progress bar")
     s = p.add_argument_group("study options (each study takes only those it uses; values in the unit named)")
-    s.add_argument("--R-en", dest="R_en", type=float,
+    s.add_argument("--R-en", dest="R_en",
                    help="normal restitution in (0, 1] (incidence, design-chart, rockfall; default 0.028375, the paper's Fig. 6; "
                         "0.3 under --separation force and for rockfall)")
-    s.add_argument("--k-ratio", dest="k_ratio", type=float, help="k_t/k_n > 0 (incidence, rockfall; default 0.1)")
-    s.add_argument("--phi-deg", dest="phi_deg", type=float, help="friction angle in deg, [0, 90] (incidence 30, rockfall 35)")
-    s.add_argument("--zeta-t", dest="zeta_t", type=float, help="zeta_t of rule 'given', [0, 1) (incidence, rockfall; default 0.15)")
-    s.add_argument("--target", type=float, help="R_et target of rule 'target_R_et', [-1, 1] (default 0)")
+    s.add_argument("--k-ratio", dest="k_ratio",
+                   help="k_t/k_n > 0 where the FMU initializes (extreme ratios are refused with its reason) (incidence, rockfall; "
+                        "default 0.1)")
+    s.add_argument("--phi-deg", dest="phi_deg", help="friction angle in deg, [0, 90] (incidence 30, rockfall 35)")
+    s.add_argument("--zeta-t", dest="zeta_t", help="zeta_t of rule 'given', [0, 1) (incidence, rockfall; default 0.15)")
+    s.add_argument("--target", help="R_et target of rule 'target_R_et', [-1, 1] (default 0)")
     s.add_argument("--target-unreachable", dest="target_unreachable",
                    help="rules target_R_et, rigid_body_per_impact where the target cannot be reached: refuse or nearest "
                         "(incidence, rockfall, monte-carlo; default: refuse for incidence, nearest otherwise)")
@@ -56,18 +59,19 @@ def parser():
     s.add_argument("--normal-damping", dest="normal_damping",
                    help="eta_n: restitution (R_en achieved under the separation in use, default) or eq1 (eq. (1), as DEM codes)")
     s.add_argument("--rules", help="comma-separated rules (incidence, rockfall, monte-carlo)")
-    s.add_argument("--cases", type=int, help="monte-carlo: impacts per rule, >= 1 (default 20000)")
-    s.add_argument("--seed", type=int, help="monte-carlo: random seed, >= 0 (default 1)")
+    s.add_argument("--cases", help="monte-carlo: impacts per rule, >= 1 (default 20000)")
+    s.add_argument("--seed", help="monte-carlo: random seed, >= 0 (default 1)")
     s.add_argument("--table", help="monte-carlo: per-case table as auto (CSV up to 400,000 rows, else .npz), csv, npz or none")
     for name, key in DISTRIBUTIONS.items():
         s.add_argument(f"--{name}", dest=f"dist_{key}",
                        help=f"monte-carlo distribution of {key}: uniform:LO:HI, normal:MEAN:SD (truncated to the range by "
                             f"resampling), loguniform:LO:HI or a number (default {DEFAULT_DISTRIBUTIONS[key]})")
-    s.add_argument("--slope-deg", dest="slope_deg", type=float, help="rockfall: slope in deg, (-90, 90) (default 30)")
-    s.add_argument("--height", type=float, help="rockfall: release height above the slope in m, > 0 (default 5)")
-    s.add_argument("--length", type=float, help="rockfall: slope length in m, > 0 (default 60)")
-    s.add_argument("--stop-time", dest="stop_time", type=float, help="rockfall: longest simulated time in s, > 0 (default 30)")
-    s.add_argument("--resolution", type=int, help="table1 heat map / design chart grid points per axis, >= 2 (default 99 / 80)")
+    s.add_argument("--step-deg", dest="step_deg", help="incidence: alpha_1 step in deg, (0, 89] (default 1: 1..89 deg)")
+    s.add_argument("--slope-deg", dest="slope_deg", help="rockfall: slope in deg, (-90, 90) (default 30)")
+    s.add_argument("--height", help="rockfall: release height above the slope in m, > 0 (default 5)")
+    s.add_argument("--length", help="rockfall: slope length in m, > 0 (default 60)")
+    s.add_argument("--stop-time", dest="stop_time", help="rockfall: longest simulated time in s, > 0 (default 30)")
+    s.add_argument("--resolution", help="table1 heat map / design chart grid points per axis, >= 2 (default 99 / 80)")
     return p
 
 
@@ -84,6 +88,8 @@ def main(argv=None):
     names = list(STUDIES) if args.name == "all" else [args.name]
     name = names[0]
     try:
+        # --out itself (with all, the parent of the subfolders): empty or the root is refused.
+        _check_out(args.out, "--out")
         if args.name == "all":
             given = [k for k, v in options.items() if v is not None and v != {}]
             common = [k for k in STUDIES["figures"].OPTIONS if all(k in STUDIES[n].OPTIONS for n in STUDIES)]
@@ -117,7 +123,10 @@ def main(argv=None):
 
 
 def _out(args, name):
-    return args.out if args.name != "all" or args.out is None else f"{args.out}/{name}"
+    if args.name != "all" or args.out is None or args.out.strip() == "":
+        # An empty --out is refused as it is (never turned into "/NAME").
+        return args.out
+    return pathlib.Path(args.out) / name
 
 
 if __name__ == "__main__":

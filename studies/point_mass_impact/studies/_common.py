@@ -53,16 +53,23 @@ class Context:
         return run_impacts(cases, fmu=self.fmu, workers=self.workers, scheduler=self.scheduler, progress=None if not self.quiet else False,
                            **kw)
 
+    def folder(self) -> pathlib.Path:
+        """The output folder, made when the first result is about to be written."""
+        if not self.out.is_dir():
+            self.out.mkdir(parents=True, exist_ok=True)
+        if not self.state.get("announced"):
+            self.state["announced"] = True
+            self.say(f"{self.name}: writing into {self.out}")
+        return self.out
+
     def csv(self, table: pd.DataFrame, name: str):
-        self.out.mkdir(parents=True, exist_ok=True)
-        path = self.out / name
+        path = self.folder() / name
         table.to_csv(path, index=False, float_format="%.17g")
         self.written.append(path)
         return path
 
     def png(self, fig, name: str):
-        self.out.mkdir(parents=True, exist_ok=True)
-        path = self.out / name
+        path = self.folder() / name
         fig.savefig(path, dpi=120, bbox_inches="tight")
         plt.close(fig)
         self.written.append(path)

@@ -46,7 +46,7 @@ class Option:
         names); InputError otherwise."""
         label = label or flag(key)
         if self.kind == "var":
-            number = _number(value, label, self)
+            number = _number(value, label, self, info)
             var = info.variables[self.var]
             try:
                 check_value(info, self.var, number * self.factor, option=label, deg=self.deg)
@@ -55,7 +55,7 @@ class Option:
                                  f"{self.range_text(info)}{_unit(self, var)}") from None
             return number
         if self.kind == "number":
-            number = _number(value, label, self)
+            number = _number(value, label, self, info)
             if self.integer and not float(number).is_integer():
                 raise InputError(f"{label} {_text(number)} is not a whole number (allowed {self.range_text(info)}{_unit(self)})")
             above = number > self.low if self.low_open else number >= self.low
@@ -101,13 +101,22 @@ class Option:
         return _unit(self, info.variables[self.var] if self.kind == "var" else None).strip()
 
 
-def _number(value, label, option):
+def _number(value, label, option, info):
+    """The option's value as a float; text, NaN or a boolean is refused with the range."""
+    where = ""
+    try:
+        var = info.variables[option.var] if option.kind == "var" else None
+        where = f" (allowed {option.range_text(info)}{_unit(option, var)})"
+    except (KeyError, AttributeError):
+        pass
+    if isinstance(value, (bool, np.bool_)):
+        raise InputError(f"{label} {value!r} is a boolean, not a number{where}")
     try:
         number = float(value)
     except (TypeError, ValueError):
-        raise InputError(f"{label} {value!r} is not a number") from None
+        raise InputError(f"{label} {value!r} is not a number{where}") from None
     if math.isnan(number):
-        raise InputError(f"{label} {value!r} is not a number")
+        raise InputError(f"{label} {value!r} is not a number{where}")
     return number
 
 

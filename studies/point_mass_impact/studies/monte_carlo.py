@@ -47,6 +47,9 @@ class Distribution:
         self.option = OPTION_SPECS[key]
         label = f"{flag('dist_' + key)} {self.spec}"
         self.label = label
+        if not self.spec:
+            raise InputError(f"{flag('dist_' + key)} {str(spec)!r} is empty: give uniform:LO:HI, normal:MEAN:SD, loguniform:LO:HI "
+                             f"or a number (default {DEFAULT_DISTRIBUTIONS[key]})")
         kind, *args = self.spec.split(":")
         self.unit = self.option.unit_of(info)
         where = f"{self.option.range_text(info)}{(' ' + self.unit) if self.unit else ''}"
@@ -151,7 +154,9 @@ def distributions(ctx) -> dict:
     unknown = [k for k in given if k not in DEFAULT_DISTRIBUTIONS]
     if unknown:
         raise InputError(f"unknown distribution {unknown[0]!r}; one of {', '.join(DEFAULT_DISTRIBUTIONS)}")
-    return {key: Distribution(key, given.get(key) or default, ctx.info) for key, default in DEFAULT_DISTRIBUTIONS.items()}
+    # A law given empty is refused (Distribution), never replaced by the default.
+    return {key: Distribution(key, given[key] if given.get(key) is not None else default, ctx.info)
+            for key, default in DEFAULT_DISTRIBUTIONS.items()}
 
 
 def variants(ctx):
@@ -189,8 +194,43 @@ def check(ctx):
             probe[k] = d.a
     for d in ctx.state["distributions"].values():
         d.rejected = 0
+    _probe_bounds(ctx, probe)
     return [case_columns(ctx, probe, rule, model) for rule, model in variants(ctx)]
 
+
+def _probe_bounds(ctx, probe):
+    """Each law's bounds (LO and HI, or the constant) through the FMU's initialization, the
+    other quantities at the probe's values, rule given: what the FMU refuses there and the
+    model description cannot say (k_t/k_n outside [1e-9, 1e9], R_en <= exp(-2) under
+    separation = force) is refused before anything is drawn, with the FMU's reason. The
+    FMU's checks are monotone in each bound, so a law whose bounds pass has no refused
+    value inside them for that reason."""
+    from ..batch import run_impacts
+
+    bounds = []
+    for key, d in ctx.state["distributions"].items():
+        if d.kind in ("uniform", "loguniform"):
+            bounds += [(key, "LO", d.a), (key, "HI", d.b)]
+        elif d.kind == "constant":
+            bounds.append((key, "the value", d.a))
+    if not bounds:
+        return
+    rows = []
+    for key, _, x in bounds:
+        case = case_columns(ctx, probe | {key: np.array([x])}, "given", None)
+        rows.append({k: (float(v[0]) if isinstance(v, np.ndarray) else v) for k, v in case.items()
+                     if k not in ("R_et_target", "target_unreachable", "target_model")})
+    r = run_impacts(pd.DataFrame(rows), fmu=ctx.fmu, workers=1, progress=False)
+    for (key, which, x), error in zip(bounds, r.error):
+        if isinstance(error, str):
+            d = ctx.state["distributions"][key]
+            raise InputError(f"{d.label}: the FMU refuses {which} = {x:g}{(' ' + d.unit) if d.unit else ''} with the other "
+                             f"quantities at their laws' middles: {error}")
+
+
+#: target_model of the rules without one (1 and 2) in the tables: a word, not an empty cell
+#: (which CSV readers take as missing, making the column's type change down the file).
+NO_TARGET_MODEL = "none"
 
 #: The per-case results kept for every rule (the rest of run_impacts' columns are inputs).
 PER_CASE_RESULTS = ["R_en_last", "R_et_last", "alpha_2_last_deg", "zeta_t_impact", "target_status", "phase", "error"]
@@ -201,7 +241,7 @@ def long_table(inputs, results):
     frames = []
     for (rule, model), res in results.items():
         frame = pd.concat([inputs, res], axis=1)
-        frame.insert(0, "target_model", model)
+        frame.insert(0, "target_model", model or NO_TARGET_MODEL)
         frame.insert(0, "rule", rule)
         frames.append(frame)
     table = pd.concat(frames, ignore_index=True)
@@ -262,12 +302,12 @@ def run(ctx):
         status = r.target_status.astype(object).to_numpy()
         reasons = pd.Series(r.error[~ok].map(reason)).value_counts()
         for text, count in reasons.items():
-            refusals.append({"rule": rule, "target_model": model or "", "reason": text, "count": int(count)})
+            refusals.append({"rule": rule, "target_model": model or NO_TARGET_MODEL, "reason": text, "count": int(count)})
         good = r[ok]
         backward = int((good.R_et_last < BACKWARD).sum())
-        summary.append({"rule": rule, "target_model": model or "", "cases": n, "simulated": int(ok.sum()), "refused": int((~ok).sum()),
-                        "reached": int((status == "reached").sum()), "clamped_below": int((status == "nearest_below").sum()),
-                        "clamped_above": int((status == "nearest_above").sum()), "no_takeoff_model": int((status == "no_takeoff").sum()),
+        summary.append({"rule": rule, "target_model": model or NO_TARGET_MODEL, "cases": n, "simulated": int(ok.sum()), "refused": int((~ok).sum()),
+                        "reached": int((status == "reached").sum()), "target_below_range": int((status == "nearest_below").sum()),
+                        "target_above_range": int((status == "nearest_above").sum()), "no_takeoff_model": int((status == "no_takeoff").sum()),
                         "backward": backward, "backward_share_of_simulated": backward / ok.sum() if ok.sum() else np.nan,
                         "R_et_median": float(good.R_et_last.median()) if len(good) else np.nan,
                         "alpha_2_deg_median": float(good.alpha_2_last_deg.median()) if len(good) else np.nan,
@@ -286,7 +326,7 @@ def run(ctx):
     if fmt == "csv":
         ctx.csv(table, "monte_carlo.csv")
     elif fmt == "npz":
-        path = ctx.out / "monte_carlo.npz"
+        path = ctx.folder() / "monte_carlo.npz"
         np.savez(path, **npz_columns(inputs, results, list(ctx.info.variables["target_status"].items)))
         ctx.written.append(path)
         ctx.say(f"  per-case table: monte_carlo.npz ({rows:,} impacts > {CSV_ROWS:,}: NumPy columns, numpy.load; see "
@@ -308,15 +348,17 @@ def run(ctx):
     fig.suptitle(f"Monte Carlo: {simulated:,} simulated impacts ({refused:,} refused cases not shown), seed {ctx.option('seed', 1)}")
     ctx.png(fig, "monte_carlo_histograms.png")
     for row in summary.itertuples():
-        label = row.rule if not row.target_model else f"{row.rule} ({row.target_model})"
-        clamped = row.clamped_below + row.clamped_above
+        label = row.rule if row.target_model == NO_TARGET_MODEL else f"{row.rule} ({row.target_model})"
+        clamped = row.target_below_range + row.target_above_range
         text = (f"  {label}: {100 * row.backward_share_of_simulated:.2f} % backward of {row.simulated:,} simulated"
                 if row.simulated else f"  {label}: nothing simulated")
         text += f"; {row.refused:,} refused"
         if row.refused:
             text += f" ({row.refusal_reasons})"
         if clamped:
-            text += f"; {clamped:,} clamped to the nearest reachable R_et ({row.clamped_below:,} below, {row.clamped_above:,} above the target)"
+            # nearest_above: the target lies above what any zeta_t reaches, so R_et is below it (and the reverse).
+            text += (f"; {clamped:,} clamped to the nearest reachable R_et ({row.target_above_range:,} with the target above the "
+                     f"reachable range, R_et below it; {row.target_below_range:,} with the target below it, R_et above it)")
         if row.no_takeoff_model:
             text += f"; {row.no_takeoff_model:,} where the with_cap model found no take-off (the stick model's zeta_t kept)"
         if row.simulated:

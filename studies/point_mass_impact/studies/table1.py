@@ -61,6 +61,6 @@ def run(ctx):
     diff = (cells.R_et_simulated - cells.R_et_formula).abs()
     forward = cells[cells.R_et_simulated > 0]
     ctx.say(f"  {len(cells)} cells; largest |R_et_simulated - R_et_formula| = {diff.max():.3e}")
-    ctx.say(f"  R_et > 0 in {len(forward)} cells, by region: "
-            + ", ".join(f"{REGION_NAMES[k]} {v}" for k, v in forward.region.value_counts().sort_index().items()))
+    by_region = ", ".join(f"{REGION_NAMES[k]} {v}" for k, v in forward.region.value_counts().sort_index().items())
+    ctx.say(f"  R_et > 0 in {len(forward)} cells, by region: {by_region}" if len(forward) else "  R_et > 0 in no cell")
     return {"cells": cells, "fine": fine, "max_difference": float(diff.max())}
