@@ -198,9 +198,14 @@ def check(ctx):
     return [case_columns(ctx, probe, rule, model) for rule, model in variants(ctx)]
 
 
+#: How far (in SD) from its mean a normal law is probed through the FMU.
+NORMAL_REACH = 6.0
+
+
 def _probe_bounds(ctx, probe):
-    """Each law's bounds (LO and HI, or the constant) through the FMU's initialization, the
-    other quantities at the probe's values, rule given: what the FMU refuses there and the
+    """Each law's bounds (LO and HI, the constant, a normal's MEAN -/+ 6 SD) through the
+    FMU's initialization, the other quantities at the probe's values, rule given: what the
+    FMU refuses there and the
     model description cannot say (k_t/k_n outside [1e-9, 1e9], R_en <= exp(-2) under
     separation = force) is refused before anything is drawn, with the FMU's reason. The
     FMU's checks are monotone in each bound, so a law whose bounds pass has no refused
@@ -213,6 +218,15 @@ def _probe_bounds(ctx, probe):
             bounds += [(key, "LO", d.a), (key, "HI", d.b)]
         elif d.kind == "constant":
             bounds.append((key, "the value", d.a))
+        else:
+            # A normal law has no bounds: its reach, MEAN -/+ NORMAL_REACH SD (drawn beyond with a
+            # probability of 2e-9), cut to the range (just inside an open end).
+            for sign in (-1, 1):
+                x = min(max(d.a + sign * NORMAL_REACH * d.b, d.lo), d.hi)
+                if not d.option.allowed(ctx.info, np.array([x]))[0]:
+                    x = float(np.nextafter(x, d.a))
+                if d.option.allowed(ctx.info, np.array([x]))[0]:
+                    bounds.append((key, f"MEAN {'-' if sign < 0 else '+'} {NORMAL_REACH:g} SD (cut to the range)", x))
     if not bounds:
         return
     rows = []
