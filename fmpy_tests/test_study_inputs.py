@@ -355,6 +355,8 @@ REVIEW_REFUSED = [
     (["table1", "--resolution", "many"], ["--resolution 'many' is not a number", "[2, 2000]"]),
     (["incidence", "--step-deg", "0"], ["--step-deg 0 deg is out of range", "(0, 89] deg"]),
     (["incidence", "--cases", "5"], ["--cases does not apply to incidence", "--step-deg"]),
+    (["table1", "--workers", "two"], ["--workers two is not a whole number", ">= 1"]),
+    (["table1", "--workers", "1.5"], ["--workers 1.5 is not a whole number", ">= 1"]),
 ]
 
 

@@ -6,6 +6,7 @@ allowed range in the option's unit, before any file is written. Anything else th
 wrong is a bug: its traceback is shown, with a line saying so (status 1)."""
 
 import argparse
+import math
 import pathlib
 import sys
 import traceback
@@ -28,6 +29,17 @@ class Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: {message} (--help lists the options)\n")
 
 
+def _workers(text):
+    """--workers as a whole number; what is not one is refused with the range (prepare checks >= 1)."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value.is_integer()):
+        raise argparse.ArgumentTypeError(f"--workers {text} is not a whole number (allowed whole numbers >= 1, processes)")
+    return int(value)
+
+
 def parser():
     # allow_abbrev off: a mistyped option is refused, never read as another one.
     p = Parser(prog="python -m point_mass_impact.studies", allow_abbrev=False,
@@ -36,7 +48,7 @@ def parser():
     p.add_argument("name", choices=list(STUDIES) + ["all"], help="the study, or all of them")
     p.add_argument("--out", help="output folder (default target/study/NAME/; with all, one subfolder per study)")
     p.add_argument("--fmu", help="PointMassImpact.fmu (default: $PMI_FMU, else target/fmu/PointMassImpact.fmu)")
-    p.add_argument("--workers", type=int, help="worker processes, >= 1 (default: the machine's cores)")
+    p.add_argument("--workers", type=_workers, help="worker processes, >= 1 (default: the machine's cores)")
     p.add_argument("--scheduler", help="'local' (a local Dask cluster) or a Dask scheduler address (tcp://host:8786)")
     p.add_argument("--quiet", action="store_true", help="no summary, no progress bar")
     s = p.add_argument_group("study options (each study takes only those it uses; values in the unit named)")
