@@ -390,10 +390,9 @@ def run_impacts(cases, fmu=None, workers=None, scheduler=None, progress=None, ou
         columns of those names (e.g. the calculated parameters "f_22", "region").
     inputs : False: return the result columns only (a large batch whose inputs the caller
         holds need not have them copied into the table).
-    messages : False: the FMU's error messages switched off (logStatusError), so that a
-        refused case costs what an accepted one does (the FMU then skips the suggested
-        k_t/k_n of an unreachable target, tens of microseconds); a refused row's error then
-        names the call the FMU refused, not the FMU's reason.
+    messages : False: the FMU's error messages switched off (logStatusError), which saves
+        formatting and passing them; a refused row's error then names the call the FMU
+        refused, not the FMU's reason.
 
     Returns the input columns unchanged, then R_en_last, R_et_last (take-off ratios),
     alpha_1_last, alpha_2_last (rad), alpha_2_last_deg, t_c_last (contact time, s),
