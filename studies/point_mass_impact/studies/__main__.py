@@ -8,6 +8,7 @@ wrong is a bug: its traceback is shown, with a line saying so (status 1)."""
 import argparse
 import math
 import pathlib
+import os
 import sys
 import traceback
 
@@ -42,7 +43,10 @@ def _workers(text):
 
 def parser():
     # allow_abbrev off: a mistyped option is refused, never read as another one.
-    p = Parser(prog="python -m point_mass_impact.studies", allow_abbrev=False,
+    # The name the user typed: the console script or `python -m point_mass_impact.studies`.
+    script = os.path.basename(sys.argv[0]) if sys.argv and sys.argv[0] else ""
+    prog = script if script and not script.startswith("__main__") else "python -m point_mass_impact.studies"
+    p = Parser(prog=prog, allow_abbrev=False,
                description="Impact studies with the PointMassImpact FMU (through fmpy). Every option is checked against "
                            "the FMU's ranges before anything runs; an option a study does not use is refused.")
     p.add_argument("name", choices=list(STUDIES) + ["all"], help="the study, or all of them")
