@@ -112,10 +112,12 @@ def run(ctx):
     runout = []
     for h in runs:
         end = h.iloc[-1]
-        if end.x1 > s["length"]:
+        if end.x1 > s["length"] and int(end.n_impacts) == 0 and not end.contact:
+            state = "passed the length in flight, never touching the slope"
+        elif end.x1 > s["length"]:
             state = "passed the length"
         elif end.contact and np.hypot(end.v1, end.v3) < 1e-3:
-            state = "at rest"
+            state = "at rest" if int(end.n_impacts) else "at rest in its first contact"
         elif end.contact:
             # e.g. zeta_t = 0 from a rule's fallback: an undamped tangential spring never settles.
             state = f"in contact ({end.phase}), still moving with zeta_t = {end.zeta_t_impact:.4g}"
