@@ -798,9 +798,16 @@ pub fn advance_until(
             && grazes_cap(&pm, kind, t)
         {
             // A touch of the cap, not a crossing: the motion stays in stick, and the
-            // function is looked for again only past this instant.
+            // function is looked for again only past this instant. Each touch cost a
+            // search as an event does: both share the step's event bound.
             refused[kind_index(kind)] = true;
             touches += 1;
+            if events + touches > MAX_EVENTS_PER_STEP {
+                return Err(StepError::EventStorm {
+                    time: model.state.time,
+                    events: events + touches,
+                });
+            }
             continue;
         }
         let mut hit = false;
@@ -832,10 +839,10 @@ pub fn advance_until(
                 refusals,
             });
         }
-        if events > MAX_EVENTS_PER_STEP || zero_length > MAX_ZERO_LENGTH_EVENTS {
+        if events + touches > MAX_EVENTS_PER_STEP || zero_length > MAX_ZERO_LENGTH_EVENTS {
             return Err(StepError::EventStorm {
                 time: model.state.time,
-                events,
+                events: events + touches,
             });
         }
     }
