@@ -1196,17 +1196,17 @@ fn quick_paths_give_what_the_full_paths_give() {
 /// separation = force, with its two ways out) reaches the master whole.
 #[test]
 fn long_messages_reach_the_master_whole() {
-    use point_mass_impact::model::{ContactModel, NormalDamping, Parameters, Separation};
+    use point_mass_impact::fmi::data::{InstanceData, check_parameters};
+    use point_mass_impact::model::{NormalDamping, Parameters, Separation};
     let params = Parameters {
         normal_restitution: 0.123456789012345,
         separation: Separation::Force,
         normal_damping: NormalDamping::Restitution,
         ..Parameters::default()
     };
-    let expected = ContactModel::new(params, [0.0, 0.0], [5.0, -8.66])
-        .err()
-        .expect("refused")
-        .to_string();
+    let mut data = InstanceData::default();
+    data.params = params;
+    let expected = check_parameters(&data).expect_err("refused").to_string();
     let expected = format!("fmi2ExitInitializationMode: {expected}");
     assert!(expected.len() > 320, "{} bytes: {expected}", expected.len());
     let f = Fmu::new("long-message");

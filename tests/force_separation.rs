@@ -118,9 +118,9 @@ fn out_of_range_R_en_under_force_names_the_reachable_range() {
         .unwrap_err();
         let text = err.to_string();
         assert!(
-            text.contains("R_en")
+            text.contains("restitution coefficient")
                 && text.contains("(0.135335, 1]")
-                && text.contains("normal_damping = eq1"),
+                && text.contains("NormalDamping::Eq1"),
             "{text}"
         );
     }

@@ -1,38 +1,64 @@
-//! Every invalid parameter gives its error, naming the parameter, the value and the range.
+//! The parameter ranges are stated once, in the variable table: the table's bounds are
+//! the committed model description's, the model's physical check accepts exactly what
+//! the table accepts, the model refuses in its own words, and the FMU names its variable
+//! and the table's range.
 
+use point_mass_impact::fmi::data::{InstanceData, check_parameters};
+use point_mass_impact::fmi::variables::{self, Access, Causality, VARIABLES, Variable};
+use point_mass_impact::model::params::{Quantity, Violation, value_text};
 use point_mass_impact::model::*;
+use std::collections::HashMap;
 use std::f64::consts::FRAC_PI_2;
 
-type Setter = fn(&mut Parameters, f64);
+/// `min`/`max` of every Real in the committed FMI 2.0 model description, by name.
+fn committed_bounds() -> HashMap<String, (Option<f64>, Option<f64>)> {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/modelDescription/modelDescription.xml"
+    );
+    let xml = std::fs::read_to_string(path).expect("the committed model description");
+    let mut reader = quick_xml::Reader::from_str(&xml);
+    let (mut name, mut bounds) = (String::new(), HashMap::new());
+    loop {
+        let e = match reader.read_event().expect("well-formed XML") {
+            quick_xml::events::Event::Eof => return bounds,
+            quick_xml::events::Event::Start(e) | quick_xml::events::Event::Empty(e) => e,
+            _ => continue,
+        };
+        let attr = |key: &[u8]| {
+            e.attributes()
+                .flatten()
+                .find(|a| a.key.as_ref() == key)
+                .map(|a| String::from_utf8(a.value.into_owned()).expect("UTF-8"))
+        };
+        match e.name().as_ref() {
+            b"ScalarVariable" => name = attr(b"name").expect("a name"),
+            b"Real" => {
+                let num = |key| attr(key).map(|v| v.parse::<f64>().expect("a number"));
+                bounds.insert(name.clone(), (num(b"min"), num(b"max")));
+            }
+            _ => {}
+        }
+    }
+}
 
-const CASES: [(&str, Setter, &[f64]); 10] = [
-    ("m", |p, v| p.mass = v, &[0.0, -1.0]),
-    ("k_n", |p, v| p.normal_stiffness = v, &[0.0, -5.0]),
-    ("k_t", |p, v| p.tangential_stiffness = v, &[0.0, -5.0]),
-    (
-        "R_en",
-        |p, v| p.normal_restitution = v,
-        &[0.0, -0.1, 1.0000001, 2.0],
-    ),
-    (
-        "zeta_t",
-        |p, v| p.tangential_damping_ratio = v,
-        &[-0.01, 1.0, 1.5],
-    ),
-    (
-        "R_et_target",
-        |p, v| p.target_tangential_ratio = v,
-        &[-1.01, 1.01],
-    ),
-    (
-        "phi",
-        |p, v| p.friction_angle = v,
-        &[-0.01, FRAC_PI_2 + 1e-9],
-    ),
-    ("g", |p, v| p.gravity = v, &[-9.81]),
-    ("theta", |p, v| p.slope = v, &[FRAC_PI_2, -FRAC_PI_2, 2.0]),
-    ("dt_explicit", |p, v| p.explicit_step = v, &[-1e-6]),
-];
+/// The Real parameters of the table with the quantity each carries.
+fn real_parameters() -> Vec<(&'static Variable, Quantity)> {
+    VARIABLES
+        .iter()
+        .filter(|v| v.causality == Causality::Parameter && matches!(v.access, Access::Real { .. }))
+        .map(|v| (v, v.quantity.expect("a Real parameter carries a quantity")))
+        .collect()
+}
+
+/// Values at, just inside and just outside each bound, and the non-finite ones.
+fn probes(min: f64, max: f64) -> Vec<f64> {
+    let mut out = vec![f64::NAN, f64::INFINITY, f64::NEG_INFINITY];
+    for b in [min, max].into_iter().filter(|b| b.is_finite()) {
+        out.extend([b, b.next_down(), b.next_up(), b - 0.5, b + 0.5]);
+    }
+    out
+}
 
 #[test]
 fn defaults_are_valid_and_are_the_fig_6_case() {
@@ -46,46 +72,111 @@ fn defaults_are_valid_and_are_the_fig_6_case() {
 }
 
 #[test]
-fn every_invalid_value_is_refused_by_name() {
-    let mut count = 0;
-    for (name, set, bad) in CASES {
-        for &v in bad
-            .iter()
-            .chain(&[f64::NAN, f64::INFINITY, f64::NEG_INFINITY])
-        {
-            let mut p = Parameters::default();
-            set(&mut p, v);
-            let err = p.validate().expect_err(name);
-            assert_eq!(err.name, name);
-            assert!(err.value.to_bits() == v.to_bits() || (v.is_nan() && err.value.is_nan()));
-            let text = err.to_string();
-            assert!(text.contains(name) && text.contains(err.range), "{text}");
-            match ContactModel::new(p, [0.0, 1.0], [0.0, 0.0]) {
-                Err(ModelError::Parameter(e)) => assert_eq!(e.name, name),
-                other => panic!("{name} = {v}: {other:?}"),
-            }
-            count += 1;
-        }
+fn every_quantity_has_one_parameter_and_the_committed_bounds() {
+    let bounds = committed_bounds();
+    let params = real_parameters();
+    assert_eq!(params.len(), Quantity::ALL.len());
+    for q in Quantity::ALL {
+        assert_eq!(params.iter().filter(|(_, p)| *p == q).count(), 1, "{q:?}");
+        assert_eq!(variables::of_quantity(q).quantity, Some(q));
     }
-    assert!(count > 40);
+    for (v, _) in params {
+        let r = v.range.expect("a parameter has a range");
+        let finite = |x: f64| x.is_finite().then_some(x);
+        assert_eq!(bounds[v.name], (finite(r.min), finite(r.max)), "{}", v.name);
+    }
 }
 
+/// The model's own check accepts a value exactly where the table's range does; it
+/// refuses naming the quantity in its words, not the FMU's.
 #[test]
-fn boundary_values_are_accepted() {
-    for (set, v) in [
-        (CASES[3].1, 1.0),
-        (CASES[4].1, 0.0),
-        (CASES[5].1, -1.0),
-        (CASES[5].1, 1.0),
-        (CASES[6].1, 0.0),
-        (CASES[6].1, FRAC_PI_2),
-        (CASES[7].1, 0.0),
-        (CASES[9].1, 0.0),
-    ] {
-        let mut p = Parameters::default();
-        set(&mut p, v);
-        p.validate().unwrap();
+fn the_model_accepts_exactly_the_tables_ranges() {
+    let mut refused = 0;
+    for (v, q) in real_parameters() {
+        let r = v.range.unwrap();
+        for value in probes(r.min, r.max) {
+            let mut p = Parameters::default();
+            q.set(&mut p, value);
+            assert_eq!(q.get(&p).to_bits(), value.to_bits());
+            let in_table = value.is_finite() && r.contains(value);
+            match p.validate() {
+                Ok(()) => assert!(in_table, "{} = {value} accepted", v.name),
+                // In range alone, refused in combination (5e-324 kg, say): another test's.
+                Err(e) if in_table => assert_ne!(e.violation, Violation::Range, "{e}"),
+                Err(e) => {
+                    assert_eq!((e.quantity, e.violation), (q, Violation::Range));
+                    assert!(e.value.to_bits() == value.to_bits() || value.is_nan());
+                    let text = e.to_string();
+                    assert!(text.starts_with(q.requirement()), "{text}");
+                    assert!(!text.contains(&format!("{} =", v.name)), "{text}");
+                    match ContactModel::new(p, [0.0, 1.0], [0.0, 0.0]) {
+                        Err(ModelError::Parameter(m)) => assert_eq!(m.to_string(), text),
+                        other => panic!("{} = {value}: {other:?}", v.name),
+                    }
+                    refused += 1;
+                }
+            }
+        }
     }
+    assert!(refused > 40, "{refused}");
+}
+
+/// The FMU's check refuses with the variable's name, the value and the table's range.
+#[test]
+fn the_fmu_names_the_variable_and_the_tables_range() {
+    for (v, q) in real_parameters() {
+        let r = v.range.unwrap();
+        for value in probes(r.min, r.max) {
+            let mut d = InstanceData::default();
+            q.set(&mut d.params, value);
+            if value.is_finite() && r.contains(value) {
+                continue; // accepted, or refused in combination: the tests above and below
+            }
+            assert_eq!(
+                check_parameters(&d).unwrap_err().to_string(),
+                format!(
+                    "parameter {} = {} is out of range: allowed {}",
+                    v.name,
+                    value_text(value),
+                    r.text()
+                )
+            );
+        }
+    }
+}
+
+/// The combinations each range allows but the model refuses, in the FMU's words as the
+/// Python package and RELIABILITY.md read them.
+#[test]
+fn refused_combinations_name_the_fmu_variable() {
+    let refusal = |edit: fn(&mut Parameters)| {
+        let mut d = InstanceData::default();
+        edit(&mut d.params);
+        check_parameters(&d).unwrap_err().to_string()
+    };
+    assert_eq!(
+        refusal(|p| p.normal_stiffness = 5.562684646268003e-309),
+        "parameter k_t = 1000000 is out of range: allowed k_t/k_n in [1e-9, 1e9]"
+    );
+    assert_eq!(
+        refusal(|p| {
+            p.normal_restitution = 0.05;
+            p.separation = Separation::Force;
+        }),
+        "parameter R_en = 0.05 is out of range: allowed (0.135335, 1] with separation = force and \
+         normal_damping = restitution (a linear spring-dashpot whose contact ends at zero force \
+         restitutes at least exp(-2) while zeta_n < 1); use normal_damping = eq1 or separation = \
+         overlap for a smaller R_en"
+    );
+    assert_eq!(
+        refusal(|p| {
+            p.mass = 1e300;
+            p.normal_stiffness = 1e-20;
+            p.tangential_stiffness = 1e-20;
+        }),
+        "parameter k_n = 1e-20 is out of range: allowed (0, inf) with k/m and sqrt(m/k) normal \
+         floating-point numbers (about 1e-300 < k/m < 1e300)"
+    );
 }
 
 #[test]

@@ -2,6 +2,7 @@
 //! the GUID: a variable exists exactly where it has a row here.
 
 use super::data::InstanceData;
+use crate::model::params::Quantity;
 use crate::model::{
     Integrator, NormalDamping, Phase, Separation, TangentialDamping, TargetModel, TargetUnreachable,
 };
@@ -166,8 +167,11 @@ pub struct Variable {
     pub initial: Option<Initial>,
     pub unit: Option<&'static str>,
     pub display_unit: Option<&'static str>,
+    /// The allowed range: the one statement of it, checked on set and at initialization.
     pub range: Option<Range>,
     pub access: Access,
+    /// The model's quantity a real parameter carries (to name the model's refusals).
+    pub quantity: Option<Quantity>,
 }
 
 impl Variable {
@@ -204,6 +208,34 @@ impl Variable {
             Causality::Input => "input",
             Causality::Output => "output",
         }
+    }
+
+    /// The variability as the model description writes it.
+    pub fn variability_name(&self) -> &'static str {
+        match self.variability {
+            Variability::Fixed => "fixed",
+            Variability::Discrete => "discrete",
+            Variability::Continuous => "continuous",
+        }
+    }
+
+    /// The `initial` attribute as the model description writes it, if it has one.
+    pub fn initial_name(&self) -> Option<&'static str> {
+        self.initial.map(|i| match i {
+            Initial::Exact => "exact",
+            Initial::Calculated => "calculated",
+        })
+    }
+
+    /// An output (listed under the model structure's outputs).
+    pub fn is_output(&self) -> bool {
+        self.causality == Causality::Output
+    }
+
+    /// Listed among the initial unknowns: calculated outputs and calculated parameters.
+    pub fn is_initial_unknown(&self) -> bool {
+        (self.is_output() && self.initial == Some(Initial::Calculated))
+            || self.causality == Causality::CalculatedParameter
     }
 }
 
@@ -302,7 +334,7 @@ fn phase_name(d: &InstanceData) -> &'static CStr {
 }
 
 macro_rules! real_param {
-    ($name:literal, $vr:literal, $unit:expr, $range:expr, $desc:literal, $field:ident) => {
+    ($name:literal, $vr:literal, $unit:expr, $range:expr, $desc:literal, $quantity:ident) => {
         Variable {
             name: $name,
             vr: $vr,
@@ -313,7 +345,11 @@ macro_rules! real_param {
             unit: $unit,
             display_unit: None,
             range: Some($range),
-            access: Access::settable(|d| d.params.$field, |d, v| d.params.$field = v),
+            access: Access::settable(
+                |d| Quantity::$quantity.get(&d.params),
+                |d, v| Quantity::$quantity.set(&mut d.params, v),
+            ),
+            quantity: Some(Quantity::$quantity),
         }
     };
 }
@@ -331,6 +367,7 @@ macro_rules! output {
             display_unit: None,
             range: None,
             access: $access,
+            quantity: None,
         }
     };
 }
@@ -348,6 +385,7 @@ macro_rules! calculated {
             display_unit: None,
             range: None,
             access: $access,
+            quantity: None,
         }
     };
 }
@@ -369,6 +407,7 @@ macro_rules! start_state {
                 get: |d| StoredReal::$kind(Axis::$axis).read(d),
                 set: Some(|d, v| d.$start[Axis::$axis as usize] = v),
             },
+            quantity: None,
         }
     };
 }
@@ -393,6 +432,7 @@ macro_rules! input {
                     d.model.state.external_force[$idx] = v
                 },
             ),
+            quantity: None,
         }
     };
 }
@@ -417,6 +457,7 @@ macro_rules! enum_param {
                     d.params.$field = $enum::from_code(v).expect("checked against the range")
                 }),
             },
+            quantity: None,
         }
     };
 }
@@ -438,6 +479,7 @@ const TABLE: &[Variable] = &[
         display_unit: None,
         range: None,
         access: Access::computed(|d| d.time()),
+        quantity: None,
     },
     real_param!(
         "m",
@@ -445,7 +487,7 @@ const TABLE: &[Variable] = &[
         Some("kg"),
         Range::positive(),
         "mass of the point (kg), > 0",
-        mass
+        Mass
     ),
     real_param!(
         "k_n",
@@ -453,7 +495,7 @@ const TABLE: &[Variable] = &[
         Some("N/m"),
         Range::positive(),
         "normal spring stiffness (N/m), > 0",
-        normal_stiffness
+        NormalStiffness
     ),
     real_param!(
         "k_t",
@@ -461,7 +503,7 @@ const TABLE: &[Variable] = &[
         Some("N/m"),
         Range::positive(),
         "tangential spring stiffness (N/m), > 0",
-        tangential_stiffness
+        TangentialStiffness
     ),
     real_param!(
         "R_en",
@@ -474,7 +516,7 @@ const TABLE: &[Variable] = &[
             max_open: false
         },
         "normal restitution coefficient, in (0, 1] (under separation = force with normal_damping = restitution: (0.135335, 1]); the restitution the impact achieves",
-        normal_restitution
+        NormalRestitution
     ),
     real_param!(
         "zeta_t",
@@ -487,7 +529,7 @@ const TABLE: &[Variable] = &[
             max_open: true
         },
         "tangential damping ratio, in [0, 1) (rule given; preferred root for the target rules)",
-        tangential_damping_ratio
+        TangentialDampingRatio
     ),
     enum_param!(
         "tangential_damping",
@@ -504,7 +546,7 @@ const TABLE: &[Variable] = &[
         Some("1"),
         Range::closed(-1.0, 1.0),
         "target sticking R_et for rule target_R_et, in [-1, 1]",
-        target_tangential_ratio
+        TargetTangentialRatio
     ),
     enum_param!(
         "target_unreachable",
@@ -532,7 +574,7 @@ const TABLE: &[Variable] = &[
             Some("rad"),
             Range::closed(0.0, FRAC_PI_2),
             "friction angle, mu = tan(phi); pi/2 means no sliding",
-            friction_angle
+            FrictionAngle
         )
     },
     real_param!(
@@ -546,7 +588,7 @@ const TABLE: &[Variable] = &[
             max_open: true
         },
         "gravity (m/s2), >= 0",
-        gravity
+        Gravity
     ),
     Variable {
         display_unit: Some("deg"),
@@ -561,7 +603,7 @@ const TABLE: &[Variable] = &[
                 max_open: true
             },
             "slope of the plane; x1 points downhill, gravity is (g sin theta, -g cos theta)",
-            slope
+            Slope
         )
     },
     enum_param!(
@@ -602,7 +644,7 @@ const TABLE: &[Variable] = &[
             max_open: true
         },
         "step of the central-difference integrator; 0 means pi/(50 omega_dn) (t_c/50 at the overlap end)",
-        explicit_step
+        ExplicitStep
     ),
     Variable {
         name: "early_return_at_stick_slip",
@@ -618,6 +660,7 @@ const TABLE: &[Variable] = &[
             get: |d| d.early_return_stick_slip,
             set: Some(|d, v| d.early_return_stick_slip = v),
         },
+        quantity: None,
     },
     start_state!(
         "x1",
@@ -1157,4 +1200,25 @@ pub fn canonical_text() -> String {
         ));
     }
     s
+}
+
+/// The parameter variable that carries a model quantity.
+pub fn of_quantity(quantity: Quantity) -> &'static Variable {
+    VARIABLES
+        .iter()
+        .find(|v| v.quantity == Some(quantity))
+        .expect("every quantity has its parameter variable")
+}
+
+/// The first Real parameter that is not finite or outside its range, with its value.
+pub fn first_out_of_range(data: &InstanceData) -> Option<(&'static Variable, f64)> {
+    VARIABLES
+        .iter()
+        .find_map(|v| match (v.causality, v.range, v.access) {
+            (Causality::Parameter, Some(range), Access::Real { get, .. }) => {
+                let value = get(data);
+                (!value.is_finite() || !range.contains(value)).then_some((v, value))
+            }
+            _ => None,
+        })
 }

@@ -1191,11 +1191,9 @@ const CAP_LOCAL_EXTREMES: usize = 4;
 pub fn normal_damping_ratio(params: &Parameters) -> Result<f64, ModelError> {
     if params.force_restitution() {
         formulas::damping_ratio_from_force_zero_restitution(params.normal_restitution).ok_or(
-            ModelError::Parameter(ParameterError {
-                name: "R_en",
-                value: params.normal_restitution,
-                range: "(0.135335, 1] with separation = force and normal_damping = restitution",
-            }),
+            ModelError::Parameter(ParameterError::force_zero_restitution(
+                params.normal_restitution,
+            )),
         )
     } else {
         Ok(formulas::damping_ratio_from_restitution(

@@ -162,33 +162,159 @@ impl Default for Parameters {
     }
 }
 
-/// A parameter outside its allowed range: names the parameter, the value and the range.
-#[derive(Clone, Debug, PartialEq)]
+/// The field of each `Quantity` (one list for reading and writing).
+macro_rules! quantity_fields {
+    ($q:expr, $($p:tt)+) => {
+        match $q {
+            Quantity::Mass => $($p)+.mass,
+            Quantity::NormalStiffness => $($p)+.normal_stiffness,
+            Quantity::TangentialStiffness => $($p)+.tangential_stiffness,
+            Quantity::NormalRestitution => $($p)+.normal_restitution,
+            Quantity::TangentialDampingRatio => $($p)+.tangential_damping_ratio,
+            Quantity::TargetTangentialRatio => $($p)+.target_tangential_ratio,
+            Quantity::FrictionAngle => $($p)+.friction_angle,
+            Quantity::Gravity => $($p)+.gravity,
+            Quantity::Slope => $($p)+.slope,
+            Quantity::ExplicitStep => $($p)+.explicit_step,
+        }
+    };
+}
+
+/// A real-valued physical parameter, as the core names it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Quantity {
+    Mass,
+    NormalStiffness,
+    TangentialStiffness,
+    NormalRestitution,
+    TangentialDampingRatio,
+    TargetTangentialRatio,
+    FrictionAngle,
+    Gravity,
+    Slope,
+    ExplicitStep,
+}
+
+impl Quantity {
+    /// Every quantity, in the order `validate` checks them.
+    pub const ALL: [Quantity; 10] = [
+        Quantity::Mass,
+        Quantity::NormalStiffness,
+        Quantity::TangentialStiffness,
+        Quantity::NormalRestitution,
+        Quantity::TangentialDampingRatio,
+        Quantity::TargetTangentialRatio,
+        Quantity::FrictionAngle,
+        Quantity::Gravity,
+        Quantity::Slope,
+        Quantity::ExplicitStep,
+    ];
+
+    /// The quantity's value in `p`.
+    #[inline(always)]
+    pub fn get(self, p: &Parameters) -> f64 {
+        quantity_fields!(self, p)
+    }
+
+    /// Sets the quantity's value in `p`.
+    #[inline(always)]
+    pub fn set(self, p: &mut Parameters, v: f64) {
+        *quantity_fields!(self, &mut p) = v;
+    }
+
+    /// Whether a finite `v` is physically meaningful for this quantity (the closed forms
+    /// hold there).
+    pub fn admits(self, v: f64) -> bool {
+        match self {
+            Quantity::Mass | Quantity::NormalStiffness | Quantity::TangentialStiffness => v > 0.0,
+            Quantity::NormalRestitution => v > 0.0 && v <= 1.0,
+            Quantity::TangentialDampingRatio => (0.0..1.0).contains(&v),
+            Quantity::TargetTangentialRatio => (-1.0..=1.0).contains(&v),
+            Quantity::FrictionAngle => (0.0..=FRAC_PI_2).contains(&v),
+            Quantity::Gravity | Quantity::ExplicitStep => v >= 0.0,
+            Quantity::Slope => v > -FRAC_PI_2 && v < FRAC_PI_2,
+        }
+    }
+
+    /// What `admits` requires, in words.
+    pub fn requirement(self) -> &'static str {
+        match self {
+            Quantity::Mass => "the mass must be positive and finite",
+            Quantity::NormalStiffness => "the normal stiffness must be positive and finite",
+            Quantity::TangentialStiffness => "the tangential stiffness must be positive and finite",
+            Quantity::NormalRestitution => "the restitution coefficient must lie in (0, 1]",
+            Quantity::TangentialDampingRatio => "the tangential damping ratio must lie in [0, 1)",
+            Quantity::TargetTangentialRatio => "the target tangential ratio must lie in [-1, 1]",
+            Quantity::FrictionAngle => "the friction angle must lie in [0, pi/2]",
+            Quantity::Gravity => "gravity must be non-negative and finite",
+            Quantity::Slope => "the slope must lie in (-pi/2, pi/2)",
+            Quantity::ExplicitStep => "the explicit step must be non-negative and finite",
+        }
+    }
+}
+
+/// What is wrong with a parameter set.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Violation {
+    /// The quantity is NaN, infinite or outside what `Quantity::admits`.
+    Range,
+    /// `k_t / k_n` outside `STIFFNESS_RATIO_RANGE` (reported on the tangential stiffness).
+    StiffnessRatio,
+    /// `k/m` or `sqrt(m/k)` of this stiffness is not a normal floating-point number.
+    Frequency,
+    /// The restitution is at most `FORCE_ZERO_RESTITUTION_FLOOR` while it is to be achieved
+    /// with the force-zero end of contact.
+    ForceZeroRestitution,
+}
+
+/// A parameter set the closed forms cannot hold: which quantity, its value, and why. Its
+/// text is the physics'; the FMI layer names its own variables and ranges.
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ParameterError {
-    /// The parameter's name as the FMU calls it.
-    pub name: &'static str,
-    /// The offending value.
+    pub quantity: Quantity,
     pub value: f64,
-    /// The allowed range, in words.
-    pub range: &'static str,
+    pub violation: Violation,
+}
+
+impl ParameterError {
+    /// The force-zero restitution floor violated by `restitution`.
+    pub fn force_zero_restitution(restitution: f64) -> ParameterError {
+        ParameterError {
+            quantity: Quantity::NormalRestitution,
+            value: restitution,
+            violation: Violation::ForceZeroRestitution,
+        }
+    }
+}
+
+/// `v` for a message: extreme values in scientific notation (1e-300 written out is 300
+/// digits).
+pub fn value_text(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-6..1e15).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
 }
 
 impl fmt::Display for ParameterError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let v = self.value;
-        // Extreme values in scientific notation (1e-300 written out is 300 digits).
-        if v != 0.0 && v.is_finite() && !(1e-6..1e15).contains(&v.abs()) {
-            write!(
+        let v = value_text(self.value);
+        let (lo, hi) = STIFFNESS_RATIO_RANGE;
+        match self.violation {
+            Violation::Range => write!(f, "{} (got {v})", self.quantity.requirement()),
+            Violation::StiffnessRatio => write!(
                 f,
-                "parameter {} = {v:e} is out of range: allowed {}",
-                self.name, self.range
-            )
-        } else {
-            write!(
+                "the stiffness ratio k_t/k_n must lie in [{lo:e}, {hi:e}] (tangential stiffness {v})"
+            ),
+            Violation::Frequency => write!(
                 f,
-                "parameter {} = {v} is out of range: allowed {}",
-                self.name, self.range
-            )
+                "the stiffness over the mass and its inverse square root must be normal floating-point numbers (stiffness {v})"
+            ),
+            Violation::ForceZeroRestitution => write!(
+                f,
+                "the restitution coefficient must lie in ({FORCE_ZERO_RESTITUTION_FLOOR:.6}, 1] when it is achieved with the force-zero end of contact (got {v}): a linear spring-dashpot whose contact ends at zero force restitutes at least exp(-2) while zeta_n < 1; derive the normal damping by eq. (1) (NormalDamping::Eq1) or end the contact at zero overlap (Separation::Overlap) for a smaller one"
+            ),
         }
     }
 }
@@ -199,104 +325,48 @@ impl std::error::Error for ParameterError {}
 /// every `zeta_n` in [0, 1) gives more (the closed-form phases are underdamped only).
 pub const FORCE_ZERO_RESTITUTION_FLOOR: f64 = 0.135_335_283_236_612_7;
 
-const FORCE_ZERO_RANGE: &str = "(0.135335, 1] with separation = force and normal_damping = restitution \
-     (a linear spring-dashpot whose contact ends at zero force restitutes at least exp(-2) while \
-     zeta_n < 1); use normal_damping = eq1 or separation = overlap for a smaller R_en";
-
-/// One row of the parameter range table: name, accessor, test, range text.
-type RangeCheck = (
-    &'static str,
-    fn(&Parameters) -> f64,
-    fn(f64) -> bool,
-    &'static str,
-);
-
-const RANGE_CHECKS: [RangeCheck; 10] = [
-    ("m", |p| p.mass, |v| v > 0.0, "(0, inf) kg"),
-    ("k_n", |p| p.normal_stiffness, |v| v > 0.0, "(0, inf) N/m"),
-    (
-        "k_t",
-        |p| p.tangential_stiffness,
-        |v| v > 0.0,
-        "(0, inf) N/m",
-    ),
-    (
-        "R_en",
-        |p| p.normal_restitution,
-        |v| v > 0.0 && v <= 1.0,
-        "(0, 1]",
-    ),
-    (
-        "zeta_t",
-        |p| p.tangential_damping_ratio,
-        |v| (0.0..1.0).contains(&v),
-        "[0, 1)",
-    ),
-    (
-        "R_et_target",
-        |p| p.target_tangential_ratio,
-        |v| (-1.0..=1.0).contains(&v),
-        "[-1, 1]",
-    ),
-    (
-        "phi",
-        |p| p.friction_angle,
-        |v| (0.0..=FRAC_PI_2).contains(&v),
-        "[0, pi/2] rad",
-    ),
-    ("g", |p| p.gravity, |v| v >= 0.0, "[0, inf) m/s2"),
-    (
-        "theta",
-        |p| p.slope,
-        |v| v > -FRAC_PI_2 && v < FRAC_PI_2,
-        "(-pi/2, pi/2) rad",
-    ),
-    (
-        "dt_explicit",
-        |p| p.explicit_step,
-        |v| v >= 0.0,
-        "[0, inf) s (0 = pi/(50 omega_dn))",
-    ),
-];
+/// The allowed `k_t / k_n`: outside it the frequency ratio and its closed forms leave
+/// the floating-point range.
+pub const STIFFNESS_RATIO_RANGE: (f64, f64) = (1e-9, 1e9);
 
 impl Parameters {
-    /// Checks every value: finite and inside its range. The first violation is returned.
+    /// Checks physical consistency: every quantity finite and admitted, and the
+    /// combinations the closed forms need. The first violation is returned.
     pub fn validate(&self) -> Result<(), ParameterError> {
-        for (name, get, ok, range) in RANGE_CHECKS {
-            let value = get(self);
-            if !value.is_finite() || !ok(value) {
-                return Err(ParameterError { name, value, range });
+        let refuse = |quantity, value, violation| {
+            Err(ParameterError {
+                quantity,
+                value,
+                violation,
+            })
+        };
+        for q in Quantity::ALL {
+            let value = q.get(self);
+            if !value.is_finite() || !q.admits(value) {
+                return refuse(q, value, Violation::Range);
             }
         }
-        // Combinations that each range allows but the closed forms cannot hold: a ratio
+        // Combinations that each quantity allows but the closed forms cannot hold: a ratio
         // or a frequency outside the floating-point range (k_n = 5e-324, say).
-        let ratio = self.stiffness_ratio();
-        if !(1e-9..=1e9).contains(&ratio) {
-            return Err(ParameterError {
-                name: "k_t",
-                value: self.tangential_stiffness,
-                range: "k_t/k_n in [1e-9, 1e9]",
-            });
+        let (lo, hi) = STIFFNESS_RATIO_RANGE;
+        if !(lo..=hi).contains(&self.stiffness_ratio()) {
+            let k_t = self.tangential_stiffness;
+            return refuse(
+                Quantity::TangentialStiffness,
+                k_t,
+                Violation::StiffnessRatio,
+            );
         }
-        for (name, value, stiffness) in [
-            ("k_n", self.normal_stiffness, self.normal_stiffness),
-            ("k_t", self.tangential_stiffness, self.tangential_stiffness),
-        ] {
-            let squared_frequency = stiffness / self.mass;
+        for q in [Quantity::NormalStiffness, Quantity::TangentialStiffness] {
+            let squared_frequency = q.get(self) / self.mass;
             if !(squared_frequency.is_normal() && squared_frequency.sqrt().recip().is_normal()) {
-                return Err(ParameterError {
-                    name,
-                    value,
-                    range: "(0, inf) with k/m and sqrt(m/k) normal floating-point numbers (about 1e-300 < k/m < 1e300)",
-                });
+                return refuse(q, q.get(self), Violation::Frequency);
             }
         }
         if self.force_restitution() && self.normal_restitution <= FORCE_ZERO_RESTITUTION_FLOOR {
-            return Err(ParameterError {
-                name: "R_en",
-                value: self.normal_restitution,
-                range: FORCE_ZERO_RANGE,
-            });
+            return Err(ParameterError::force_zero_restitution(
+                self.normal_restitution,
+            ));
         }
         Ok(())
     }
