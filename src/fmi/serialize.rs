@@ -4,8 +4,8 @@
 //! Layout: `MAGIC` (8 bytes), version (u32), payload length (u32), payload, FNV-1a 64
 //! checksum of everything before it (u64).
 
-use super::data::{Derived, FsmState, InstanceData};
-use crate::model::state::{ImpactRecord, Touchdown};
+use super::data::{self, FsmState, InstanceData};
+use crate::model::params::Quantity;
 use crate::model::{
     ContactModel, Integrator, NormalDamping, Parameters, Phase, Separation, State,
     TangentialDamping, TargetModel, TargetStatus, TargetUnreachable,
@@ -16,12 +16,201 @@ pub const MAGIC: [u8; 8] = *b"PMIFMUS\0";
 /// state's `target_status`.
 pub const VERSION: u32 = 3;
 
+/// A Real field of `T` in the blob: how it is read out and written back.
+type RealField<T> = (fn(&T) -> f64, fn(&mut T, f64));
+
+/// An Integer field of `T` in the blob: read out, and written back if the code is valid
+/// (else the message).
+type CodeField<T> = (fn(&T) -> i32, fn(&mut T, i32) -> Result<(), String>);
+
+/// The row of a Real field at `path` (`data.path`), for a table of `RealField`s.
+macro_rules! real {
+    ($($path:tt)+) => {
+        (|d| d.$($path)+, |d, v| d.$($path)+ = v)
+    };
+}
+
+/// The row of an enumeration parameter, decoded by its type's `from_code`.
+macro_rules! code {
+    ($field:ident: $ty:ident) => {
+        (
+            |p| p.$field.code(),
+            |p, c| {
+                p.$field = $ty::from_code(c).ok_or(format!("{} code {c}", stringify!($field)))?;
+                Ok(())
+            },
+        )
+    };
+}
+
+/// A reserved Real: written as 0, ignored when read.
+const fn reserved<T>() -> RealField<T> {
+    (|_| 0.0, |_, _| {})
+}
+
+/// The Real parameters of a parameter block.
+const PARAM_REALS: &[Quantity] = &[
+    Quantity::Mass,
+    Quantity::NormalStiffness,
+    Quantity::TangentialStiffness,
+    Quantity::NormalRestitution,
+    Quantity::TangentialDampingRatio,
+    Quantity::TargetTangentialRatio,
+    Quantity::FrictionAngle,
+    Quantity::Gravity,
+    Quantity::Slope,
+    Quantity::ExplicitStep,
+];
+
+const PARAM_CODES: &[CodeField<Parameters>] = &[
+    code!(tangential_damping: TangentialDamping),
+    code!(separation: Separation),
+    code!(integrator: Integrator),
+    code!(normal_damping: NormalDamping),
+    code!(target_unreachable: TargetUnreachable),
+    code!(target_model: TargetModel),
+];
+
+/// The instance's Reals outside the model: start values, inputs, derived values, times.
+const DATA_REALS: &[RealField<InstanceData>] = &[
+    real!(start_position[0]),
+    real!(start_position[1]),
+    real!(start_velocity[0]),
+    real!(start_velocity[1]),
+    real!(input_force[0]),
+    real!(input_force[1]),
+    real!(derived.normal_zeta),
+    real!(derived.tangential_zeta),
+    real!(derived.normal_damping),
+    real!(derived.tangential_damping),
+    real!(derived.contact_time),
+    real!(derived.frequency_ratio),
+    real!(derived.sticking_ratio),
+    real!(derived.table_function),
+    real!(start_time),
+    // `None` is written as 0: the flag `has_stop` below says which.
+    (|d| d.stop_time.unwrap_or(0.0), |d, v| d.stop_time = Some(v)),
+    real!(last_successful_time),
+    reserved(),
+];
+
+/// The model state's Reals (every one must be finite).
+const STATE_REALS: &[RealField<State>] = &[
+    real!(time),
+    real!(position[0]),
+    real!(position[1]),
+    real!(velocity[0]),
+    real!(velocity[1]),
+    real!(spring_elongation),
+    real!(slip_direction),
+    real!(tangential_damping_ratio),
+    real!(touchdown.time),
+    real!(touchdown.velocity[0]),
+    real!(touchdown.velocity[1]),
+    real!(touchdown.energy),
+    real!(touchdown.external_work),
+    real!(last_impact.takeoff_velocity[0]),
+    real!(last_impact.takeoff_velocity[1]),
+    real!(last_impact.normal_ratio),
+    real!(last_impact.tangential_ratio),
+    real!(last_impact.incidence_angle),
+    real!(last_impact.reflection_angle),
+    real!(last_impact.duration),
+    real!(last_impact.energy_dissipated),
+    real!(external_force[0]),
+    real!(external_force[1]),
+    real!(external_work),
+    real!(initial_energy),
+    reserved(),
+    reserved(),
+    reserved(),
+];
+
+/// The instance's Integers after the Reals.
+const DATA_CODES: &[CodeField<InstanceData>] = &[
+    (
+        |d| d.derived.region,
+        |d, c| {
+            d.derived.region = c;
+            Ok(())
+        },
+    ),
+    (
+        |d| d.last_step_status,
+        |d, c| {
+            d.last_step_status = c;
+            Ok(())
+        },
+    ),
+    (
+        |d| d.fsm as i32,
+        |d, c| {
+            d.fsm = FsmState::from_bits(c as u32).ok_or(format!("instance state {c}"))?;
+            Ok(())
+        },
+    ),
+    (
+        |d| d.model.state.impact_count as i32,
+        |d, c| {
+            d.model.state.impact_count =
+                u32::try_from(c).map_err(|_| "invalid counters or flags")?;
+            Ok(())
+        },
+    ),
+    (
+        |d| d.model.state.target_status.code(),
+        |d, c| {
+            d.model.state.target_status =
+                TargetStatus::from_code(c).ok_or(format!("target_status code {c}"))?;
+            Ok(())
+        },
+    ),
+];
+
+/// The bytes last: the phase, then flags (each refused above its largest value).
+const DATA_BYTES: &[CodeField<InstanceData>] = &[
+    (
+        |d| d.model.state.phase as i32,
+        |d, c| {
+            d.model.state.phase = Phase::from_code(c as u8).ok_or(format!("phase {c}"))?;
+            Ok(())
+        },
+    ),
+    (
+        |d| i32::from(d.stale),
+        |d, c| flag(c, 1).map(|_| d.stale = c == 1),
+    ),
+    (
+        |d| i32::from(d.stop_time.is_some()),
+        |d, c| flag(c, 1).map(|_| d.stop_time = d.stop_time.filter(|_| c == 1)),
+    ),
+    // Once reserved (0 in older blobs, which so read as both flags off).
+    (
+        |d| i32::from(d.early_return_stick_slip) | i32::from(d.event_pending) << 1,
+        |d, c| {
+            flag(c, 3)?;
+            d.early_return_stick_slip = c & 1 != 0;
+            d.event_pending = c & 2 != 0;
+            Ok(())
+        },
+    ),
+];
+
+fn flag(c: i32, max: i32) -> Result<(), String> {
+    (0..=max)
+        .contains(&c)
+        .then_some(())
+        .ok_or("invalid counters or flags".into())
+}
+
 const HEADER: usize = 16;
-const F64_FIELDS: usize = 10 + 10 + 6 + 9 + 3 + 28;
-/// Two parameter blocks of six enumerations each, then five more.
-const I32_FIELDS: usize = 6 + 6 + 5;
-const U8_FIELDS: usize = 4;
-const PAYLOAD: usize = F64_FIELDS * 8 + I32_FIELDS * 4 + U8_FIELDS;
+const PARAM_BYTES: usize = PARAM_REALS.len() * 8 + PARAM_CODES.len() * 4;
+/// Derived from the tables: two parameter blocks (the instance's and the model's), the
+/// instance's Reals, the state's, the Integers, the bytes.
+const PAYLOAD: usize = 2 * PARAM_BYTES
+    + (DATA_REALS.len() + STATE_REALS.len()) * 8
+    + DATA_CODES.len() * 4
+    + DATA_BYTES.len();
 /// The size of every serialized state.
 pub const SIZE: usize = HEADER + PAYLOAD + 8;
 
@@ -44,36 +233,21 @@ impl Writer<'_> {
         self.buf[self.at..self.at + b.len()].copy_from_slice(b);
         self.at += b.len();
     }
-    fn f64(&mut self, v: f64) {
-        self.bytes(&v.to_le_bytes());
+    fn reals<T>(&mut self, fields: &[RealField<T>], of: &T) {
+        for (get, _) in fields {
+            self.bytes(&get(of).to_le_bytes());
+        }
     }
-    fn i32(&mut self, v: i32) {
-        self.bytes(&v.to_le_bytes());
-    }
-    fn u8(&mut self, v: u8) {
-        self.bytes(&[v]);
+    fn codes<T>(&mut self, fields: &[CodeField<T>], of: &T) {
+        for (get, _) in fields {
+            self.bytes(&get(of).to_le_bytes());
+        }
     }
     fn params(&mut self, p: &Parameters) {
-        for v in [
-            p.mass,
-            p.normal_stiffness,
-            p.tangential_stiffness,
-            p.normal_restitution,
-            p.tangential_damping_ratio,
-            p.target_tangential_ratio,
-            p.friction_angle,
-            p.gravity,
-            p.slope,
-            p.explicit_step,
-        ] {
-            self.f64(v);
+        for &q in PARAM_REALS {
+            self.bytes(&q.get(p).to_le_bytes());
         }
-        self.i32(p.tangential_damping.code());
-        self.i32(p.separation.code());
-        self.i32(p.integrator.code());
-        self.i32(p.normal_damping.code());
-        self.i32(p.target_unreachable.code());
-        self.i32(p.target_model.code());
+        self.codes(PARAM_CODES, p);
     }
 }
 
@@ -89,40 +263,32 @@ impl Reader<'_> {
         self.at += N;
         out
     }
-    fn f64(&mut self) -> f64 {
-        f64::from_le_bytes(self.take())
+    /// Reads the fields into `into`; whether every value read was finite.
+    fn reals<T>(&mut self, fields: &[RealField<T>], into: &mut T) -> bool {
+        let mut finite = true;
+        for (_, set) in fields {
+            let v = f64::from_le_bytes(self.take());
+            finite &= v.is_finite();
+            set(into, v);
+        }
+        finite
     }
-    fn i32(&mut self) -> i32 {
-        i32::from_le_bytes(self.take())
+    fn codes<T>(&mut self, fields: &[CodeField<T>], into: &mut T) -> Result<(), String> {
+        fields
+            .iter()
+            .try_for_each(|(_, set)| set(into, i32::from_le_bytes(self.take())))
     }
-    fn u8(&mut self) -> u8 {
-        self.take::<1>()[0]
+    fn bytes<T>(&mut self, fields: &[CodeField<T>], into: &mut T) -> Result<(), String> {
+        fields
+            .iter()
+            .try_for_each(|(_, set)| set(into, i32::from(self.take::<1>()[0])))
     }
     fn params(&mut self) -> Result<Parameters, String> {
-        let mut p = Parameters {
-            mass: self.f64(),
-            normal_stiffness: self.f64(),
-            tangential_stiffness: self.f64(),
-            normal_restitution: self.f64(),
-            tangential_damping_ratio: self.f64(),
-            target_tangential_ratio: self.f64(),
-            friction_angle: self.f64(),
-            gravity: self.f64(),
-            slope: self.f64(),
-            explicit_step: self.f64(),
-            ..Parameters::default()
-        };
-        let (a, b, c) = (self.i32(), self.i32(), self.i32());
-        p.tangential_damping =
-            TangentialDamping::from_code(a).ok_or(format!("tangential_damping code {a}"))?;
-        p.separation = Separation::from_code(b).ok_or(format!("separation code {b}"))?;
-        p.integrator = Integrator::from_code(c).ok_or(format!("integrator code {c}"))?;
-        let d = self.i32();
-        p.normal_damping = NormalDamping::from_code(d).ok_or(format!("normal_damping code {d}"))?;
-        let (e, f) = (self.i32(), self.i32());
-        p.target_unreachable =
-            TargetUnreachable::from_code(e).ok_or(format!("target_unreachable code {e}"))?;
-        p.target_model = TargetModel::from_code(f).ok_or(format!("target_model code {f}"))?;
+        let mut p = Parameters::default();
+        for &q in PARAM_REALS {
+            q.set(&mut p, f64::from_le_bytes(self.take()));
+        }
+        self.codes(PARAM_CODES, &mut p)?;
         Ok(p)
     }
 }
@@ -135,85 +301,20 @@ pub fn serialize(data: &InstanceData, out: &mut [u8]) {
     w.bytes(&(PAYLOAD as u32).to_le_bytes());
     w.params(&data.params);
     w.params(data.model.parameters());
-    for v in [
-        data.start_position[0],
-        data.start_position[1],
-        data.start_velocity[0],
-        data.start_velocity[1],
-        data.input_force[0],
-        data.input_force[1],
-    ] {
-        w.f64(v);
+    w.reals(DATA_REALS, data);
+    w.reals(STATE_REALS, data.model.state());
+    w.codes(DATA_CODES, data);
+    for (get, _) in DATA_BYTES {
+        w.bytes(&[get(data) as u8]);
     }
-    let d = &data.derived;
-    for v in [
-        d.normal_zeta,
-        d.tangential_zeta,
-        d.normal_damping,
-        d.tangential_damping,
-        d.contact_time,
-        d.frequency_ratio,
-        d.sticking_ratio,
-        d.table_function,
-        data.start_time,
-    ] {
-        w.f64(v);
-    }
-    w.f64(data.stop_time.unwrap_or(0.0));
-    w.f64(data.last_successful_time);
-    w.f64(0.0); // reserved
-    let s = data.model.state();
-    let l = &s.last_impact;
-    for v in [
-        s.time,
-        s.position[0],
-        s.position[1],
-        s.velocity[0],
-        s.velocity[1],
-        s.spring_elongation,
-        s.slip_direction,
-        s.tangential_damping_ratio,
-        s.touchdown.time,
-        s.touchdown.velocity[0],
-        s.touchdown.velocity[1],
-        s.touchdown.energy,
-        s.touchdown.external_work,
-        l.takeoff_velocity[0],
-        l.takeoff_velocity[1],
-        l.normal_ratio,
-        l.tangential_ratio,
-        l.incidence_angle,
-        l.reflection_angle,
-        l.duration,
-        l.energy_dissipated,
-        s.external_force[0],
-        s.external_force[1],
-        s.external_work,
-        s.initial_energy,
-        0.0,
-        0.0,
-        0.0,
-    ] {
-        w.f64(v);
-    }
-    w.i32(d.region);
-    w.i32(data.last_step_status);
-    w.i32(data.fsm as i32);
-    w.i32(s.impact_count as i32);
-    w.i32(s.target_status.code());
-    w.u8(s.phase as u8);
-    w.u8(u8::from(data.stale));
-    w.u8(u8::from(data.stop_time.is_some()));
-    // Once reserved (0 in older blobs, which so read as both flags off).
-    w.u8(u8::from(data.early_return_stick_slip) | u8::from(data.event_pending) << 1);
     let at = w.at;
     debug_assert_eq!(at, HEADER + PAYLOAD);
     let sum = fnv1a_64(&out[..at]);
     out[at..at + 8].copy_from_slice(&sum.to_le_bytes());
 }
 
-/// Reads a serialized state, checking size, tag, version, checksum and every value.
-pub fn deserialize(bytes: &[u8]) -> Result<InstanceData, String> {
+/// Checks the blob's size, tag, version and checksum.
+fn check_envelope(bytes: &[u8]) -> Result<(), String> {
     if bytes.len() != SIZE {
         return Err(format!("size {} bytes, expected {SIZE}", bytes.len()));
     }
@@ -230,98 +331,29 @@ pub fn deserialize(bytes: &[u8]) -> Result<InstanceData, String> {
     if fnv1a_64(&bytes[..SIZE - 8]) != sum {
         return Err("checksum mismatch (corrupted)".into());
     }
+    Ok(())
+}
+
+/// Reads a serialized state, checking size, tag, version, checksum and every value.
+pub fn deserialize(bytes: &[u8]) -> Result<InstanceData, String> {
+    check_envelope(bytes)?;
     let mut r = Reader {
         buf: bytes,
         at: HEADER,
     };
-    let params = r.params()?;
+    // Every field of the blob is overwritten; the default only supplies the others.
+    let mut data = InstanceData::default();
+    data.params = r.params()?;
     let model_params = r.params()?;
-    let start_position = [r.f64(), r.f64()];
-    let start_velocity = [r.f64(), r.f64()];
-    let input_force = [r.f64(), r.f64()];
-    let mut derived = Derived {
-        normal_zeta: r.f64(),
-        tangential_zeta: r.f64(),
-        normal_damping: r.f64(),
-        tangential_damping: r.f64(),
-        contact_time: r.f64(),
-        frequency_ratio: r.f64(),
-        sticking_ratio: r.f64(),
-        table_function: r.f64(),
-        region: 0,
-    };
-    let start_time = r.f64();
-    let stop_value = r.f64();
-    let last_successful_time = r.f64();
-    let _reserved = r.f64();
-    let mut f = [0.0; 28];
-    for v in &mut f {
-        *v = r.f64();
-    }
-    derived.region = r.i32();
-    let last_step_status = r.i32();
-    let fsm_bits = r.i32();
-    let impact_count = r.i32();
-    let status = r.i32();
-    let target_status =
-        TargetStatus::from_code(status).ok_or(format!("target_status code {status}"))?;
-    let phase = r.u8();
-    let stale = r.u8();
-    let has_stop = r.u8();
-    let flags = r.u8();
-    let fsm = FsmState::from_bits(fsm_bits as u32).ok_or(format!("instance state {fsm_bits}"))?;
-    let phase = Phase::from_code(phase).ok_or(format!("phase {phase}"))?;
-    if impact_count < 0 || stale > 1 || has_stop > 1 || flags > 3 {
-        return Err("invalid counters or flags".into());
-    }
-    let state = State {
-        time: f[0],
-        position: [f[1], f[2]],
-        velocity: [f[3], f[4]],
-        spring_elongation: f[5],
-        phase,
-        slip_direction: f[6],
-        tangential_damping_ratio: f[7],
-        target_status,
-        touchdown: Touchdown {
-            time: f[8],
-            velocity: [f[9], f[10]],
-            energy: f[11],
-            external_work: f[12],
-        },
-        impact_count: impact_count as u32,
-        last_impact: ImpactRecord {
-            takeoff_velocity: [f[13], f[14]],
-            normal_ratio: f[15],
-            tangential_ratio: f[16],
-            incidence_angle: f[17],
-            reflection_angle: f[18],
-            duration: f[19],
-            energy_dissipated: f[20],
-        },
-        external_force: [f[21], f[22]],
-        external_work: f[23],
-        initial_energy: f[24],
-    };
-    if f.iter().any(|v| !v.is_finite()) || ![1.0, -1.0].contains(&state.slip_direction) {
+    r.reals(DATA_REALS, &mut data);
+    let finite = r.reals(STATE_REALS, &mut data.model.state);
+    r.codes(DATA_CODES, &mut data)?;
+    r.bytes(DATA_BYTES, &mut data)?;
+    let state = data.model.state;
+    if !finite || ![1.0, -1.0].contains(&state.slip_direction) {
         return Err("a state value is not finite".into());
     }
-    params.validate().map_err(|e| e.to_string())?;
-    let model = ContactModel::restore(model_params, state).map_err(|e| e.to_string())?;
-    Ok(InstanceData {
-        fsm,
-        params,
-        start_position,
-        start_velocity,
-        input_force,
-        model,
-        stale: stale == 1,
-        derived,
-        start_time,
-        stop_time: (has_stop == 1).then_some(stop_value),
-        last_successful_time,
-        last_step_status,
-        early_return_stick_slip: flags & 1 != 0,
-        event_pending: flags & 2 != 0,
-    })
+    data::check_parameters(&data).map_err(|e| e.to_string())?;
+    data.model = ContactModel::restore(model_params, state).map_err(|e| e.to_string())?;
+    Ok(data)
 }
