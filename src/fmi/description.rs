@@ -2,7 +2,7 @@
 //! quick-xml). The committed copy is `modelDescription/modelDescription.xml`.
 
 use super::data::InstanceData;
-use super::variables::{Access, Causality, Initial, VARIABLES, Variability, canonical_text};
+use super::variables::{Access, VARIABLES, Variable, canonical_text};
 use serde::Serialize;
 
 pub const MODEL_NAME: &str = "PointMassImpact";
@@ -176,7 +176,7 @@ pub(super) struct Unit {
     display: Vec<DisplayUnit>,
 }
 
-#[derive(Serialize, Default)]
+#[derive(Serialize)]
 pub(super) struct BaseUnit {
     #[serde(rename = "@kg", skip_serializing_if = "Option::is_none")]
     kg: Option<i32>,
@@ -332,100 +332,92 @@ fn finite(v: f64) -> Option<f64> {
     v.is_finite().then_some(v)
 }
 
-/// The unit definitions (the same in FMI 2.0 and 3.0).
+/// The XML's `min` and `max` of a Real: its range's finite ends (the XML states closed
+/// bounds only; the open ends are checked on set).
+pub(super) fn real_bounds(v: &Variable) -> (Option<f64>, Option<f64>) {
+    v.range
+        .map_or((None, None), |r| (finite(r.min), finite(r.max)))
+}
+
+/// One enumeration type of the table: its name and its items, numbered from 1.
+pub(super) struct EnumerationDef {
+    pub name: &'static str,
+    pub items: Vec<(&'static str, i32, &'static str)>,
+}
+
+/// The enumeration types, one per enumeration variable, in the table's order (both
+/// versions declare the same types).
+pub(super) fn enumerations() -> Vec<EnumerationDef> {
+    VARIABLES
+        .iter()
+        .filter_map(|v| match v.access {
+            Access::Enumeration {
+                type_name, items, ..
+            } => Some(EnumerationDef {
+                name: type_name,
+                items: (1..)
+                    .zip(items)
+                    .map(|(value, (name, description))| (*name, value, *description))
+                    .collect(),
+            }),
+            _ => None,
+        })
+        .collect()
+}
+
+/// `generationTool`, the same in both versions.
+pub(super) fn generation_tool() -> String {
+    format!("{MODEL_NAME} {MODEL_VERSION} (Rust)")
+}
+
+/// A model description as a complete XML document: declaration, two-space indent.
+pub(super) fn xml_document(description: impl Serialize) -> String {
+    let mut body = String::new();
+    let mut ser = quick_xml::se::Serializer::new(&mut body);
+    ser.indent(' ', 2);
+    description
+        .serialize(ser)
+        .expect("the model description serializes");
+    format!("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n{body}\n")
+}
+
+/// Each unit with its exponents of kg, m, s and rad (0: the attribute is left out).
+const UNITS: &[(&str, [i32; 4])] = &[
+    ("1", [0, 0, 0, 0]),
+    ("rad", [0, 0, 0, 1]),
+    ("kg", [1, 0, 0, 0]),
+    ("m", [0, 1, 0, 0]),
+    ("s", [0, 0, 1, 0]),
+    ("m/s", [0, 1, -1, 0]),
+    ("m/s2", [0, 1, -2, 0]),
+    ("N", [1, 1, -2, 0]),
+    ("N/m", [1, 0, -2, 0]),
+    ("N.s/m", [1, 0, -1, 0]),
+    ("J", [1, 2, -2, 0]),
+];
+
+/// The unit definitions (the same in FMI 2.0 and 3.0); angles are shown in deg.
 pub(super) fn units() -> UnitDefinitions {
-    let unit = |name, base: BaseUnit| Unit {
-        name,
-        base,
-        display: Vec::new(),
-    };
-    let units = vec![
-        unit("1", BaseUnit::default()),
-        Unit {
-            display: vec![DisplayUnit {
-                name: "deg",
-                factor: 180.0 / std::f64::consts::PI,
-            }],
-            ..unit(
-                "rad",
-                BaseUnit {
-                    rad: Some(1),
-                    ..Default::default()
-                },
-            )
-        },
-        unit(
-            "kg",
-            BaseUnit {
-                kg: Some(1),
-                ..Default::default()
+    let exponent = |e: i32| (e != 0).then_some(e);
+    let units = UNITS
+        .iter()
+        .map(|&(name, [kg, m, s, rad])| Unit {
+            name,
+            base: BaseUnit {
+                kg: exponent(kg),
+                m: exponent(m),
+                s: exponent(s),
+                rad: exponent(rad),
             },
-        ),
-        unit(
-            "m",
-            BaseUnit {
-                m: Some(1),
-                ..Default::default()
+            display: match name {
+                "rad" => vec![DisplayUnit {
+                    name: "deg",
+                    factor: 180.0 / std::f64::consts::PI,
+                }],
+                _ => Vec::new(),
             },
-        ),
-        unit(
-            "s",
-            BaseUnit {
-                s: Some(1),
-                ..Default::default()
-            },
-        ),
-        unit(
-            "m/s",
-            BaseUnit {
-                m: Some(1),
-                s: Some(-1),
-                ..Default::default()
-            },
-        ),
-        unit(
-            "m/s2",
-            BaseUnit {
-                m: Some(1),
-                s: Some(-2),
-                ..Default::default()
-            },
-        ),
-        unit(
-            "N",
-            BaseUnit {
-                kg: Some(1),
-                m: Some(1),
-                s: Some(-2),
-                ..Default::default()
-            },
-        ),
-        unit(
-            "N/m",
-            BaseUnit {
-                kg: Some(1),
-                s: Some(-2),
-                ..Default::default()
-            },
-        ),
-        unit(
-            "N.s/m",
-            BaseUnit {
-                kg: Some(1),
-                s: Some(-1),
-                ..Default::default()
-            },
-        ),
-        unit(
-            "J",
-            BaseUnit {
-                kg: Some(1),
-                m: Some(2),
-                s: Some(-2),
-                ..Default::default()
-            },
-        ),
-    ];
+        })
+        .collect();
     UnitDefinitions { units }
 }
 
@@ -450,88 +442,91 @@ pub(super) const DESCRIPTION: &str = "Impact of a point mass on a rough plane: n
                       (Nishimura, tangential damping for point-mass rockfall analysis)";
 pub(super) const AUTHOR: &str = "PointMassImpact developers";
 
+/// The FMI 2.0 capability flags (README lists them).
+fn co_simulation() -> CoSimulation {
+    CoSimulation {
+        model_identifier: MODEL_NAME,
+        needs_execution_tool: false,
+        variable_step: true,
+        interpolate_inputs: false,
+        max_output_derivative_order: 0,
+        asynchronous: false,
+        once_per_process: false,
+        no_memory_management: true,
+        get_set_state: true,
+        serialize_state: true,
+        directional_derivative: false,
+    }
+}
+
+/// The `ScalarVariable` of one table row, its start value read from `defaults`.
+fn scalar_variable(v: &Variable, defaults: &InstanceData) -> ScalarVariable {
+    let with_start = v.has_start();
+    let (min, max) = real_bounds(v);
+    let ty = match v.access {
+        Access::Real { get, .. } => TypeElement::Real {
+            unit: v.unit,
+            display_unit: v.display_unit,
+            min,
+            max,
+            start: with_start.then(|| get(defaults)),
+        },
+        Access::Integer { get } => TypeElement::Integer {
+            start: with_start.then(|| get(defaults)),
+        },
+        Access::Enumeration { type_name, get, .. } => TypeElement::Enumeration {
+            declared_type: type_name,
+            start: with_start.then(|| get(defaults)),
+        },
+        Access::Boolean { get, .. } => TypeElement::Boolean {
+            start: with_start.then(|| get(defaults)),
+        },
+        Access::Str { get } => TypeElement::String {
+            start: with_start.then(|| get(defaults).to_string_lossy().into_owned()),
+        },
+    };
+    ScalarVariable {
+        name: v.name,
+        vr: v.vr,
+        description: v.description,
+        causality: v.causality_name(),
+        variability: v.variability_name(),
+        initial: v.initial_name(),
+        ty,
+    }
+}
+
+/// The 1-based indices of the variables `pick` selects.
+fn unknowns(pick: fn(&Variable) -> bool) -> Unknowns {
+    let indices = (1..).zip(VARIABLES).filter(|(_, v)| pick(v));
+    Unknowns {
+        unknowns: indices.map(|(index, _)| Unknown { index }).collect(),
+    }
+}
+
 fn build() -> ModelDescription {
     let defaults = InstanceData::default();
-    let mut types = Vec::new();
-    for v in VARIABLES {
-        if let Access::Enumeration {
-            type_name, items, ..
-        } = v.access
-        {
-            types.push(SimpleType {
-                name: type_name,
-                enumeration: Enumeration {
-                    items: items
-                        .iter()
-                        .enumerate()
-                        .map(|(i, (name, description))| Item {
-                            name,
-                            value: i as i32 + 1,
-                            description,
-                        })
-                        .collect(),
-                },
-            });
-        }
-    }
-    let variables = VARIABLES
-        .iter()
-        .map(|v| {
-            let with_start = v.has_start();
-            let (min, max) = match v.range {
-                Some(r) if !matches!(v.access, Access::Enumeration { .. }) => {
-                    (finite(r.min), finite(r.max))
-                }
-                _ => (None, None),
-            };
-            let ty = match v.access {
-                Access::Real { get, .. } => TypeElement::Real {
-                    unit: v.unit,
-                    display_unit: v.display_unit,
-                    min,
-                    max,
-                    start: with_start.then(|| get(&defaults)),
-                },
-                Access::Integer { get } => TypeElement::Integer {
-                    start: with_start.then(|| get(&defaults)),
-                },
-                Access::Enumeration { type_name, get, .. } => TypeElement::Enumeration {
-                    declared_type: type_name,
-                    start: with_start.then(|| get(&defaults)),
-                },
-                Access::Boolean { get, .. } => TypeElement::Boolean {
-                    start: with_start.then(|| get(&defaults)),
-                },
-                Access::Str { get } => TypeElement::String {
-                    start: with_start.then(|| get(&defaults).to_string_lossy().into_owned()),
-                },
-            };
-            ScalarVariable {
-                name: v.name,
-                vr: v.vr,
-                description: v.description,
-                causality: v.causality_name(),
-                variability: match v.variability {
-                    Variability::Fixed => "fixed",
-                    Variability::Discrete => "discrete",
-                    Variability::Continuous => "continuous",
-                },
-                initial: v.initial.map(|i| match i {
-                    Initial::Exact => "exact",
-                    Initial::Calculated => "calculated",
-                }),
-                ty,
-            }
+    let types = enumerations()
+        .into_iter()
+        .map(|e| SimpleType {
+            name: e.name,
+            enumeration: Enumeration {
+                items: e
+                    .items
+                    .into_iter()
+                    .map(|(name, value, description)| Item {
+                        name,
+                        value,
+                        description,
+                    })
+                    .collect(),
+            },
         })
         .collect();
-    let index = |pred: fn(&super::variables::Variable) -> bool| -> Vec<Unknown> {
-        VARIABLES
-            .iter()
-            .enumerate()
-            .filter(|(_, v)| pred(v))
-            .map(|(i, _)| Unknown { index: i + 1 })
-            .collect()
-    };
+    let variables = VARIABLES
+        .iter()
+        .map(|v| scalar_variable(v, &defaults))
+        .collect();
     ModelDescription {
         fmi_version: "2.0",
         model_name: MODEL_NAME,
@@ -539,48 +534,23 @@ fn build() -> ModelDescription {
         description: DESCRIPTION,
         author: AUTHOR,
         version: MODEL_VERSION,
-        generation_tool: format!("PointMassImpact {MODEL_VERSION} (Rust)"),
+        generation_tool: generation_tool(),
         naming: "flat",
         event_indicators: 0,
-        co_simulation: CoSimulation {
-            model_identifier: MODEL_NAME,
-            needs_execution_tool: false,
-            variable_step: true,
-            interpolate_inputs: false,
-            max_output_derivative_order: 0,
-            asynchronous: false,
-            once_per_process: false,
-            no_memory_management: true,
-            get_set_state: true,
-            serialize_state: true,
-            directional_derivative: false,
-        },
+        co_simulation: co_simulation(),
         units: units(),
         types: TypeDefinitions { types },
         log_categories: log_categories(),
         default_experiment: default_experiment(),
         variables: ModelVariables { variables },
         structure: ModelStructure {
-            outputs: Unknowns {
-                unknowns: index(|v| v.causality == Causality::Output),
-            },
-            initial_unknowns: Unknowns {
-                unknowns: index(|v| {
-                    (v.causality == Causality::Output && v.initial == Some(Initial::Calculated))
-                        || v.causality == Causality::CalculatedParameter
-                }),
-            },
+            outputs: unknowns(Variable::is_output),
+            initial_unknowns: unknowns(Variable::is_initial_unknown),
         },
     }
 }
 
 /// The complete `modelDescription.xml`.
 pub fn model_description_xml() -> String {
-    let mut body = String::new();
-    let mut ser = quick_xml::se::Serializer::new(&mut body);
-    ser.indent(' ', 2);
-    build()
-        .serialize(ser)
-        .expect("the model description serializes");
-    format!("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n{body}\n")
+    xml_document(build())
 }

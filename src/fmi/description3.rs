@@ -9,9 +9,9 @@
 use super::data::InstanceData;
 use super::description::{
     self, AUTHOR, DESCRIPTION, DefaultExperiment, LogCategories, MODEL_NAME, MODEL_VERSION,
-    UnitDefinitions,
+    UnitDefinitions, real_bounds,
 };
-use super::variables::{Access, Causality, Initial, VARIABLES, Variability};
+use super::variables::{Access, VARIABLES, Variable};
 use serde::Serialize;
 
 #[derive(Serialize)]
@@ -199,102 +199,101 @@ enum Unknown {
     },
 }
 
-fn finite(v: f64) -> Option<f64> {
-    v.is_finite().then_some(v)
+/// The FMI 3.0 capability flags (README lists them).
+fn co_simulation() -> CoSimulation {
+    CoSimulation {
+        model_identifier: MODEL_NAME,
+        needs_execution_tool: false,
+        once_per_process: false,
+        get_set_state: true,
+        serialize_state: true,
+        directional_derivatives: false,
+        adjoint_derivatives: false,
+        per_element_dependencies: false,
+        variable_step: true,
+        max_output_derivative_order: 0,
+        intermediate_update: true,
+        might_return_early: true,
+        early_after_intermediate_update: true,
+        event_mode: true,
+        evaluate_discrete_states: false,
+    }
+}
+
+/// The variable element of one table row, its start value read from `defaults`.
+fn variable(v: &Variable, defaults: &InstanceData) -> Var {
+    let with_start = v.has_start();
+    let common = Common {
+        name: v.name,
+        vr: v.vr,
+        description: v.description,
+        causality: v.causality_name(),
+        variability: v.variability_name(),
+        initial: v.initial_name(),
+    };
+    match v.access {
+        Access::Real { get, .. } => {
+            let (min, max) = real_bounds(v);
+            Var::Float64 {
+                common,
+                unit: v.unit,
+                display_unit: v.display_unit,
+                min,
+                max,
+                start: with_start.then(|| get(defaults)),
+            }
+        }
+        Access::Integer { get } => Var::Int32 {
+            common,
+            start: with_start.then(|| get(defaults)),
+        },
+        Access::Enumeration { type_name, get, .. } => Var::Enumeration {
+            common,
+            declared_type: type_name,
+            start: with_start.then(|| i64::from(get(defaults))),
+        },
+        Access::Boolean { get, .. } => Var::Boolean {
+            common,
+            start: with_start.then(|| get(defaults)),
+        },
+        Access::Str { get } => Var::String {
+            common,
+            start: with_start.then(|| StringStart {
+                value: get(defaults).to_string_lossy().into_owned(),
+            }),
+        },
+    }
+}
+
+/// The same unknowns as FMI 2.0's ModelStructure, named by value reference.
+fn model_structure() -> ModelStructure {
+    let outputs = VARIABLES.iter().filter(|v| v.is_output());
+    let initial = VARIABLES.iter().filter(|v| v.is_initial_unknown());
+    let unknowns = outputs
+        .map(|v| Unknown::Output { vr: v.vr })
+        .chain(initial.map(|v| Unknown::InitialUnknown { vr: v.vr }))
+        .collect();
+    ModelStructure { unknowns }
 }
 
 fn build() -> ModelDescription {
     let defaults = InstanceData::default();
-    let mut types = Vec::new();
-    for v in VARIABLES {
-        if let Access::Enumeration {
-            type_name, items, ..
-        } = v.access
-        {
-            types.push(EnumerationType {
-                name: type_name,
-                items: items
-                    .iter()
-                    .enumerate()
-                    .map(|(i, (name, description))| Item {
-                        name,
-                        value: i as i64 + 1,
-                        description,
-                    })
-                    .collect(),
-            });
-        }
-    }
-    let variables = VARIABLES
-        .iter()
-        .map(|v| {
-            let with_start = v.has_start();
-            let common = Common {
-                name: v.name,
-                vr: v.vr,
-                description: v.description,
-                causality: v.causality_name(),
-                variability: match v.variability {
-                    Variability::Fixed => "fixed",
-                    Variability::Discrete => "discrete",
-                    Variability::Continuous => "continuous",
-                },
-                initial: v.initial.map(|i| match i {
-                    Initial::Exact => "exact",
-                    Initial::Calculated => "calculated",
-                }),
-            };
-            match v.access {
-                Access::Real { get, .. } => {
-                    let (min, max) = v
-                        .range
-                        .map_or((None, None), |r| (finite(r.min), finite(r.max)));
-                    Var::Float64 {
-                        common,
-                        unit: v.unit,
-                        display_unit: v.display_unit,
-                        min,
-                        max,
-                        start: with_start.then(|| get(&defaults)),
-                    }
-                }
-                Access::Integer { get } => Var::Int32 {
-                    common,
-                    start: with_start.then(|| get(&defaults)),
-                },
-                Access::Enumeration { type_name, get, .. } => Var::Enumeration {
-                    common,
-                    declared_type: type_name,
-                    start: with_start.then(|| i64::from(get(&defaults))),
-                },
-                Access::Boolean { get, .. } => Var::Boolean {
-                    common,
-                    start: with_start.then(|| get(&defaults)),
-                },
-                Access::Str { get } => Var::String {
-                    common,
-                    start: with_start.then(|| StringStart {
-                        value: get(&defaults).to_string_lossy().into_owned(),
-                    }),
-                },
-            }
+    let types = description::enumerations()
+        .into_iter()
+        .map(|e| EnumerationType {
+            name: e.name,
+            items: e
+                .items
+                .into_iter()
+                .map(|(name, value, description)| Item {
+                    name,
+                    value: i64::from(value),
+                    description,
+                })
+                .collect(),
         })
         .collect();
-    // The same unknowns as FMI 2.0's ModelStructure, named by value reference.
-    let mut unknowns: Vec<Unknown> = VARIABLES
-        .iter()
-        .filter(|v| v.causality == Causality::Output)
-        .map(|v| Unknown::Output { vr: v.vr })
-        .collect();
-    unknowns.extend(
-        VARIABLES
-            .iter()
-            .filter(|v| {
-                (v.causality == Causality::Output && v.initial == Some(Initial::Calculated))
-                    || v.causality == Causality::CalculatedParameter
-            })
-            .map(|v| Unknown::InitialUnknown { vr: v.vr }),
-    );
+    let variables = VARIABLES.iter().map(|v| variable(v, &defaults)).collect();
     ModelDescription {
         fmi_version: "3.0",
         model_name: MODEL_NAME,
@@ -302,41 +301,19 @@ fn build() -> ModelDescription {
         description: DESCRIPTION,
         author: AUTHOR,
         version: MODEL_VERSION,
-        generation_tool: format!("PointMassImpact {MODEL_VERSION} (Rust)"),
+        generation_tool: description::generation_tool(),
         naming: "flat",
-        co_simulation: CoSimulation {
-            model_identifier: MODEL_NAME,
-            needs_execution_tool: false,
-            once_per_process: false,
-            get_set_state: true,
-            serialize_state: true,
-            directional_derivatives: false,
-            adjoint_derivatives: false,
-            per_element_dependencies: false,
-            variable_step: true,
-            max_output_derivative_order: 0,
-            intermediate_update: true,
-            might_return_early: true,
-            early_after_intermediate_update: true,
-            event_mode: true,
-            evaluate_discrete_states: false,
-        },
+        co_simulation: co_simulation(),
         units: description::units(),
         types: TypeDefinitions { types },
         log_categories: description::log_categories(),
         default_experiment: description::default_experiment(),
         variables: ModelVariables { variables },
-        structure: ModelStructure { unknowns },
+        structure: model_structure(),
     }
 }
 
 /// The complete FMI 3.0 `modelDescription.xml`.
 pub fn model_description_xml() -> String {
-    let mut body = String::new();
-    let mut ser = quick_xml::se::Serializer::new(&mut body);
-    ser.indent(' ', 2);
-    build()
-        .serialize(ser)
-        .expect("the model description serializes");
-    format!("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n{body}\n")
+    description::xml_document(build())
 }
