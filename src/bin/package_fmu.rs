@@ -48,54 +48,52 @@ fn model_descriptions_current() -> bool {
     true
 }
 
-fn main() -> ExitCode {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let args: Vec<String> = std::env::args().collect();
-    if args.iter().any(|a| a == "--model-description") {
-        let fmi2 = root.join("modelDescription/modelDescription.xml");
-        let fmi3 = root.join("modelDescription/fmi3/modelDescription.xml");
-        let ok = write(&fmi2, description::model_description_xml())
-            && write(&fmi3, description3::model_description_xml());
-        return if ok {
-            ExitCode::SUCCESS
-        } else {
-            ExitCode::FAILURE
-        };
+/// `--model-description`: the committed copies of both model descriptions.
+fn write_model_descriptions(root: &Path) -> bool {
+    let fmi2 = root.join("modelDescription/modelDescription.xml");
+    let fmi3 = root.join("modelDescription/fmi3/modelDescription.xml");
+    write(&fmi2, description::model_description_xml())
+        && write(&fmi3, description3::model_description_xml())
+}
+
+/// `--all-platforms`: both FMUs with every platform's binary, from `.ci/build-all`'s tree.
+fn package_all_platforms(root: &Path) -> bool {
+    if !model_descriptions_current() {
+        return false;
     }
-    if args.iter().any(|a| a == "--all-platforms") {
-        if !model_descriptions_current() {
-            return ExitCode::FAILURE;
+    for (name, version, tree) in [
+        ("PointMassImpact.fmu", Version::Fmi2, "fmi2"),
+        ("PointMassImpact-fmi3.fmu", Version::Fmi3, "fmi3"),
+    ] {
+        let staged = root.join("target/platforms").join(tree);
+        let binaries: Vec<(String, PathBuf)> = package::binary_paths(version)
+            .into_iter()
+            .map(|p| {
+                let file = staged.join(&p);
+                (p, file)
+            })
+            .collect();
+        if let Some((_, missing)) = binaries.iter().find(|(_, f)| !f.exists()) {
+            eprintln!(
+                "package_fmu: {} not found; build every platform first with `bash .ci/build-all`",
+                missing.display()
+            );
+            return false;
         }
-        for (name, version, tree) in [
-            ("PointMassImpact.fmu", Version::Fmi2, "fmi2"),
-            ("PointMassImpact-fmi3.fmu", Version::Fmi3, "fmi3"),
-        ] {
-            let staged = root.join("target/platforms").join(tree);
-            let binaries: Vec<(String, PathBuf)> = package::binary_paths(version)
-                .into_iter()
-                .map(|p| {
-                    let file = staged.join(&p);
-                    (p, file)
-                })
-                .collect();
-            if let Some((_, missing)) = binaries.iter().find(|(_, f)| !f.exists()) {
-                eprintln!(
-                    "package_fmu: {} not found; build every platform first with `bash .ci/build-all`",
-                    missing.display()
-                );
-                return ExitCode::FAILURE;
-            }
-            let fmu = root.join("target/fmu").join(name);
-            match package::write_fmu_binaries(&binaries, &fmu, version) {
-                Ok(()) => println!("{} ({} binaries)", fmu.display(), binaries.len()),
-                Err(e) => {
-                    eprintln!("package_fmu: cannot write {}: {e}", fmu.display());
-                    return ExitCode::FAILURE;
-                }
+        let fmu = root.join("target/fmu").join(name);
+        match package::write_fmu_binaries(&binaries, &fmu, version) {
+            Ok(()) => println!("{} ({} binaries)", fmu.display(), binaries.len()),
+            Err(e) => {
+                eprintln!("package_fmu: cannot write {}: {e}", fmu.display());
+                return false;
             }
         }
-        return ExitCode::SUCCESS;
     }
+    true
+}
+
+/// The default: both FMUs with this machine's binary, from the libraries given or built.
+fn package_host(root: &Path, args: &[String]) -> bool {
     let given = |flag: &str| {
         args.iter()
             .position(|a| a == flag)
@@ -123,11 +121,11 @@ fn main() -> ExitCode {
                 "package_fmu: {} not found; build it first with `{build}`",
                 path.display()
             );
-            return ExitCode::FAILURE;
+            return false;
         }
     }
     if !model_descriptions_current() {
-        return ExitCode::FAILURE;
+        return false;
     }
     for (lib, name, version) in [
         (&library, "PointMassImpact.fmu", Version::Fmi2),
@@ -138,9 +136,26 @@ fn main() -> ExitCode {
             Ok(()) => println!("{}", fmu.display()),
             Err(e) => {
                 eprintln!("package_fmu: cannot write {}: {e}", fmu.display());
-                return ExitCode::FAILURE;
+                return false;
             }
         }
     }
-    ExitCode::SUCCESS
+    true
+}
+
+fn main() -> ExitCode {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let args: Vec<String> = std::env::args().collect();
+    let ok = if args.iter().any(|a| a == "--model-description") {
+        write_model_descriptions(&root)
+    } else if args.iter().any(|a| a == "--all-platforms") {
+        package_all_platforms(&root)
+    } else {
+        package_host(&root, &args)
+    };
+    if ok {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    }
 }

@@ -3,7 +3,7 @@
 
 use super::data::InstanceData;
 use super::description::{self, DEFAULT_STEP_SIZE, DEFAULT_STOP_TIME, MODEL_NAME};
-use super::variables::{Access, Causality, VARIABLES};
+use super::variables::{Access, Causality, VARIABLES, Variable};
 use std::io::Write;
 use std::path::Path;
 
@@ -14,49 +14,55 @@ fn escape(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-/// `documentation/index.html`: what the model is, its variables, its limits.
+/// One row of the documentation's variable table.
+fn variable_row(v: &Variable, defaults: &InstanceData) -> String {
+    let start = if v.has_start() {
+        match v.access {
+            Access::Real { get, .. } => format!("{}", get(defaults)),
+            Access::Integer { get } => get(defaults).to_string(),
+            Access::Enumeration { get, items, .. } => {
+                let code = get(defaults);
+                format!("{code} ({})", items[(code - 1) as usize].0)
+            }
+            Access::Boolean { get, .. } => get(defaults).to_string(),
+            Access::Str { get } => get(defaults).to_string_lossy().into_owned(),
+        }
+    } else {
+        String::new()
+    };
+    let items = match v.access {
+        Access::Enumeration { items, .. } => {
+            let list: Vec<String> = items
+                .iter()
+                .enumerate()
+                .map(|(i, (n, d))| format!("{} = {n}: {d}", i + 1))
+                .collect();
+            format!("<br>{}", escape(&list.join("; ")))
+        }
+        _ => String::new(),
+    };
+    format!(
+        "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}{}</td></tr>\n",
+        escape(v.name),
+        v.vr,
+        v.causality_name(),
+        v.base_type().name(),
+        escape(v.unit.unwrap_or("")),
+        escape(&start),
+        v.range.map(|r| r.text()).unwrap_or_default(),
+        escape(v.description),
+        items
+    )
+}
+
+/// `documentation/index.html`: what the model is, its variables, its limits (most of it
+/// one HTML template, kept whole so that it reads as the page does).
 pub fn documentation_html() -> String {
     let defaults = InstanceData::default();
-    let mut rows = String::new();
-    for v in VARIABLES {
-        let start = if v.has_start() {
-            match v.access {
-                Access::Real { get, .. } => format!("{}", get(&defaults)),
-                Access::Integer { get } => get(&defaults).to_string(),
-                Access::Enumeration { get, items, .. } => {
-                    let code = get(&defaults);
-                    format!("{code} ({})", items[(code - 1) as usize].0)
-                }
-                Access::Boolean { get, .. } => get(&defaults).to_string(),
-                Access::Str { get } => get(&defaults).to_string_lossy().into_owned(),
-            }
-        } else {
-            String::new()
-        };
-        let items = match v.access {
-            Access::Enumeration { items, .. } => {
-                let list: Vec<String> = items
-                    .iter()
-                    .enumerate()
-                    .map(|(i, (n, d))| format!("{} = {n}: {d}", i + 1))
-                    .collect();
-                format!("<br>{}", escape(&list.join("; ")))
-            }
-            _ => String::new(),
-        };
-        rows.push_str(&format!(
-            "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}{}</td></tr>\n",
-            escape(v.name),
-            v.vr,
-            v.causality_name(),
-            v.base_type().name(),
-            escape(v.unit.unwrap_or("")),
-            escape(&start),
-            v.range.map(|r| r.text()).unwrap_or_default(),
-            escape(v.description),
-            items
-        ));
-    }
+    let rows: String = VARIABLES
+        .iter()
+        .map(|v| variable_row(v, &defaults))
+        .collect();
     format!(
         r#"<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>{MODEL_NAME}</title>
