@@ -1,5 +1,5 @@
 # Sourced by .ci/demo and .ci/run: a Python venv with the pinned packages and the study
-# package (studies/, editable), then the release libraries and target/fmu/PointMassImpact.fmu
+# package (python/, editable), then the release libraries and target/fmu/PointMassImpact.fmu
 # (FMI 2.0) and target/fmu/PointMassImpact-fmi3.fmu (FMI 3.0).
 # The shipped library is built against glibc 2.17 (the manylinux2014 floor) with
 # cargo-zigbuild and zig from the venv; where they cannot be had, the plain build is
@@ -8,12 +8,12 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 VENV="$ROOT/.venv"
-stamp="$(cat fmpy_tests/requirements.txt studies/pyproject.toml)"
+stamp="$(cat fmpy_tests/requirements.txt python/pyproject.toml)"
 if [ ! -x "$VENV/bin/python" ] || [ "$stamp" != "$(cat "$VENV/.requirements" 2>/dev/null)" ]; then
-    echo "== setting up $VENV (pinned: fmpy_tests/requirements.txt; studies/ editable)"
+    echo "== setting up $VENV (pinned: fmpy_tests/requirements.txt; python/ editable)"
     python3 -m venv "$VENV"
     "$VENV/bin/pip" install --quiet --disable-pip-version-check -r fmpy_tests/requirements.txt
-    "$VENV/bin/pip" install --quiet --disable-pip-version-check --no-deps -e studies
+    "$VENV/bin/pip" install --quiet --disable-pip-version-check --no-deps -e python
     printf '%s' "$stamp" > "$VENV/.requirements"
 fi
 echo "== building the FMUs (FMI 2.0 and FMI 3.0: one crate, built once per version)"
@@ -37,7 +37,7 @@ else
     target/release/package_fmu
 fi
 # The study package finds the FMUs inside itself, as when installed from the wheel.
-mkdir -p studies/point_mass_impact/fmus
-cp target/fmu/PointMassImpact.fmu target/fmu/PointMassImpact-fmi3.fmu studies/point_mass_impact/fmus/
+mkdir -p python/point_mass_impact/fmus
+cp target/fmu/PointMassImpact.fmu target/fmu/PointMassImpact-fmi3.fmu python/point_mass_impact/fmus/
 echo "== host-only FMUs: x86_64 Linux binaries only (bash .ci/build-all packages every platform;" \
     "it replaces these, and this script replaces its)"

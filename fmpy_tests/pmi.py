@@ -1,5 +1,6 @@
 """Shared helpers for driving PointMassImpact.fmu through fmpy."""
 
+import importlib.util
 import math
 import os
 import pathlib
@@ -11,6 +12,15 @@ from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, 
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 FMU = pathlib.Path(os.environ.get("PMI_FMU", ROOT / "target" / "fmu" / "PointMassImpact.fmu"))
+
+
+def bench_script(name):
+    """A script of benches/ (not part of the installed package), loaded as a module."""
+    path = ROOT / "benches" / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(f"benches_{name}", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
 def restitution_from_zeta(z):

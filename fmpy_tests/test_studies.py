@@ -1,4 +1,4 @@
-"""The study package (studies/point_mass_impact) through the real FMU: numbers, not files.
+"""The study package (python/point_mass_impact) through the real FMU: numbers, not files.
 
 Tolerances: a sticking impact's R_et is eq. (19) evaluated by the FMU's exact integrator,
 so simulation and formula agree to 1e-9 (the integrator's event location and the
@@ -329,10 +329,12 @@ def test_each_runner_gets_its_own_messages(fmu):
 
 
 def test_simulate_fmu_phases_cover_the_run_and_unwrap(fmu):
-    """bench_simulate --phases: every part of a simulate_fmu run is timed, the parts fit
+    """benches/simulate_fmu.py --phases: every part of a simulate_fmu run is timed, the parts fit
     in the total, and fmpy's functions are its own again afterwards."""
     import fmpy.simulation
-    from point_mass_impact import bench_simulate as bench
+    from pmi import bench_script
+
+    bench = bench_script("simulate_fmu")
 
     before = [getattr(owner, name) for _, owner, name in bench.PHASES]
     kw = dict(filename=str(fmu), output=["x3", "v3"], output_interval=1e-4, step_size=1e-4, stop_time=0.01)
@@ -360,3 +362,24 @@ def test_monte_carlo_numpy_table_holds_every_case(fmu, tmp_path):
         status = z["target_status_items"][z[f"{k}_target_status"][res.error.isna().to_numpy()]]
         assert list(status) == res.target_status[res.error.isna()].astype(str).tolist()
     assert len(z["1_error_rows"]) > 0
+
+
+@pytest.mark.parametrize("source", ["fmu", "modelDescription/modelDescription.xml", "modelDescription/fmi3/modelDescription.xml"])
+def test_impact_outputs_are_the_model_descriptions_outputs(source, fmu):
+    """fmu.IMPACT_OUTPUTS, the one list of outputs run_impacts reads: each is an output of
+    the FMU (and of both committed model descriptions), the Real ones first, and the
+    result columns follow from it."""
+    from fmpy import read_model_description
+    from point_mass_impact import RESULT_COLUMNS, batch
+    from point_mass_impact.fmu import IMPACT_OUTPUTS, IMPACT_REAL_COUNT
+
+    md = read_model_description(fmu if source == "fmu" else str(ROOT / source))
+    outputs = {v.name: v.type for v in md.modelVariables if v.causality == "output"}
+    assert set(IMPACT_OUTPUTS) <= set(outputs), set(IMPACT_OUTPUTS) - set(outputs)
+    real = {"Real", "Float64"}
+    assert all(outputs[n] in real for n in IMPACT_OUTPUTS[:IMPACT_REAL_COUNT])
+    assert not any(outputs[n] in real for n in IMPACT_OUTPUTS[IMPACT_REAL_COUNT:])
+    assert {outputs["n_impacts"], outputs["phase"], outputs["target_status"]} <= {"Integer", "Int32", "String", "Enumeration"}
+    assert batch.REAL_OUTPUTS == list(IMPACT_OUTPUTS[:IMPACT_REAL_COUNT])
+    assert RESULT_COLUMNS == ["R_en_last", "R_et_last", "alpha_1_last", "alpha_2_last", "alpha_2_last_deg", "t_c_last",
+                              "zeta_t_impact", "n_impacts", "phase", "target_status", "error"]

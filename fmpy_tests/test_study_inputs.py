@@ -406,7 +406,9 @@ def test_an_unreachable_scheduler_leaves_no_folder(fmu, tmp_path, capsys, monkey
 @pytest.mark.parametrize("argv,words", [(["--cases", "0"], ["--cases 0", ">= 1"]), (["--workers", "0"], ["--workers 0", ">= 1"]),
                                         (["--cases", "ten"], ["--cases ten", ">= 1"])])
 def test_bench_refuses_bad_options_up_front(argv, words, fmu, capsys):
-    from point_mass_impact import bench
+    from pmi import bench_script
+
+    bench = bench_script("studies_batch")
 
     with pytest.raises(SystemExit) as exit_:
         bench.main(argv + ["--fmu", fmu])

@@ -37,7 +37,7 @@ import numpy as np
 import pandas as pd
 from tqdm.auto import tqdm
 
-from .fmu import INCIDENCE_INPUTS, RESULT_COLUMNS, ModelInfo, Runner, file_digest, probe_open_ends, resolve_fmu
+from .fmu import IMPACT_OUTPUTS, IMPACT_REAL_COUNT, INCIDENCE_INPUTS, RESULT_COLUMNS, ModelInfo, Runner, file_digest, probe_open_ends, resolve_fmu
 from .validate import check_real, deg_columns, enum_codes
 
 #: At most this many steps of t_c after the first one, before a case reports "no take-off".
@@ -47,8 +47,8 @@ MAX_STEPS = 64
 #: worker processes costs more than they would save.
 MIN_PARALLEL_CASES = 4000
 
-#: The Real outputs read after each impact, in RESULT_COLUMNS' order.
-REAL_OUTPUTS = ["R_en_last", "R_et_last", "alpha_1_last", "alpha_2_last", "t_c_last", "zeta_t_impact"]
+#: The Real outputs read after each impact (the start of fmu.IMPACT_OUTPUTS).
+REAL_OUTPUTS = list(IMPACT_OUTPUTS[:IMPACT_REAL_COUNT])
 #: The phases an impact may end in (the String output `phase`), coded as small integers.
 PHASES = ["flight", "stick", "slip", "at_cap"]
 

@@ -1,5 +1,6 @@
 """fmpy `simulate_fmu`, PointMassImpact beside an anchor FMU (the Reference FMUs'
-BouncingBall, built locally): `python -m point_mass_impact.bench_simulate --anchor BB.fmu`.
+BouncingBall, built locally):
+`.venv/bin/python benches/simulate_fmu.py --anchor BB.fmu`.
 
 Each row is the median of `--runs` runs in this process (ours and the anchor alternating): the default experiment and a 3 s
 bouncing run at output intervals 1e-3 and 1e-5 s, recording two outputs in both FMUs
@@ -24,7 +25,7 @@ import fmpy.model_description
 import fmpy.simulation
 from fmpy import read_model_description, simulate_fmu
 
-from .fmu import default_fmu
+from point_mass_impact.fmu import default_fmu
 
 
 def once(**kw):
@@ -99,7 +100,7 @@ def phases(runs, runs_kw):
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(prog="python -m point_mass_impact.bench_simulate")
+    p = argparse.ArgumentParser(prog="benches/simulate_fmu.py")
     p.add_argument("--anchor", required=True, help="BouncingBall.fmu (FMI 2.0)")
     p.add_argument("--fmu", default=str(default_fmu()))
     p.add_argument("--runs", type=int, default=7)

@@ -90,12 +90,21 @@ def fmu_platforms(fmu) -> list[str]:
                        and not n.endswith("/")})
 
 
-#: Result columns of an impact, read after take-off (the contract of `run_impacts`): the
-#: FMU's own output names (rad, s), `alpha_2_last_deg`, the tangential damping ratio the
-#: impact used, the impact count and phase at the end, the target rules' status and the
-#: error (None for a good row).
-RESULT_COLUMNS = ["R_en_last", "R_et_last", "alpha_1_last", "alpha_2_last", "alpha_2_last_deg", "t_c_last", "zeta_t_impact",
-                  "n_impacts", "phase", "target_status", "error"]
+#: The FMU outputs read after each impact, in the order of the result columns: the Real
+#: ones first (rad, s; the tangential damping ratio the impact used), then the impact
+#: count, the phase at the end and the target rules' status. `run_impacts` (batch.py)
+#: reads exactly these; fmpy_tests checks each against the model descriptions.
+IMPACT_OUTPUTS = ("R_en_last", "R_et_last", "alpha_1_last", "alpha_2_last", "t_c_last", "zeta_t_impact",
+                  "n_impacts", "phase", "target_status")
+
+#: How many of IMPACT_OUTPUTS, from the start, are Real outputs.
+IMPACT_REAL_COUNT = 6
+
+#: Result columns of an impact, read after take-off (the contract of `run_impacts`):
+#: IMPACT_OUTPUTS with `alpha_2_last_deg` after `alpha_2_last`, then the error (None for
+#: a good row).
+RESULT_COLUMNS = [c for name in IMPACT_OUTPUTS for c in ((name, "alpha_2_last_deg") if name == "alpha_2_last" else (name,))]
+RESULT_COLUMNS.append("error")
 
 #: Convenience inputs: incidence speed and angle from the normal, turned into v1, v3 by eq. (2).
 INCIDENCE_INPUTS = ("v_i", "alpha_1_deg")
@@ -405,5 +414,5 @@ def file_digest(path: pathlib.Path) -> str:
 
 
 __all__ = ["Runner", "ModelInfo", "Variable", "probe_open_ends", "STATE", "FMICallException", "default_fmu", "resolve_fmu",
-           "fmu_platforms", "PACKAGED_FMUS", "MissingPlatformError", "RESULT_COLUMNS", "INCIDENCE_INPUTS",
+           "fmu_platforms", "PACKAGED_FMUS", "MissingPlatformError", "RESULT_COLUMNS", "IMPACT_OUTPUTS", "INCIDENCE_INPUTS",
            "file_digest"]

@@ -1,4 +1,4 @@
-"""Impacts per second through the FMU: `python -m point_mass_impact.bench [--cases N]`.
+"""Impacts per second through the FMU: `.venv/bin/python benches/studies_batch.py [--cases N]`.
 
 Prints, from one run: a plain fmpy `FMU2Slave` loop (reset, set, initialize, one doStep,
 get) as the baseline, then `run_impacts` serially for every rule on two sets of cases
@@ -18,8 +18,8 @@ import time
 import numpy as np
 import pandas as pd
 
-from . import run_impacts
-from .fmu import ModelInfo, Runner, resolve_fmu
+from point_mass_impact import run_impacts
+from point_mass_impact.fmu import ModelInfo, Runner, resolve_fmu
 
 RULES = ["given", "equal_to_normal", "target_R_et", "rigid_body_per_impact"]
 
@@ -96,7 +96,7 @@ def _whole_number_at_least_1(label):
 
 
 def main(argv=None):
-    p = _Parser(prog="python -m point_mass_impact.bench", allow_abbrev=False)
+    p = _Parser(prog="benches/studies_batch.py", allow_abbrev=False)
     p.add_argument("--cases", type=_whole_number_at_least_1("--cases"), default=20_000,
                    help="impacts per measured row, >= 1 (default 20000)")
     p.add_argument("--workers", type=_whole_number_at_least_1("--workers"), default=os.cpu_count(),
