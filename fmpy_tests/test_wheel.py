@@ -32,6 +32,8 @@ def test_the_wheel_carries_both_fmus_as_built(wheel):
         assert folders == {"linux64", "win64", "darwin64"}
         # Nothing of the checkout beyond the package.
         assert all(n.startswith(("point_mass_impact/", "point_mass_impact-")) for n in z.namelist())
+        # The benchmarks live in benches/, outside the installed package.
+        assert not [n for n in z.namelist() if "bench" in n.rsplit("/", 1)[-1]]
 
 
 def test_the_wheel_runs_a_study_and_run_impacts_outside_the_checkout(wheel, tmp_path):
