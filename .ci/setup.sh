@@ -8,7 +8,8 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 VENV="$ROOT/.venv"
-stamp="$(cat fmpy_tests/requirements.txt python/pyproject.toml)"
+# The stamp names the package's folder too: a venv made when it was studies/ is remade.
+stamp="$(cat fmpy_tests/requirements.txt python/pyproject.toml; echo "editable: python/")"
 if [ ! -x "$VENV/bin/python" ] || [ "$stamp" != "$(cat "$VENV/.requirements" 2>/dev/null)" ]; then
     echo "== setting up $VENV (pinned: fmpy_tests/requirements.txt; python/ editable)"
     python3 -m venv "$VENV"
