@@ -1,7 +1,8 @@
 //! The bad-input table of RELIABILITY.md, made from the real calls: every kind of bad
 //! input tried, per function, with the status returned and the message logged. The test
 //! fails when the committed table differs from what the calls give now;
-//! `PMI_UPDATE_RELIABILITY=1 cargo test --release --test reliability` rewrites it.
+//! `PMI_UPDATE_RELIABILITY=1 cargo test --release --test reliability -- --test-threads=1` rewrites it
+//! (one thread: the two tables' tests each rewrite the file).
 
 use point_mass_impact::fmi::description::COMMITTED_GUID;
 use point_mass_impact::fmi::ffi::testing::callbacks;
@@ -560,7 +561,7 @@ fn refresh_section(
     } else {
         assert!(
             rebuilt == text,
-            "RELIABILITY.md's table after {begin:?} is stale: run `PMI_UPDATE_RELIABILITY=1 cargo test --release --test reliability`"
+            "RELIABILITY.md's table after {begin:?} is stale: run `PMI_UPDATE_RELIABILITY=1 cargo test --release --test reliability -- --test-threads=1`"
         );
     }
 }
