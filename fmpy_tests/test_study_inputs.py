@@ -416,6 +416,19 @@ def test_bench_refuses_bad_options_up_front(argv, words, fmu, capsys):
     assert capsys.readouterr().out == ""
 
 
+@pytest.mark.parametrize("script", ["studies_batch.py", "simulate_fmu.py"])
+def test_bench_scripts_run_as_the_readme_says(script, fmu):
+    """benches/*.py run with the venv's Python from the checkout (outside the installed
+    package): --help works, and a bad option is one line, exit 2, naming the script."""
+    from pmi import ROOT
+
+    path = ROOT / "benches" / script
+    ok = subprocess.run([sys.executable, str(path), "--help"], capture_output=True, text=True, cwd=ROOT)
+    assert ok.returncode == 0 and f"usage: benches/{script}" in ok.stdout, ok.stderr
+    bad = subprocess.run([sys.executable, str(path), "--no-such-option"], capture_output=True, text=True, cwd=ROOT)
+    assert bad.returncode == 2 and f"benches/{script}" in bad.stderr and "Traceback" not in bad.stderr, bad.stderr
+
+
 def test_a_good_rows_error_is_none_in_a_mixed_batch(fmu):
     for cases in (pd.DataFrame({"v_i": [10.0, -1.0], "alpha_1_deg": 30.0}), {"v_i": [10.0, -1.0], "alpha_1_deg": 30.0},
                   pd.DataFrame({"v_i": [10.0, 5.0], "alpha_1_deg": 30.0})):
