@@ -406,12 +406,27 @@ def test_an_unreachable_scheduler_leaves_no_folder(fmu, tmp_path, capsys, monkey
 @pytest.mark.parametrize("argv,words", [(["--cases", "0"], ["--cases 0", ">= 1"]), (["--workers", "0"], ["--workers 0", ">= 1"]),
                                         (["--cases", "ten"], ["--cases ten", ">= 1"])])
 def test_bench_refuses_bad_options_up_front(argv, words, fmu, capsys):
-    from point_mass_impact import bench
+    from pmi import bench_script
+
+    bench = bench_script("studies_batch")
 
     with pytest.raises(SystemExit) as exit_:
         bench.main(argv + ["--fmu", fmu])
     assert_one_line_exit_2(exit_.value.code, capsys.readouterr(), *words)
     assert capsys.readouterr().out == ""
+
+
+@pytest.mark.parametrize("script", ["studies_batch.py", "simulate_fmu.py"])
+def test_bench_scripts_run_as_the_readme_says(script, fmu):
+    """benches/*.py run with the venv's Python from the checkout (outside the installed
+    package): --help works, and a bad option is one line, exit 2, naming the script."""
+    from pmi import ROOT
+
+    path = ROOT / "benches" / script
+    ok = subprocess.run([sys.executable, str(path), "--help"], capture_output=True, text=True, cwd=ROOT)
+    assert ok.returncode == 0 and f"usage: benches/{script}" in ok.stdout, ok.stderr
+    bad = subprocess.run([sys.executable, str(path), "--no-such-option"], capture_output=True, text=True, cwd=ROOT)
+    assert bad.returncode == 2 and f"benches/{script}" in bad.stderr and "Traceback" not in bad.stderr, bad.stderr
 
 
 def test_a_good_rows_error_is_none_in_a_mixed_batch(fmu):

@@ -1,7 +1,8 @@
 //! The bad-input table of RELIABILITY.md, made from the real calls: every kind of bad
 //! input tried, per function, with the status returned and the message logged. The test
 //! fails when the committed table differs from what the calls give now;
-//! `PMI_UPDATE_RELIABILITY=1 cargo test --release --test reliability` rewrites it.
+//! `PMI_UPDATE_RELIABILITY=1 cargo test --release --test reliability -- --test-threads=1` rewrites it
+//! (one thread: the two tables' tests each rewrite the file).
 
 use point_mass_impact::fmi::description::COMMITTED_GUID;
 use point_mass_impact::fmi::ffi::testing::callbacks;
@@ -483,6 +484,7 @@ fn render(
 ) -> String {
     let mut out =
         String::from("| function | bad input | status | message logged |\n|---|---|---|---|\n");
+    let mut notes: Vec<String> = Vec::new();
     for (function, input, call) in cases {
         log.lock().unwrap().clear();
         let status = call();
@@ -505,12 +507,32 @@ fn render(
         } else {
             logged.join(" / ")
         };
+        let message = if message.chars().count() > CELL_LIMIT {
+            // A cell this long would not render as a table: the text goes in a numbered
+            // note under the table, the cell keeps its start.
+            let start: String = message.chars().take(CELL_START).collect();
+            notes.push(message.replace("\\|", "|"));
+            format!("{start}... (note {})", notes.len())
+        } else {
+            message
+        };
         out.push_str(&format!(
             "| `{function}` | {input} | {status} | {message} |\n"
         ));
     }
+    if !notes.is_empty() {
+        out.push_str("\nNotes, the messages too long for a cell:\n\n");
+        for (k, note) in notes.iter().enumerate() {
+            out.push_str(&format!("{}. {note}\n", k + 1));
+        }
+    }
     out
 }
+
+/// The longest message cell the tables hold (characters); a longer one becomes a note
+/// under the table, its cell the first `CELL_START` characters.
+const CELL_LIMIT: usize = 600;
+const CELL_START: usize = 160;
 
 fn table() -> String {
     render(cases(), &LOG, &STATUS, |function, input, status| {
@@ -539,9 +561,45 @@ fn refresh_section(
     } else {
         assert!(
             rebuilt == text,
-            "RELIABILITY.md's table after {begin:?} is stale: run `PMI_UPDATE_RELIABILITY=1 cargo test --release --test reliability`"
+            "RELIABILITY.md's table after {begin:?} is stale: run `PMI_UPDATE_RELIABILITY=1 cargo test --release --test reliability -- --test-threads=1`"
         );
     }
+}
+
+static LONG_LOG: Mutex<Vec<(c_int, String)>> = Mutex::new(Vec::new());
+
+#[test]
+fn a_message_too_long_for_a_cell_becomes_a_note_under_the_table() {
+    fn long_message() -> c_int {
+        let text = format!("fmi2DoStep: {}| end", "x".repeat(CELL_LIMIT));
+        LONG_LOG.lock().unwrap().push((3, text));
+        3
+    }
+    fn short_message() -> c_int {
+        LONG_LOG
+            .lock()
+            .unwrap()
+            .push((3, "fmi2DoStep: short".to_string()));
+        3
+    }
+    let cases: Vec<Case> = vec![
+        ("fmi2DoStep", "long", long_message),
+        ("fmi2DoStep", "short", short_message),
+    ];
+    let out = render(cases, &LONG_LOG, &STATUS, |_, _, _| {});
+    let rows: Vec<&str> = out.lines().filter(|l| l.starts_with('|')).collect();
+    assert_eq!(rows.len(), 4, "{out}");
+    assert!(rows.iter().all(|r| r.chars().count() < CELL_LIMIT), "{out}");
+    assert!(rows[2].ends_with("... (note 1) |"), "{out}");
+    assert!(rows[3].ends_with("| fmi2DoStep: short |"), "{out}");
+    let note = out
+        .lines()
+        .find(|l| l.starts_with("1. "))
+        .expect("the note");
+    assert!(
+        note.starts_with("1. fmi2DoStep: xxx") && note.ends_with("x| end"),
+        "{note}"
+    );
 }
 
 const BEGIN: &str =
@@ -555,7 +613,7 @@ fn the_bad_input_table_of_reliability_md_is_current() {
         (text.to_string(), format!("\n{END}\n"))
     });
     // Every row is an error or a discard, or the one accepted case.
-    for line in fresh.lines().skip(2) {
+    for line in fresh.lines().skip(2).filter(|l| l.starts_with('|')) {
         assert!(
             line.contains("fmi2Error")
                 || line.contains("fmi2Discard")
