@@ -14,6 +14,7 @@ pub mod motion;
 pub mod params;
 pub mod signal;
 pub mod state;
+pub mod terrain;
 
 pub use contact::{ContactForces, ContactModel, Event, ModelError, StepError, StopAt};
 pub use params::{

@@ -1,0 +1,192 @@
+//! Slope profiles (issue 23): a polyline ground in the global frame (`x` horizontal, `z`
+//! up, gravity along `-z`), a material per segment, the exact first crossing of a flight
+//! parabola with it, and the exact crossings of stations (vertical lines `x = x_s`).
+//!
+//! One algorithm per file: `format` (the file's syntax into raw records with their
+//! positions), `profile` (the validated polyline and its segment frames), `material`
+//! (a segment's contact values), `quadratic` (sign changes of a quadratic without
+//! cancellation), `flight` (the parabola's first crossing of the profile), `station`
+//! (the parabola's crossing of a vertical line and the height above ground there).
+//! Nothing here knows of FMI: the values of a material are read and range-checked by the
+//! FMU (`crate::fmi::terrain_file`), which hands them back to `Terrain::assemble`.
+
+pub mod flight;
+pub mod format;
+pub mod material;
+pub mod profile;
+pub mod quadratic;
+pub mod station;
+
+pub use flight::{Crossing, Parabola, first_crossing};
+pub use format::{Cell, RawMaterials, RawTerrain, RawVertex};
+pub use material::Material;
+pub use profile::{Profile, ProfileError, Segment};
+pub use station::{StationCrossing, station_crossing};
+
+use std::fmt;
+
+/// What is wrong with a terrain file, and where: line and column from 1 (`None`: the
+/// file as a whole, or the whole line), `field` the column's header name.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TerrainError {
+    pub line: Option<usize>,
+    pub column: Option<usize>,
+    pub field: String,
+    pub problem: String,
+}
+
+impl TerrainError {
+    pub fn at(cell: &Cell, field: &str, problem: impl Into<String>) -> TerrainError {
+        Self::at_column(cell.line, cell.column, field, problem)
+    }
+
+    pub fn at_column(
+        line: usize,
+        column: usize,
+        field: &str,
+        problem: impl Into<String>,
+    ) -> TerrainError {
+        TerrainError {
+            line: Some(line),
+            column: Some(column),
+            field: field.to_string(),
+            problem: problem.into(),
+        }
+    }
+
+    pub fn at_line(line: usize, problem: impl Into<String>) -> TerrainError {
+        TerrainError {
+            line: Some(line),
+            column: None,
+            field: String::new(),
+            problem: problem.into(),
+        }
+    }
+
+    pub fn whole_file(problem: impl Into<String>) -> TerrainError {
+        TerrainError {
+            line: None,
+            column: None,
+            field: String::new(),
+            problem: problem.into(),
+        }
+    }
+}
+
+impl fmt::Display for TerrainError {
+    /// `line 4, column 3 (R_en): problem`, leaving out what is not known.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let mut place = Vec::new();
+        if let Some(line) = self.line {
+            place.push(format!("line {line}"));
+        }
+        if let Some(column) = self.column {
+            place.push(format!("column {column}"));
+        }
+        let mut place = place.join(", ");
+        if !self.field.is_empty() {
+            place = format!("{place} ({})", self.field);
+        }
+        if place.is_empty() {
+            write!(f, "{}", self.problem)
+        } else {
+            write!(f, "{place}: {}", self.problem)
+        }
+    }
+}
+
+impl std::error::Error for TerrainError {}
+
+/// A profile with its materials: every segment's material index is valid.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Terrain {
+    profile: Profile,
+    materials: Vec<Material>,
+}
+
+impl Terrain {
+    /// The terrain of `raw`, with `materials[i]` the material of `raw.materials.rows[i]`
+    /// (its values read by the caller): checks the geometry, then the material names.
+    pub fn assemble(raw: &RawTerrain, materials: Vec<Material>) -> Result<Terrain, TerrainError> {
+        assert_eq!(materials.len(), raw.materials.rows.len());
+        let points: Vec<[f64; 2]> = raw.vertices.iter().map(|v| v.point).collect();
+        profile::check_vertices(&points).map_err(|e| locate(raw, e))?;
+        let last = raw.vertices.len() - 1;
+        if let Some(cell) = &raw.vertices[last].material {
+            return Err(TerrainError::at(
+                cell,
+                format::PROFILE_HEADER[2],
+                "the last vertex starts no segment; allowed: an empty material",
+            ));
+        }
+        let indices = raw.vertices[..last]
+            .iter()
+            .map(|v| material_index(&raw.materials, v))
+            .collect::<Result<Vec<usize>, TerrainError>>()?;
+        let profile = Profile::new(points, &indices).map_err(|e| locate(raw, e))?;
+        Ok(Terrain { profile, materials })
+    }
+
+    pub fn profile(&self) -> &Profile {
+        &self.profile
+    }
+
+    pub fn materials(&self) -> &[Material] {
+        &self.materials
+    }
+
+    /// The material of segment `segment`.
+    pub fn material_of(&self, segment: usize) -> &Material {
+        &self.materials[self.profile.segments()[segment].material]
+    }
+}
+
+/// The index of the material named on `vertex`'s row.
+fn material_index(materials: &RawMaterials, vertex: &RawVertex) -> Result<usize, TerrainError> {
+    let field = format::PROFILE_HEADER[2];
+    let Some(cell) = &vertex.material else {
+        return Err(TerrainError::at_column(
+            vertex.line,
+            3,
+            field,
+            "missing column: every vertex but the last names the material of the segment it starts",
+        ));
+    };
+    (0..materials.rows.len())
+        .find(|&row| materials.name_of(row) == cell.text)
+        .ok_or_else(|| {
+            let names: Vec<&str> = (0..materials.rows.len())
+                .map(|row| materials.name_of(row))
+                .collect();
+            TerrainError::at(
+                cell,
+                field,
+                format!(
+                    "unknown material '{}'; allowed: {}",
+                    cell.text,
+                    names.join(", ")
+                ),
+            )
+        })
+}
+
+/// A profile error placed at its vertex's line and column.
+fn locate(raw: &RawTerrain, error: ProfileError) -> TerrainError {
+    let problem = error.to_string();
+    let (vertex, column) = match error {
+        ProfileError::TooFewVertices { .. } => {
+            return TerrainError::at_line(raw.profile_header_line, problem);
+        }
+        ProfileError::NotFinite { vertex, axis } => {
+            (vertex, if axis == profile::Axis::X { 1 } else { 2 })
+        }
+        ProfileError::XDecreasing { vertex } | ProfileError::ZeroLength { vertex } => (vertex, 1),
+        ProfileError::FaceFoldsBack { vertex } => (vertex, 2),
+    };
+    TerrainError::at_column(
+        raw.vertices[vertex].line,
+        column,
+        format::PROFILE_HEADER[column - 1],
+        problem,
+    )
+}
