@@ -16,4 +16,5 @@ pub mod instance;
 pub mod instance3;
 pub mod package;
 pub mod serialize;
+pub mod terrain_file;
 pub mod variables;

@@ -39,7 +39,12 @@ pub struct RawMaterials {
 
 impl RawMaterials {
     pub fn name_of(&self, row: usize) -> &str {
-        &self.rows[row][self.name_column].text
+        self.rows_name(&self.rows[row])
+    }
+
+    /// The name in a row of this table.
+    pub fn rows_name<'a>(&self, row: &'a [Cell]) -> &'a str {
+        &row[self.name_column].text
     }
 }
 
