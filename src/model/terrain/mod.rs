@@ -174,8 +174,10 @@ fn material_index(materials: &RawMaterials, vertex: &RawVertex) -> Result<usize,
 fn locate(raw: &RawTerrain, error: ProfileError) -> TerrainError {
     let problem = error.to_string();
     let (vertex, column) = match error {
+        // Where the next vertex would have stood: the last one's line, else the header's.
         ProfileError::TooFewVertices { .. } => {
-            return TerrainError::at_line(raw.profile_header_line, problem);
+            let line = raw.vertices.last().map_or(raw.profile_header_line, |v| v.line);
+            return TerrainError::at_column(line, 1, format::PROFILE_HEADER[0], problem);
         }
         ProfileError::NotFinite { vertex, axis } => {
             (vertex, if axis == profile::Axis::X { 1 } else { 2 })
