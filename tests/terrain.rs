@@ -17,12 +17,16 @@ const SOIL: &str = "soil, 1e6, 1e6, 0.2, eq1, 0.15, rigid_body_per_impact, 0, 30
 /// A file with the two materials above (lines 1-4) and `profile` after `[profile]` and
 /// its header (lines 5-6): the profile's first row is line 7.
 fn file_with_profile(profile: &str) -> String {
-    format!("[materials]\n{MATERIALS_HEADER}\n{ROCK}\n{SOIL}\n[profile]\nx[m], z[m], material\n{profile}")
+    format!(
+        "[materials]\n{MATERIALS_HEADER}\n{ROCK}\n{SOIL}\n[profile]\nx[m], z[m], material\n{profile}"
+    )
 }
 
 /// A file with `material` as line 3 and a valid two-vertex profile on it.
 fn file_with_material(header: &str, material: &str) -> String {
-    format!("[materials]\n{header}\n{material}\n[profile]\nx[m], z[m], material\n0, 1, rock\n1, 0,\n")
+    format!(
+        "[materials]\n{header}\n{material}\n[profile]\nx[m], z[m], material\n0, 1, rock\n1, 0,\n"
+    )
 }
 
 fn error_of(text: &str) -> TerrainFileError {
@@ -33,7 +37,10 @@ fn error_of(text: &str) -> TerrainFileError {
 fn assert_error_at(text: &str, line: usize, column: usize, words: &[&str]) {
     let message = error_of(text).to_string();
     let place = format!("terrain file 'bad.csv', line {line}, column {column}");
-    assert!(message.starts_with(&place), "{message:?} should start with {place:?}");
+    assert!(
+        message.starts_with(&place),
+        "{message:?} should start with {place:?}"
+    );
     for w in words {
         assert!(message.contains(w), "{message:?} should say {w:?}");
     }
@@ -41,8 +48,11 @@ fn assert_error_at(text: &str, line: usize, column: usize, words: &[&str]) {
 
 #[test]
 fn a_valid_file_reads_into_its_profile_and_materials() {
-    let terrain = terrain_file::from_text("ok.csv", &file_with_profile("0, 5, rock\n10, 0, soil\n10, -3, soil # a cliff\n20, -3,\n"))
-        .expect("valid");
+    let terrain = terrain_file::from_text(
+        "ok.csv",
+        &file_with_profile("0, 5, rock\n10, 0, soil\n10, -3, soil # a cliff\n20, -3,\n"),
+    )
+    .expect("valid");
     let profile = terrain.profile();
     assert_eq!(profile.vertices().len(), 4);
     assert_eq!(terrain.material_of(0).name, "rock");
@@ -60,122 +70,299 @@ fn a_valid_file_reads_into_its_profile_and_materials() {
 
 #[test]
 fn too_few_vertices_name_the_line_and_the_minimum() {
-    assert_error_at(&file_with_profile("0, 5,\n"), 7, 1, &["(x[m])", "1 vertices", "at least 2"]);
+    assert_error_at(
+        &file_with_profile("0, 5,\n"),
+        7,
+        1,
+        &["(x[m])", "1 vertices", "at least 2"],
+    );
     assert_error_at(&file_with_profile(""), 6, 1, &["0 vertices", "at least 2"]);
 }
 
 #[test]
 fn a_nan_or_infinite_coordinate_is_refused_where_it_stands() {
-    assert_error_at(&file_with_profile("0, 5, rock\n5, NaN, rock\n9, 0,\n"), 8, 2, &["(z[m])", "not a finite number", "(-inf, inf)"]);
-    assert_error_at(&file_with_profile("inf, 5, rock\n9, 0,\n"), 7, 1, &["(x[m])", "not a finite"]);
-    assert_error_at(&file_with_profile("0, 5, rock\n9, five,\n"), 8, 2, &["'five' is not a number"]);
+    assert_error_at(
+        &file_with_profile("0, 5, rock\n5, NaN, rock\n9, 0,\n"),
+        8,
+        2,
+        &["(z[m])", "not a finite number", "(-inf, inf)"],
+    );
+    assert_error_at(
+        &file_with_profile("inf, 5, rock\n9, 0,\n"),
+        7,
+        1,
+        &["(x[m])", "not a finite"],
+    );
+    assert_error_at(
+        &file_with_profile("0, 5, rock\n9, five,\n"),
+        8,
+        2,
+        &["'five' is not a number"],
+    );
 }
 
 #[test]
 fn decreasing_x_is_an_overhang() {
-    assert_error_at(&file_with_profile("0, 5, rock\n5, 3, rock\n4, 0,\n"), 9, 1, &["(x[m])", "x decreases", "allowed: x >="]);
+    assert_error_at(
+        &file_with_profile("0, 5, rock\n5, 3, rock\n4, 0,\n"),
+        9,
+        1,
+        &["(x[m])", "x decreases", "allowed: x >="],
+    );
 }
 
 #[test]
 fn a_zero_length_segment_is_refused() {
-    assert_error_at(&file_with_profile("0, 5, rock\n5, 3, rock\n5, 3, soil\n9, 0,\n"), 9, 1, &["zero-length"]);
+    assert_error_at(
+        &file_with_profile("0, 5, rock\n5, 3, rock\n5, 3, soil\n9, 0,\n"),
+        9,
+        1,
+        &["zero-length"],
+    );
 }
 
 #[test]
 fn an_unknown_material_names_the_known_ones() {
-    assert_error_at(&file_with_profile("0, 5, granite\n9, 0,\n"), 7, 3, &["(material)", "unknown material 'granite'", "allowed: rock, soil"]);
+    assert_error_at(
+        &file_with_profile("0, 5, granite\n9, 0,\n"),
+        7,
+        3,
+        &[
+            "(material)",
+            "unknown material 'granite'",
+            "allowed: rock, soil",
+        ],
+    );
 }
 
 #[test]
 fn missing_columns_are_named() {
     // A profile row without z.
-    assert_error_at(&file_with_profile("0, 5, rock\n9\n"), 8, 2, &["(z[m])", "missing column"]);
+    assert_error_at(
+        &file_with_profile("0, 5, rock\n9\n"),
+        8,
+        2,
+        &["(z[m])", "missing column"],
+    );
     // A segment without its material.
-    assert_error_at(&file_with_profile("0, 5, rock\n5, 3\n9, 0,\n"), 8, 3, &["(material)", "missing column"]);
+    assert_error_at(
+        &file_with_profile("0, 5, rock\n5, 3\n9, 0,\n"),
+        8,
+        3,
+        &["(material)", "missing column"],
+    );
     // A material row one value short: the separation column, the tenth.
     let short = "rock, 1e7, 1e6, 0.4, restitution, 0.15, given, 0, 35";
-    assert_error_at(&file_with_material(MATERIALS_HEADER, short), 3, 10, &["(separation)", "missing column"]);
+    assert_error_at(
+        &file_with_material(MATERIALS_HEADER, short),
+        3,
+        10,
+        &["(separation)", "missing column"],
+    );
     // A header without R_en: the place after its last column.
     let header = "name, k_n[N/m], k_t[N/m], normal_damping, zeta_t, tangential_damping, R_et_target, phi[deg], separation";
     let row = "rock, 1e7, 1e6, restitution, 0.15, given, 0, 35, overlap";
-    assert_error_at(&file_with_material(header, row), 2, 10, &["(R_en)", "missing column 'R_en'"]);
+    assert_error_at(
+        &file_with_material(header, row),
+        2,
+        10,
+        &["(R_en)", "missing column 'R_en'"],
+    );
     // The profile header itself.
-    let text = format!("[materials]\n{MATERIALS_HEADER}\n{ROCK}\n[profile]\nx[m], z[m]\n0, 1, rock\n1, 0,\n");
+    let text = format!(
+        "[materials]\n{MATERIALS_HEADER}\n{ROCK}\n[profile]\nx[m], z[m]\n0, 1, rock\n1, 0,\n"
+    );
     assert_error_at(&text, 5, 3, &["(material)", "missing column"]);
     // An empty value.
     let empty = "rock, 1e7, , 0.4, restitution, 0.15, given, 0, 35, overlap";
-    assert_error_at(&file_with_material(MATERIALS_HEADER, empty), 3, 3, &["(k_t[N/m])", "missing value"]);
+    assert_error_at(
+        &file_with_material(MATERIALS_HEADER, empty),
+        3,
+        3,
+        &["(k_t[N/m])", "missing value"],
+    );
 }
 
 #[test]
 fn a_missing_or_unreadable_file_is_named() {
     let dir = scratch_dir("unreadable");
-    let message = terrain_file::load("nowhere.csv", &dir).unwrap_err().to_string();
-    assert!(message.starts_with("terrain file 'nowhere.csv': cannot be read ("), "{message}");
-    assert!(message.contains(&dir.join("nowhere.csv").display().to_string()), "{message}");
+    let message = terrain_file::load("nowhere.csv", &dir)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        message.starts_with("terrain file 'nowhere.csv': cannot be read ("),
+        "{message}"
+    );
+    assert!(
+        message.contains(&dir.join("nowhere.csv").display().to_string()),
+        "{message}"
+    );
     std::fs::write(dir.join("latin1.csv"), b"[materials]\nname\xe9\n").unwrap();
-    let message = terrain_file::load("latin1.csv", &dir).unwrap_err().to_string();
-    assert!(message.starts_with("terrain file 'latin1.csv': cannot be read"), "{message}");
+    let message = terrain_file::load("latin1.csv", &dir)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        message.starts_with("terrain file 'latin1.csv': cannot be read"),
+        "{message}"
+    );
     std::fs::create_dir_all(dir.join("a_folder")).unwrap();
-    let message = terrain_file::load("a_folder", &dir).unwrap_err().to_string();
-    assert!(message.starts_with("terrain file 'a_folder': cannot be read"), "{message}");
+    let message = terrain_file::load("a_folder", &dir)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        message.starts_with("terrain file 'a_folder': cannot be read"),
+        "{message}"
+    );
 }
 
 #[test]
 fn material_values_out_of_range_name_the_variable_tables_range() {
     let cases = [
-        ("rock, 1e7, 1e6, 1.5, restitution, 0.15, given, 0, 35, overlap", 4, "(R_en): 1.5 is out of range; allowed (0, 1]"),
-        ("rock, -1, 1e6, 0.4, restitution, 0.15, given, 0, 35, overlap", 2, "(k_n): -1 is out of range; allowed (0, inf) N/m"),
-        ("rock, 1e7, 1e6, 0.4, restitution, 1, given, 0, 35, overlap", 6, "(zeta_t): 1 is out of range; allowed [0, 1)"),
-        ("rock, 1e7, 1e6, 0.4, restitution, 0.15, given, -2, 35, overlap", 8, "(R_et_target): -2 is out of range; allowed [-1, 1]"),
-        ("rock, 1e7, 1e6, 0.4, restitution, 0.15, given, 0, 95, overlap", 9, "(phi): 95 is out of range; allowed [0, 90] deg"),
-        ("rock, 1e7, NaN, 0.4, restitution, 0.15, given, 0, 35, overlap", 3, "(k_t): NaN is out of range"),
-        ("rock, 1e7, 1e6, 0.4, restitution, 0.15, sometimes, 0, 35, overlap", 7, "'sometimes' is not an item; allowed given, equal_to_normal, target_R_et, rigid_body_per_impact"),
-        ("rock, 1e7, 1e6, 0.4, restitution, 0.15, given, 0, 35, 3", 10, "(separation): '3' is not an item; allowed overlap, force (or their codes 1 to 2)"),
+        (
+            "rock, 1e7, 1e6, 1.5, restitution, 0.15, given, 0, 35, overlap",
+            4,
+            "(R_en): 1.5 is out of range; allowed (0, 1]",
+        ),
+        (
+            "rock, -1, 1e6, 0.4, restitution, 0.15, given, 0, 35, overlap",
+            2,
+            "(k_n): -1 is out of range; allowed (0, inf) N/m",
+        ),
+        (
+            "rock, 1e7, 1e6, 0.4, restitution, 1, given, 0, 35, overlap",
+            6,
+            "(zeta_t): 1 is out of range; allowed [0, 1)",
+        ),
+        (
+            "rock, 1e7, 1e6, 0.4, restitution, 0.15, given, -2, 35, overlap",
+            8,
+            "(R_et_target): -2 is out of range; allowed [-1, 1]",
+        ),
+        (
+            "rock, 1e7, 1e6, 0.4, restitution, 0.15, given, 0, 95, overlap",
+            9,
+            "(phi): 95 is out of range; allowed [0, 90] deg",
+        ),
+        (
+            "rock, 1e7, NaN, 0.4, restitution, 0.15, given, 0, 35, overlap",
+            3,
+            "(k_t): NaN is out of range",
+        ),
+        (
+            "rock, 1e7, 1e6, 0.4, restitution, 0.15, sometimes, 0, 35, overlap",
+            7,
+            "'sometimes' is not an item; allowed given, equal_to_normal, target_R_et, rigid_body_per_impact",
+        ),
+        (
+            "rock, 1e7, 1e6, 0.4, restitution, 0.15, given, 0, 35, 3",
+            10,
+            "(separation): '3' is not an item; allowed overlap, force (or their codes 1 to 2)",
+        ),
         // Each value in range, the combination not: the model's own check, named at R_en.
-        ("rock, 1e7, 1e6, 0.1, restitution, 0.15, given, 0, 35, force", 4, "(R_en): 0.1 is out of range; allowed (0.135335, 1] with separation = force"),
-        ("rock, 1e7, 1e-3, 0.4, restitution, 0.15, given, 0, 35, overlap", 3, "(k_t): 0.001 is out of range; allowed k_t/k_n in [1e-9, 1e9]"),
+        (
+            "rock, 1e7, 1e6, 0.1, restitution, 0.15, given, 0, 35, force",
+            4,
+            "(R_en): 0.1 is out of range; allowed (0.135335, 1] with separation = force",
+        ),
+        (
+            "rock, 1e7, 1e-3, 0.4, restitution, 0.15, given, 0, 35, overlap",
+            3,
+            "(k_t): 0.001 is out of range; allowed k_t/k_n in [1e-9, 1e9]",
+        ),
     ];
     for (row, column, words) in cases {
-        assert_error_at(&file_with_material(MATERIALS_HEADER, row), 3, column, &[words]);
+        assert_error_at(
+            &file_with_material(MATERIALS_HEADER, row),
+            3,
+            column,
+            &[words],
+        );
     }
     // Codes are read as the FMU reads them, and 90 deg is the range's closed end.
     let coded = "rock, 1e7, 1e6, 0.4, 2, 0.15, 4, 0, 90, 2";
-    let terrain = terrain_file::from_text("ok.csv", &file_with_material(MATERIALS_HEADER, coded)).expect("valid");
+    let terrain = terrain_file::from_text("ok.csv", &file_with_material(MATERIALS_HEADER, coded))
+        .expect("valid");
     assert_eq!(terrain.material_of(0).normal_damping, NormalDamping::Eq1);
-    assert_eq!(terrain.material_of(0).friction_angle, std::f64::consts::FRAC_PI_2);
+    assert_eq!(
+        terrain.material_of(0).friction_angle,
+        std::f64::consts::FRAC_PI_2
+    );
 }
 
 #[test]
 fn header_units_are_the_variable_tables() {
     let header = MATERIALS_HEADER.replace("k_n[N/m]", "k_n[kN/m]");
-    assert_error_at(&file_with_material(&header, ROCK), 2, 2, &["(k_n)", "wrong unit; allowed k_n[N/m]"]);
+    assert_error_at(
+        &file_with_material(&header, ROCK),
+        2,
+        2,
+        &["(k_n)", "wrong unit; allowed k_n[N/m]"],
+    );
     let header = MATERIALS_HEADER.replace("phi[deg]", "phi");
-    assert_error_at(&file_with_material(&header, ROCK), 2, 9, &["(phi)", "allowed phi[rad] or phi[deg]"]);
+    assert_error_at(
+        &file_with_material(&header, ROCK),
+        2,
+        9,
+        &["(phi)", "allowed phi[rad] or phi[deg]"],
+    );
     let header = MATERIALS_HEADER.replace("R_en", "R_n");
-    assert_error_at(&file_with_material(&header, ROCK), 2, 4, &["(R_n)", "unknown column"]);
+    assert_error_at(
+        &file_with_material(&header, ROCK),
+        2,
+        4,
+        &["(R_n)", "unknown column"],
+    );
     let radians = MATERIALS_HEADER.replace("phi[deg]", "phi[rad]");
     let row = ROCK.replace(", 35,", ", 0.5,");
-    let terrain = terrain_file::from_text("ok.csv", &file_with_material(&radians, &row)).expect("valid");
+    let terrain =
+        terrain_file::from_text("ok.csv", &file_with_material(&radians, &row)).expect("valid");
     assert_eq!(terrain.material_of(0).friction_angle, 0.5);
 }
 
 #[test]
 fn the_files_structure_is_checked() {
-    assert_error_at(&file_with_profile("0, 5, rock\n9, 0, soil\n"), 8, 3, &["last vertex starts no segment"]);
-    assert_error_at(&file_with_profile("0, 5, rock, 7\n9, 0,\n"), 7, 4, &["an extra column"]);
+    assert_error_at(
+        &file_with_profile("0, 5, rock\n9, 0, soil\n"),
+        8,
+        3,
+        &["last vertex starts no segment"],
+    );
+    assert_error_at(
+        &file_with_profile("0, 5, rock, 7\n9, 0,\n"),
+        7,
+        4,
+        &["an extra column"],
+    );
     let twice = format!("{}\n[materials]\n", file_with_profile("0, 5, rock\n9, 0,"));
-    assert!(error_of(&twice).to_string().starts_with("terrain file 'bad.csv', line 9: a second [materials]"));
-    assert!(error_of("0, 1, rock\n").to_string().starts_with("terrain file 'bad.csv', line 1: expected a section"));
+    assert!(
+        error_of(&twice)
+            .to_string()
+            .starts_with("terrain file 'bad.csv', line 9: a second [materials]")
+    );
+    assert!(
+        error_of("0, 1, rock\n")
+            .to_string()
+            .starts_with("terrain file 'bad.csv', line 1: expected a section")
+    );
     let no_profile = format!("[materials]\n{MATERIALS_HEADER}\n{ROCK}\n");
-    assert_eq!(error_of(&no_profile).to_string(), "terrain file 'bad.csv': no [profile] section with a header line");
-    let duplicate = format!("[materials]\n{MATERIALS_HEADER}\n{ROCK}\n{ROCK}\n[profile]\nx[m], z[m], material\n0, 1, rock\n1, 0,\n");
+    assert_eq!(
+        error_of(&no_profile).to_string(),
+        "terrain file 'bad.csv': no [profile] section with a header line"
+    );
+    let duplicate = format!(
+        "[materials]\n{MATERIALS_HEADER}\n{ROCK}\n{ROCK}\n[profile]\nx[m], z[m], material\n0, 1, rock\n1, 0,\n"
+    );
     assert_error_at(&duplicate, 4, 1, &["a second material named 'rock'"]);
 }
 
 #[test]
 fn a_vertical_face_folding_back_is_refused() {
-    assert_error_at(&file_with_profile("0, 5, rock\n5, 5, rock\n5, 0, soil\n5, 3, soil\n9, 3,\n"), 10, 2, &["(z[m])", "turns back on itself"]);
+    assert_error_at(
+        &file_with_profile("0, 5, rock\n5, 5, rock\n5, 0, soil\n5, 3, soil\n9, 3,\n"),
+        10,
+        2,
+        &["(z[m])", "turns back on itself"],
+    );
     // Running one way along a face, split into two materials, is a profile.
     let text = file_with_profile("0, 5, rock\n5, 5, rock\n5, 3, soil\n5, 0, soil\n9, 0,\n");
     assert!(terrain_file::from_text("ok.csv", &text).is_ok());
@@ -196,22 +383,41 @@ fn the_example_profiles_load_and_their_materials_make_models() {
     for name in ["profiles/default.csv", "profiles/plane.csv"] {
         let terrain = terrain_file::load(name, &resources_dir()).unwrap_or_else(|e| panic!("{e}"));
         for material in terrain.materials() {
-            let params = material.applied_to(&Parameters { mass: 10.0, gravity: 9.81, ..Parameters::default() });
+            let params = material.applied_to(&Parameters {
+                mass: 10.0,
+                gravity: 9.81,
+                ..Parameters::default()
+            });
             ContactModel::new(params, [0.0, 0.0], [5.0, -5.0])
                 .unwrap_or_else(|e| panic!("{name}, {}: {e}", material.name));
         }
     }
     let default = terrain_file::load("profiles/default.csv", &resources_dir()).unwrap();
-    let names: Vec<&str> = default.materials().iter().map(|m| m.name.as_str()).collect();
+    let names: Vec<&str> = default
+        .materials()
+        .iter()
+        .map(|m| m.name.as_str())
+        .collect();
     assert_eq!(names, ["rock", "scree", "soil", "runout"]);
-    assert!(default.profile().segments().iter().any(|s| s.is_vertical()), "the rock face has its step");
+    assert!(
+        default.profile().segments().iter().any(|s| s.is_vertical()),
+        "the rock face has its step"
+    );
     // The same file by absolute path and as a file: URI with an escape.
     let absolute = resources_dir().join("profiles/default.csv");
     let by_path = terrain_file::load(absolute.to_str().unwrap(), Path::new("/nowhere")).unwrap();
     assert_eq!(by_path, default);
     let uri = format!("file://{}", absolute.display()).replace("default", "%64efault");
-    assert_eq!(terrain_file::load(&uri, Path::new("/nowhere")).unwrap(), default);
-    assert!(terrain_file::load("file://elsewhere/x.csv", Path::new("/")).unwrap_err().to_string().contains("not this machine"));
+    assert_eq!(
+        terrain_file::load(&uri, Path::new("/nowhere")).unwrap(),
+        default
+    );
+    assert!(
+        terrain_file::load("file://elsewhere/x.csv", Path::new("/"))
+            .unwrap_err()
+            .to_string()
+            .contains("not this machine")
+    );
 }
 
 /// SplitMix64: a seeded, reproducible stream without a crate.
@@ -244,7 +450,11 @@ fn random_vertices(random: &mut Random) -> Vec<[f64; 2]> {
         let [x, z] = *vertices.last().unwrap();
         // No two vertical steps in a row: a second one could fold the face back.
         let vertical = !last_vertical && random.chance(0.2);
-        let dx = if vertical { 0.0 } else { random.uniform(0.5, 20.0) };
+        let dx = if vertical {
+            0.0
+        } else {
+            random.uniform(0.5, 20.0)
+        };
         let dz = random.uniform(-15.0, 10.0);
         vertices.push([x + dx, z + if dz.abs() < 0.1 { 0.5 } else { dz }]);
         last_vertical = vertical;
@@ -254,7 +464,8 @@ fn random_vertices(random: &mut Random) -> Vec<[f64; 2]> {
 
 /// The test's own path: `p0 + v0 t + a t^2 / 2`.
 fn path_at(path: &Parabola, t: f64) -> [f64; 2] {
-    let at = |i: usize| path.position[i] + path.velocity[i] * t + 0.5 * path.acceleration[i] * t * t;
+    let at =
+        |i: usize| path.position[i] + path.velocity[i] * t + 0.5 * path.acceleration[i] * t * t;
     [at(0), at(1)]
 }
 
@@ -263,7 +474,12 @@ fn path_at(path: &Parabola, t: f64) -> [f64; 2] {
 /// over [0, horizon]; the first sample interval where it goes from > 0 to <= 0 is
 /// bisected to adjacent floats, and kept if the point lies along the segment. Knows
 /// nothing of the quadratic.
-fn oracle_crossing(vertices: &[[f64; 2]], path: &Parabola, horizon: f64, samples: usize) -> Option<(f64, usize)> {
+fn oracle_crossing(
+    vertices: &[[f64; 2]],
+    path: &Parabola,
+    horizon: f64,
+    samples: usize,
+) -> Option<(f64, usize)> {
     let mut best: Option<(f64, usize)> = None;
     for (k, w) in vertices.windows(2).enumerate() {
         let (a, b) = (w[0], w[1]);
@@ -288,7 +504,11 @@ fn oracle_crossing(vertices: &[[f64; 2]], path: &Parabola, horizon: f64, samples
                     if mid <= lo || mid >= hi {
                         break;
                     }
-                    if distance(mid) > 0.0 { lo = mid } else { hi = mid }
+                    if distance(mid) > 0.0 {
+                        lo = mid
+                    } else {
+                        hi = mid
+                    }
                 }
                 let u = along(hi);
                 if (0.0..=length).contains(&u) {
@@ -315,8 +535,16 @@ fn random_path(random: &mut Random, profile: &Profile) -> Parabola {
         None => random.uniform(-20.0, 60.0),
     };
     let (speed, direction) = (random.uniform(0.0, 30.0), random.uniform(-3.2, 3.2));
-    let ax = if random.chance(0.5) { random.uniform(-5.0, 5.0) } else { 0.0 };
-    let az = if random.chance(0.05) { random.uniform(0.1, 3.0) } else { -9.81 + random.uniform(-3.0, 3.0) };
+    let ax = if random.chance(0.5) {
+        random.uniform(-5.0, 5.0)
+    } else {
+        0.0
+    };
+    let az = if random.chance(0.05) {
+        random.uniform(0.1, 3.0)
+    } else {
+        -9.81 + random.uniform(-3.0, 3.0)
+    };
     Parabola {
         position: [x, z],
         velocity: [speed * direction.cos(), speed * direction.sin()],
@@ -360,40 +588,69 @@ fn first_crossing_equals_a_sampling_oracle_over_random_profiles() {
                 if c.segment != k {
                     let shared = vertices[c.segment.max(k)];
                     let distance = (c.position[0] - shared[0]).hypot(c.position[1] - shared[1]);
-                    assert!(distance < 1e-9, "case {case}: segment {} against {k}", c.segment);
+                    assert!(
+                        distance < 1e-9,
+                        "case {case}: segment {} against {k}",
+                        c.segment
+                    );
                 }
                 let s = profile.segments()[c.segment];
                 assert!((0.0..=s.length).contains(&c.along));
                 crossings += 1;
                 on_vertical += usize::from(s.is_vertical());
             }
-            (e, f) => panic!("case {case}: oracle {e:?}, first_crossing {f:?}, path {path:?}, vertices {vertices:?}"),
+            (e, f) => panic!(
+                "case {case}: oracle {e:?}, first_crossing {f:?}, path {path:?}, vertices {vertices:?}"
+            ),
         }
     }
     // Both outcomes, and vertical faces, are exercised (counts of this seed).
-    assert!(crossings > 4000 && misses > 4000 && on_vertical > 100, "{crossings} {misses} {on_vertical}");
+    assert!(
+        crossings > 4000 && misses > 4000 && on_vertical > 100,
+        "{crossings} {misses} {on_vertical}"
+    );
 }
 
 /// A flat ground at z = 0 from x = 0 to 10, then a cliff down to z = -10, then flat.
 fn step_profile() -> Profile {
-    Profile::new(vec![[0.0, 0.0], [10.0, 0.0], [10.0, -10.0], [30.0, -10.0]], &[0, 0, 0]).unwrap()
+    Profile::new(
+        vec![[0.0, 0.0], [10.0, 0.0], [10.0, -10.0], [30.0, -10.0]],
+        &[0, 0, 0],
+    )
+    .unwrap()
 }
 
 #[test]
 fn a_start_on_the_surface_counts_only_moving_in() {
     let profile = step_profile();
     let g = [0.0, -9.81];
-    let path = |v: [f64; 2], a: [f64; 2]| Parabola { position: [2.0, 0.0], velocity: v, acceleration: a };
+    let path = |v: [f64; 2], a: [f64; 2]| Parabola {
+        position: [2.0, 0.0],
+        velocity: v,
+        acceleration: a,
+    };
     // Moving away: the next touch-down, 2 v_z / g later (exact in binary? compared to 1e-15).
     let away = first_crossing(&profile, &path([1.0, 2.0], g)).unwrap();
     assert_relative_eq!(away.time, 4.0 / 9.81, max_relative = 1e-15);
     assert_eq!(away.segment, 0);
     // Moving in, or sliding along it with gravity pulling in: at once.
-    assert_eq!(first_crossing(&profile, &path([1.0, -2.0], g)).unwrap().time, 0.0);
-    assert_eq!(first_crossing(&profile, &path([1.0, 0.0], g)).unwrap().time, 0.0);
+    assert_eq!(
+        first_crossing(&profile, &path([1.0, -2.0], g))
+            .unwrap()
+            .time,
+        0.0
+    );
+    assert_eq!(
+        first_crossing(&profile, &path([1.0, 0.0], g)).unwrap().time,
+        0.0
+    );
     // Sliding along it with the force lifting it: never; a touch from above neither.
     assert!(first_crossing(&profile, &path([1.0, 0.0], [0.0, 1.0])).is_none());
-    let touch = Parabola { position: [2.0, 1.0], velocity: [1.0, 0.0], acceleration: [0.0, 0.0] };
+    let touch = Parabola {
+        position: [2.0, 1.0],
+        velocity: [1.0, 0.0],
+        acceleration: [0.0, 0.0],
+    };
     assert!(first_crossing(&profile, &touch).is_none());
 }
 
@@ -403,34 +660,63 @@ fn vertical_faces_are_crossed_and_stations_on_them_see_the_top() {
     assert_eq!(profile.segments()[1].normal, [1.0, 0.0]);
     assert_eq!(profile.segments()[1].angle, -std::f64::consts::FRAC_PI_2);
     // Thrown back toward the face from x = 15 at 10 m/s: it reaches x = 10 at t = 0.5 s.
-    let path = Parabola { position: [15.0, -5.0], velocity: [-10.0, 0.0], acceleration: [0.0, -9.81] };
+    let path = Parabola {
+        position: [15.0, -5.0],
+        velocity: [-10.0, 0.0],
+        acceleration: [0.0, -9.81],
+    };
     let hit = first_crossing(&profile, &path).unwrap();
     assert_eq!((hit.segment, hit.time), (1, 0.5));
-    assert_relative_eq!(hit.position[1], -5.0 - 0.5 * 9.81 * 0.25, max_relative = 1e-15);
+    assert_relative_eq!(
+        hit.position[1],
+        -5.0 - 0.5 * 9.81 * 0.25,
+        max_relative = 1e-15
+    );
     assert_relative_eq!(hit.along, 5.0 + 0.5 * 9.81 * 0.25, max_relative = 1e-15);
     // Going over the edge from the top: it misses the face and lands below.
-    let over = Parabola { position: [8.0, 3.0], velocity: [4.0, 0.0], acceleration: [0.0, -9.81] };
+    let over = Parabola {
+        position: [8.0, 3.0],
+        velocity: [4.0, 0.0],
+        acceleration: [0.0, -9.81],
+    };
     let landing = first_crossing(&profile, &over).unwrap();
     assert_eq!(landing.segment, 2);
-    assert_relative_eq!(landing.time, (2.0 * 13.0 / 9.81f64).sqrt(), max_relative = 1e-14);
+    assert_relative_eq!(
+        landing.time,
+        (2.0 * 13.0 / 9.81f64).sqrt(),
+        max_relative = 1e-14
+    );
     // The ground at the face's x is its top.
     assert_eq!(profile.ground_height(10.0), Some(0.0));
     let station = station_crossing(&profile, &over, 10.0).unwrap();
     assert_relative_eq!(station.time, 0.5, max_relative = 1e-15);
-    assert_relative_eq!(station.height_above_ground.unwrap(), 3.0 - 0.5 * 9.81 * 0.25, max_relative = 1e-15);
+    assert_relative_eq!(
+        station.height_above_ground.unwrap(),
+        3.0 - 0.5 * 9.81 * 0.25,
+        max_relative = 1e-15
+    );
     // A face rising with x has its normal toward lower x.
-    let up = Profile::new(vec![[0.0, 0.0], [5.0, 0.0], [5.0, 3.0], [9.0, 3.0]], &[0, 0, 0]).unwrap();
+    let up = Profile::new(
+        vec![[0.0, 0.0], [5.0, 0.0], [5.0, 3.0], [9.0, 3.0]],
+        &[0, 0, 0],
+    )
+    .unwrap();
     assert_eq!(up.segments()[1].normal, [-1.0, 0.0]);
-    let toward = Parabola { position: [1.0, 1.0], velocity: [8.0, 0.0], acceleration: [0.0, 0.0] };
+    let toward = Parabola {
+        position: [1.0, 1.0],
+        velocity: [8.0, 0.0],
+        acceleration: [0.0, 0.0],
+    };
     let face = first_crossing(&up, &toward).unwrap();
     assert_eq!((face.segment, face.time, face.along), (1, 0.5, 1.0));
 }
 
 /// The test's own ground height: linear between the two vertices around `x`.
 fn ground_at(vertices: &[[f64; 2]], x: f64) -> Option<f64> {
-    vertices.windows(2).find(|w| w[0][0] < x && x < w[1][0]).map(|w| {
-        w[0][1] + (w[1][1] - w[0][1]) * (x - w[0][0]) / (w[1][0] - w[0][0])
-    })
+    vertices
+        .windows(2)
+        .find(|w| w[0][0] < x && x < w[1][0])
+        .map(|w| w[0][1] + (w[1][1] - w[0][1]) * (x - w[0][0]) / (w[1][0] - w[0][0]))
 }
 
 #[test]
@@ -440,7 +726,11 @@ fn station_crossings_equal_the_parabolas_closed_form() {
     let profile = Profile::new(vertices.clone(), &[0, 0, 0]).unwrap();
     let mass = 7.5;
     for case in 0..10_000 {
-        let ax = if case % 2 == 0 { 0.0 } else { random.uniform(-5.0, 5.0) };
+        let ax = if case % 2 == 0 {
+            0.0
+        } else {
+            random.uniform(-5.0, 5.0)
+        };
         let path = Parabola {
             position: [random.uniform(0.0, 100.0), random.uniform(0.0, 80.0)],
             velocity: [random.uniform(-20.0, 20.0), random.uniform(-20.0, 20.0)],
@@ -448,7 +738,11 @@ fn station_crossings_equal_the_parabolas_closed_form() {
         };
         // A time before x turns back (so that it is the first crossing), where x moves at
         // least 0.5 m/s: the station's crossing time is then conditioned to ~1e-14.
-        let turn = if ax * path.velocity[0] < 0.0 { -path.velocity[0] / ax } else { f64::INFINITY };
+        let turn = if ax * path.velocity[0] < 0.0 {
+            -path.velocity[0] / ax
+        } else {
+            f64::INFINITY
+        };
         let t = random.uniform(0.01, 5.0f64.min(turn));
         let vx = path.velocity[0] + ax * t;
         if vx.abs() < 0.5 {
@@ -458,14 +752,28 @@ fn station_crossings_equal_the_parabolas_closed_form() {
         let c = station_crossing(&profile, &path, x).unwrap_or_else(|| panic!("case {case}"));
         // 1e-12 relative: x_s is rounded once, and |x| eps / (|vx| t) < 1e-13 here.
         assert_relative_eq!(c.time, t, max_relative = 1e-12);
-        let (z, vz) = (path_at(&path, t)[1], path.velocity[1] + path.acceleration[1] * t);
+        let (z, vz) = (
+            path_at(&path, t)[1],
+            path.velocity[1] + path.acceleration[1] * t,
+        );
         assert_relative_eq!(c.position[1], z, max_relative = 1e-12, epsilon = 1e-12);
         assert_relative_eq!(c.speed(), vx.hypot(vz), max_relative = 1e-12);
-        assert_relative_eq!(c.kinetic_energy(mass), 0.5 * mass * (vx * vx + vz * vz), max_relative = 1e-12);
-        assert_relative_eq!(c.path_angle(), vz.atan2(vx), max_relative = 1e-12, epsilon = 1e-12);
+        assert_relative_eq!(
+            c.kinetic_energy(mass),
+            0.5 * mass * (vx * vx + vz * vz),
+            max_relative = 1e-12
+        );
+        assert_relative_eq!(
+            c.path_angle(),
+            vz.atan2(vx),
+            max_relative = 1e-12,
+            epsilon = 1e-12
+        );
         match ground_at(&vertices, x) {
             // Absolute 1e-11 m: the height is a difference of heights of up to 100 m.
-            Some(ground) => assert_relative_eq!(c.height_above_ground.unwrap(), z - ground, epsilon = 1e-11),
+            Some(ground) => {
+                assert_relative_eq!(c.height_above_ground.unwrap(), z - ground, epsilon = 1e-11)
+            }
             None => assert!(c.height_above_ground.is_none() || vertices.iter().any(|v| v[0] == x)),
         }
     }
@@ -475,20 +783,39 @@ fn station_crossings_equal_the_parabolas_closed_form() {
 fn station_crossings_are_sign_changes_after_time_zero() {
     let profile = step_profile();
     // x(t) = 10 t - t^2: at x = 16 at t = 2 (and 8), turns at x = 25 at t = 5.
-    let path = Parabola { position: [0.0, 0.0], velocity: [10.0, 0.0], acceleration: [-2.0, -9.81] };
+    let path = Parabola {
+        position: [0.0, 0.0],
+        velocity: [10.0, 0.0],
+        acceleration: [-2.0, -9.81],
+    };
     assert_eq!(station_crossing(&profile, &path, 16.0).unwrap().time, 2.0);
-    assert!(station_crossing(&profile, &path, 16.0).unwrap().toward_higher_x());
-    assert!(station_crossing(&profile, &path, 25.0).is_none(), "a touch is not a crossing");
+    assert!(
+        station_crossing(&profile, &path, 16.0)
+            .unwrap()
+            .toward_higher_x()
+    );
+    assert!(
+        station_crossing(&profile, &path, 25.0).is_none(),
+        "a touch is not a crossing"
+    );
     assert!(station_crossing(&profile, &path, -1.0).unwrap().time > 10.0);
     // Starting on the station: not at 0; back through it at t = 10 when x turns.
     assert_eq!(station_crossing(&profile, &path, 0.0).unwrap().time, 10.0);
-    let straight = Parabola { acceleration: [0.0, -9.81], ..path };
+    let straight = Parabola {
+        acceleration: [0.0, -9.81],
+        ..path
+    };
     assert!(station_crossing(&profile, &straight, 0.0).is_none());
     let back = station_crossing(&profile, &path, 0.0).unwrap();
     assert!(!back.toward_higher_x());
     assert_eq!(back.height_above_ground, Some(back.position[1]));
     // Beyond the profile's ends there is no ground.
-    assert_eq!(station_crossing(&profile, &straight, 40.0).unwrap().height_above_ground, None);
+    assert_eq!(
+        station_crossing(&profile, &straight, 40.0)
+            .unwrap()
+            .height_above_ground,
+        None
+    );
 }
 
 #[test]
@@ -505,10 +832,17 @@ fn a_path_through_a_vertex_is_given_to_the_left_segment() {
     // Flat, then down at 45 deg: a vertical drop onto the vertex crosses both segments at
     // t = 1 (exactly, in binary), the flat one at its end, the slope at its start.
     let profile = Profile::new(vec![[0.0, 0.0], [10.0, 0.0], [20.0, -10.0]], &[0, 0]).unwrap();
-    let drop = Parabola { position: [10.0, 5.0], velocity: [0.0, -5.0], acceleration: [0.0, 0.0] };
+    let drop = Parabola {
+        position: [10.0, 5.0],
+        velocity: [0.0, -5.0],
+        acceleration: [0.0, 0.0],
+    };
     let hit = first_crossing(&profile, &drop).unwrap();
     assert_eq!((hit.time, hit.segment, hit.along), (1.0, 0, 10.0));
     // Just right of the vertex it is the slope's.
-    let right = Parabola { position: [10.5, 5.0], ..drop };
+    let right = Parabola {
+        position: [10.5, 5.0],
+        ..drop
+    };
     assert_eq!(first_crossing(&profile, &right).unwrap().segment, 1);
 }

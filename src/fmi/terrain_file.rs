@@ -51,7 +51,9 @@ pub fn resolve(name: &str, resources: &Path) -> Result<PathBuf, TerrainError> {
             // file:///p and file://localhost/p name /p; file:/p too.
             let rest = match rest.strip_prefix("//") {
                 Some(authority_and_path) => {
-                    let slash = authority_and_path.find('/').unwrap_or(authority_and_path.len());
+                    let slash = authority_and_path
+                        .find('/')
+                        .unwrap_or(authority_and_path.len());
                     let host = &authority_and_path[..slash];
                     if !(host.is_empty() || host == "localhost") {
                         return Err(TerrainError::whole_file(format!(
@@ -82,7 +84,9 @@ fn percent_decoded(text: &str) -> Result<String, TerrainError> {
     let mut i = 0;
     while i < bytes.len() {
         if bytes[i] == b'%' {
-            let hex = text.get(i + 1..i + 3).and_then(|h| u8::from_str_radix(h, 16).ok());
+            let hex = text
+                .get(i + 1..i + 3)
+                .and_then(|h| u8::from_str_radix(h, 16).ok());
             let Some(byte) = hex else {
                 return Err(TerrainError::whole_file(format!(
                     "'{text}' has a '%' not followed by two hexadecimal digits"
@@ -243,7 +247,11 @@ fn read_material(
             .iter()
             .position(|c| c.is_some_and(|(v, _)| v.name == e.name))
             .map_or(&row[materials.name_column], |i| &row[i]);
-        return Err(TerrainError::at(at, e.name, format!("{} is out of range; allowed {}", e.value, e.range)));
+        return Err(TerrainError::at(
+            at,
+            e.name,
+            format!("{} is out of range; allowed {}", e.value, e.range),
+        ));
     }
     Ok(Material::from_parameters(
         materials.rows_name(row),
@@ -262,7 +270,11 @@ fn set_value(
     match variable.access {
         Access::Real { set: Some(set), .. } => {
             let number = cell.text.parse::<f64>().map_err(|_| {
-                TerrainError::at(cell, variable.name, format!("'{}' is not a number", cell.text))
+                TerrainError::at(
+                    cell,
+                    variable.name,
+                    format!("'{}' is not a number", cell.text),
+                )
             })?;
             let value = match scale {
                 Scale::AsIs => number,
@@ -306,11 +318,19 @@ fn out_of_range(cell: &Cell, variable: &Variable, scale: Scale, range: Range) ->
             "deg",
         ),
     };
-    let unit = if unit == "1" { String::new() } else { format!(" {unit}") };
+    let unit = if unit == "1" {
+        String::new()
+    } else {
+        format!(" {unit}")
+    };
     TerrainError::at(
         cell,
         variable.name,
-        format!("{} is out of range; allowed {}{unit}", cell.text, range.text()),
+        format!(
+            "{} is out of range; allowed {}{unit}",
+            cell.text,
+            range.text()
+        ),
     )
 }
 

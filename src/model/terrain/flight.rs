@@ -100,7 +100,9 @@ pub fn segment_crossing(segment: &Segment, path: &Parabola) -> Option<(f64, f64)
     let time = entering_root(c, b, h)?;
     let (uc, ub, uh) = path.projected(segment.start, segment.tangent);
     let along = uc + time * (ub + uh * time);
-    (0.0..=segment.length).contains(&along).then_some((time, along))
+    (0.0..=segment.length)
+        .contains(&along)
+        .then_some((time, along))
 }
 
 /// The earliest `t >= 0` where `c + b t + h t^2` passes from positive to negative.

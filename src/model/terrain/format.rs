@@ -162,12 +162,18 @@ impl Reader {
         }
         let name_column = column_of(header, NAME_COLUMN);
         let name = &cells[name_column];
-        let taken = self.material_rows.iter().any(|r| r[name_column].text == name.text);
+        let taken = self
+            .material_rows
+            .iter()
+            .any(|r| r[name_column].text == name.text);
         if taken {
             return Err(TerrainError::at(
                 name,
                 NAME_COLUMN,
-                format!("a second material named '{}'; allowed: unique names", name.text),
+                format!(
+                    "a second material named '{}'; allowed: unique names",
+                    name.text
+                ),
             ));
         }
         self.material_rows.push(cells);
@@ -182,7 +188,10 @@ impl Reader {
         }
         let line = cells[0].line;
         if cells.len() > PROFILE_HEADER.len() {
-            return Err(extra_column(&cells[PROFILE_HEADER.len()], PROFILE_HEADER.len()));
+            return Err(extra_column(
+                &cells[PROFILE_HEADER.len()],
+                PROFILE_HEADER.len(),
+            ));
         }
         let x = number(cells.first(), line, 1)?;
         let z = number(cells.get(1), line, 2)?;
@@ -229,7 +238,11 @@ fn column_of(header: &[Cell], name: &str) -> usize {
 fn check_materials_header(cells: &[Cell]) -> Result<(), TerrainError> {
     for (i, cell) in cells.iter().enumerate() {
         if cell.text.is_empty() {
-            return Err(TerrainError::at(cell, "", "an empty column name in the header"));
+            return Err(TerrainError::at(
+                cell,
+                "",
+                "an empty column name in the header",
+            ));
         }
         if cells[..i].iter().any(|c| c.text == cell.text) {
             return Err(TerrainError::at(
@@ -260,14 +273,21 @@ fn check_profile_header(cells: &[Cell]) -> Result<(), TerrainError> {
                     line,
                     i + 1,
                     expected,
-                    format!("missing column; the profile header is {}", PROFILE_HEADER.join(", ")),
+                    format!(
+                        "missing column; the profile header is {}",
+                        PROFILE_HEADER.join(", ")
+                    ),
                 ));
             }
             Some(c) if c.text != *expected => {
                 return Err(TerrainError::at(
                     c,
                     expected,
-                    format!("'{}' found; the profile header is {}", c.text, PROFILE_HEADER.join(", ")),
+                    format!(
+                        "'{}' found; the profile header is {}",
+                        c.text,
+                        PROFILE_HEADER.join(", ")
+                    ),
                 ));
             }
             Some(_) => {}
@@ -312,10 +332,16 @@ fn extra_column(cell: &Cell, allowed: usize) -> TerrainError {
 fn number(cell: Option<&Cell>, line: usize, column: usize) -> Result<f64, TerrainError> {
     let field = PROFILE_HEADER[column - 1];
     match cell {
-        None => Err(TerrainError::at_column(line, column, field, "missing column")),
+        None => Err(TerrainError::at_column(
+            line,
+            column,
+            field,
+            "missing column",
+        )),
         Some(c) if c.text.is_empty() => Err(TerrainError::at(c, field, "missing value")),
-        Some(c) => c.text.parse::<f64>().map_err(|_| {
-            TerrainError::at(c, field, format!("'{}' is not a number", c.text))
-        }),
+        Some(c) => c
+            .text
+            .parse::<f64>()
+            .map_err(|_| TerrainError::at(c, field, format!("'{}' is not a number", c.text))),
     }
 }

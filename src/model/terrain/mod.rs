@@ -176,7 +176,10 @@ fn locate(raw: &RawTerrain, error: ProfileError) -> TerrainError {
     let (vertex, column) = match error {
         // Where the next vertex would have stood: the last one's line, else the header's.
         ProfileError::TooFewVertices { .. } => {
-            let line = raw.vertices.last().map_or(raw.profile_header_line, |v| v.line);
+            let line = raw
+                .vertices
+                .last()
+                .map_or(raw.profile_header_line, |v| v.line);
             return TerrainError::at_column(line, 1, format::PROFILE_HEADER[0], problem);
         }
         ProfileError::NotFinite { vertex, axis } => {

@@ -69,10 +69,9 @@ pub enum Axis {
 impl fmt::Display for ProfileError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            ProfileError::TooFewVertices { count } => write!(
-                f,
-                "the profile has {count} vertices; allowed: at least 2"
-            ),
+            ProfileError::TooFewVertices { count } => {
+                write!(f, "the profile has {count} vertices; allowed: at least 2")
+            }
             ProfileError::NotFinite { .. } => {
                 write!(f, "not a finite number; allowed (-inf, inf)")
             }
@@ -106,7 +105,11 @@ impl Profile {
     /// from vertex `i` to `i + 1` (`materials.len() == vertices.len() - 1`).
     pub fn new(vertices: Vec<[f64; 2]>, materials: &[usize]) -> Result<Profile, ProfileError> {
         check_vertices(&vertices)?;
-        assert_eq!(materials.len(), vertices.len() - 1, "one material a segment");
+        assert_eq!(
+            materials.len(),
+            vertices.len() - 1,
+            "one material a segment"
+        );
         let segments = vertices
             .windows(2)
             .zip(materials)
