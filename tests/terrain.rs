@@ -629,7 +629,8 @@ fn a_start_on_the_surface_counts_only_moving_in() {
         velocity: v,
         acceleration: a,
     };
-    // Moving away: the next touch-down, 2 v_z / g later (exact in binary? compared to 1e-15).
+    // Moving away: the next touch-down, 2 v_z / g later; 1e-15 relative: the root is
+    // -b/h of one quadratic, a few roundings from 4/9.81.
     let away = first_crossing(&profile, &path([1.0, 2.0], g)).unwrap();
     assert_relative_eq!(away.time, 4.0 / 9.81, max_relative = 1e-15);
     assert_eq!(away.segment, 0);

@@ -24,6 +24,7 @@ pub fn sign_changes(c: f64, b: f64, h: f64) -> SignChanges {
     }
     // b^2 rounded once (fused), so that only 4hc's rounding enters near a double root.
     let discriminant = b.mul_add(b, -4.0 * h * c);
+    // Negated so that a NaN (from non-finite input) gives no roots either.
     if !(discriminant > 0.0) {
         return SignChanges::None;
     }
