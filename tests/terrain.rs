@@ -524,17 +524,24 @@ fn oracle_crossing(
     best
 }
 
-/// A random start at least 0.5 m above the ground (or anywhere near the profile beyond
-/// its ends), any direction, up to 30 m/s; gravity 9.81 m/s2 with an external force of
+/// A random start at least 0.5 m above the ground and from every segment (or anywhere
+/// beside the profile beyond its ends), any direction, up to 20 m/s; gravity 9.81 m/s2 with an external force of
 /// up to +-5 m/s2 along x (half the cases) and +-3 m/s2 along z, upward overall in 5 %.
 fn random_path(random: &mut Random, profile: &Profile) -> Parabola {
     let v = profile.vertices();
-    let x = random.uniform(v[0][0] - 10.0, v[v.len() - 1][0] + 10.0);
+    // Mostly above the profile, a fifth of the starts up to 10 m beyond its ends.
+    let beyond = if random.chance(0.2) { 10.0 } else { 0.0 };
+    let x = random.uniform(v[0][0] - beyond, v[v.len() - 1][0] + beyond);
     let z = match profile.ground_height(x) {
         Some(ground) => ground + random.uniform(0.5, 30.0),
         None => random.uniform(-20.0, 60.0),
     };
-    let (speed, direction) = (random.uniform(0.0, 30.0), random.uniform(-3.2, 3.2));
+    // At least 0.5 m from every segment (a start just beside a face or a steep slope
+    // crosses within microseconds, a time known only to |p| eps / |v| absolute).
+    if distance_to_profile(profile.vertices(), [x, z]) < 0.5 {
+        return random_path(random, profile);
+    }
+    let (speed, direction) = (random.uniform(0.0, 20.0), random.uniform(-3.2, 3.2));
     let ax = if random.chance(0.5) {
         random.uniform(-5.0, 5.0)
     } else {
@@ -550,6 +557,20 @@ fn random_path(random: &mut Random, profile: &Profile) -> Parabola {
         velocity: [speed * direction.cos(), speed * direction.sin()],
         acceleration: [ax, az],
     }
+}
+
+/// The test's own distance from `point` to the nearest segment.
+fn distance_to_profile(vertices: &[[f64; 2]], point: [f64; 2]) -> f64 {
+    let to_segment = |a: [f64; 2], b: [f64; 2]| {
+        let (ex, ez) = (b[0] - a[0], b[1] - a[1]);
+        let (px, pz) = (point[0] - a[0], point[1] - a[1]);
+        let s = ((px * ex + pz * ez) / (ex * ex + ez * ez)).clamp(0.0, 1.0);
+        (px - s * ex).hypot(pz - s * ez)
+    };
+    vertices
+        .windows(2)
+        .map(|w| to_segment(w[0], w[1]))
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// Time by which the path is below every vertex (or 20 s if it rises for ever).
@@ -569,7 +590,7 @@ fn horizon(path: &Parabola, vertices: &[[f64; 2]]) -> f64 {
 fn first_crossing_equals_a_sampling_oracle_over_random_profiles() {
     let mut random = Random(0x7e44a1);
     let (mut crossings, mut on_vertical, mut misses) = (0, 0, 0);
-    for case in 0..10_000 {
+    for case in 0..15_000 {
         let vertices = random_vertices(&mut random);
         let materials = vec![0; vertices.len() - 1];
         let profile = Profile::new(vertices.clone(), &materials).expect("valid by construction");
@@ -604,9 +625,10 @@ fn first_crossing_equals_a_sampling_oracle_over_random_profiles() {
             ),
         }
     }
+    eprintln!("{crossings} crossings ({on_vertical} on vertical faces), {misses} misses");
     // Both outcomes, and vertical faces, are exercised (counts of this seed).
     assert!(
-        crossings > 4000 && misses > 4000 && on_vertical > 100,
+        crossings > 9000 && misses > 5000 && on_vertical > 200,
         "{crossings} {misses} {on_vertical}"
     );
 }
@@ -726,6 +748,7 @@ fn station_crossings_equal_the_parabolas_closed_form() {
     let vertices = vec![[0.0, 50.0], [30.0, 20.0], [60.0, 15.0], [100.0, 0.0]];
     let profile = Profile::new(vertices.clone(), &[0, 0, 0]).unwrap();
     let mass = 7.5;
+    let mut compared = 0;
     for case in 0..10_000 {
         let ax = if case % 2 == 0 {
             0.0
@@ -738,20 +761,24 @@ fn station_crossings_equal_the_parabolas_closed_form() {
             acceleration: [ax, random.uniform(-12.0, 0.0)],
         };
         // A time before x turns back (so that it is the first crossing), where x moves at
-        // least 0.5 m/s: the station's crossing time is then conditioned to ~1e-14.
+        // least 1 m/s, after 0.1 s: the crossing time is then conditioned to 2e-13 relative.
         let turn = if ax * path.velocity[0] < 0.0 {
             -path.velocity[0] / ax
         } else {
             f64::INFINITY
         };
-        let t = random.uniform(0.01, 5.0f64.min(turn));
-        let vx = path.velocity[0] + ax * t;
-        if vx.abs() < 0.5 {
+        if turn <= 0.1 {
             continue;
         }
+        let t = random.uniform(0.1, 5.0f64.min(turn));
+        let vx = path.velocity[0] + ax * t;
+        if vx.abs() < 1.0 {
+            continue;
+        }
+        compared += 1;
         let x = path_at(&path, t)[0];
         let c = station_crossing(&profile, &path, x).unwrap_or_else(|| panic!("case {case}"));
-        // 1e-12 relative: x_s is rounded once, and |x| eps / (|vx| t) < 1e-13 here.
+        // 1e-12 relative: x_s is rounded once, |x| eps / (|vx| t) <= 200 eps / 0.1 = 2e-13.
         assert_relative_eq!(c.time, t, max_relative = 1e-12);
         let (z, vz) = (
             path_at(&path, t)[1],
@@ -778,6 +805,7 @@ fn station_crossings_equal_the_parabolas_closed_form() {
             None => assert!(c.height_above_ground.is_none() || vertices.iter().any(|v| v[0] == x)),
         }
     }
+    assert!(compared > 8000, "{compared} cases compared");
 }
 
 #[test]
