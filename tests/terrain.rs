@@ -875,3 +875,44 @@ fn a_path_through_a_vertex_is_given_to_the_left_segment() {
     };
     assert_eq!(first_crossing(&profile, &right).unwrap().segment, 1);
 }
+
+#[test]
+fn a_spreadsheets_byte_order_mark_and_crlf_lines_are_read() {
+    let text =
+        format!("\u{feff}{}", file_with_profile("0, 5, rock\n10, 0,\n")).replace('\n', "\r\n");
+    let terrain = terrain_file::from_text("excel.csv", &text).expect("valid");
+    assert_eq!(terrain.profile().vertices(), [[0.0, 5.0], [10.0, 0.0]]);
+    assert_error_at(
+        &text.replace("10, 0,", "10, x,"),
+        8,
+        2,
+        &["'x' is not a number"],
+    );
+}
+
+#[test]
+fn segment_frames_are_unit_orthogonal_and_face_the_air() {
+    let mut random = Random(0xf4a3e);
+    for _ in 0..1000 {
+        let vertices = random_vertices(&mut random);
+        let profile = Profile::new(vertices.clone(), &vec![0; vertices.len() - 1]).unwrap();
+        for (s, w) in profile.segments().iter().zip(vertices.windows(2)) {
+            let (dx, dz) = (w[1][0] - w[0][0], w[1][1] - w[0][1]);
+            // A few roundings of quantities of order 1 (or of the length, up to 25 m).
+            assert_relative_eq!(s.length, (dx * dx + dz * dz).sqrt(), max_relative = 1e-15);
+            assert_relative_eq!(s.tangent[0].hypot(s.tangent[1]), 1.0, max_relative = 1e-15);
+            assert_eq!(s.normal, [-s.tangent[1], s.tangent[0]]);
+            assert!(
+                s.normal[1] >= 0.0,
+                "the air is above (or beside, on a face)"
+            );
+            assert_relative_eq!(s.angle, dz.atan2(dx), max_relative = 1e-15);
+            assert_relative_eq!(
+                s.end[0],
+                s.start[0] + s.length * s.tangent[0],
+                max_relative = 1e-14,
+                epsilon = 1e-13
+            );
+        }
+    }
+}

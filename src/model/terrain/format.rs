@@ -90,6 +90,8 @@ struct Reader {
 /// Reads the file's text into raw records.
 pub fn parse(text: &str) -> Result<RawTerrain, TerrainError> {
     let mut reader = Reader::default();
+    // Spreadsheets often save CSV with a byte-order mark.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     for (index, raw) in text.lines().enumerate() {
         let line = index + 1;
         let content = raw.split('#').next().unwrap_or("").trim();
