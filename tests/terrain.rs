@@ -916,3 +916,45 @@ fn segment_frames_are_unit_orthogonal_and_face_the_air() {
         }
     }
 }
+
+#[test]
+fn every_real_material_column_is_refused_just_outside_the_variable_tables_range() {
+    use point_mass_impact::fmi::variables::{Access, VARIABLES};
+    let header = MATERIALS_HEADER.replace("phi[deg]", "phi[rad]");
+    let columns: Vec<&str> = header.split(',').map(str::trim).collect();
+    let valid = ROCK.replace(", 35,", ", 0.6,");
+    let mut checked = Vec::new();
+    for variable in VARIABLES
+        .iter()
+        .filter(|v| terrain_file::MATERIAL_PARAMETERS.contains(&v.name))
+        .filter(|v| matches!(v.access, Access::Real { .. }))
+    {
+        let range = variable.range.unwrap();
+        let outside = if range.min_open {
+            range.min
+        } else if range.min.is_finite() {
+            range.min - 0.5
+        } else {
+            range.max + 0.5
+        };
+        let column = columns
+            .iter()
+            .position(|c| c.split('[').next() == Some(variable.name))
+            .unwrap();
+        let mut cells: Vec<String> = valid.split(',').map(|c| c.trim().to_string()).collect();
+        cells[column] = outside.to_string();
+        let text = file_with_material(&header, &cells.join(", "));
+        let allowed = format!("allowed {}", range.text());
+        assert_error_at(
+            &text,
+            3,
+            column + 1,
+            &[&format!("({})", variable.name), &allowed],
+        );
+        checked.push(variable.name);
+    }
+    assert_eq!(
+        checked,
+        ["k_n", "k_t", "R_en", "zeta_t", "R_et_target", "phi"]
+    );
+}
