@@ -9,7 +9,7 @@
 
 use super::description::{COMMITTED_GUID, MODEL_NAME};
 use super::error::{FmiError, Status};
-use super::instance::{Instance, Logger, Snapshot, mask};
+use super::instance::{Instance, Lent, Logger, Snapshot, mask};
 use super::variables::{ApiType, BaseType};
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -48,60 +48,57 @@ pub(super) fn call(
     function: &'static str,
     body: impl FnOnce(&mut Instance) -> Result<Status, FmiError>,
 ) -> Status_ {
-    if c.is_null() {
-        return Status::Error as Status_;
-    }
-    // SAFETY: a non-NULL component is one this library returned from fmi2Instantiate
-    // and that has not been freed (the master's obligation under the standard).
-    let instance = unsafe { &mut *(c as *mut Instance) };
-    if instance.log.all {
-        instance.log(Status::Ok, c"logAll", function);
-    }
-    match catch_unwind(AssertUnwindSafe(|| body(&mut *instance))) {
-        Ok(Ok(status)) => status as Status_,
-        Ok(Err(e)) => instance.fail(&e) as Status_,
-        Err(payload) => instance.fail(&FmiError::Panic {
-            function,
-            message: panic_text(payload.as_ref()),
-        }) as Status_,
-    }
+    call_lent(c, function, |lent| lent.with(body))
 }
 
-/// The instance behind `c` for a call's quick path, which makes no call and logs
-/// nothing: non-NULL, and not logging every call. `None` sends the call down its full
-/// path, through `call`, which decides every case the quick path does not take.
+/// `call` for a body that borrows the instance only for parts of the call (fmi3DoStep,
+/// which calls the master back between its segments): the one panic-catching boundary
+/// of every export of both versions that takes an instance, the per-step calls included.
 #[inline(always)]
-pub(super) unsafe fn quiet<'a>(c: Component) -> Option<&'a mut Instance> {
-    // SAFETY: as in `call`.
-    let instance = unsafe { (c as *mut Instance).as_mut() }?;
-    (!instance.log.all).then_some(instance)
-}
-
-/// The quick path of a per-step read of Reals (`Instance::quick_read`): `true` when it
-/// wrote every value, `false` having written nothing. No panic can come of it (a read of
-/// table entries and state fields), so it runs outside `call`'s catch.
-#[inline(always)]
-pub(super) unsafe fn quick_read(
+pub(super) fn call_lent(
     c: Component,
-    allowed: u32,
-    vr: *const u32,
-    nvr: usize,
-    value: *mut f64,
-) -> bool {
-    let Some(i) = (unsafe { quiet(c) }) else {
-        return false;
+    function: &'static str,
+    body: impl FnOnce(&mut Lent) -> Result<Status, FmiError>,
+) -> Status_ {
+    // SAFETY: a non-NULL component is one this library returned at instantiation and
+    // that has not been freed (the master's obligation under the standard); no
+    // reference to it is alive but those this call lends out.
+    let Some(mut lent) = (unsafe { Lent::new(c) }) else {
+        return Status::Error as Status_;
     };
-    if nvr == 0 || vr.is_null() || value.is_null() {
-        return false;
+    if lent.with(|i| i.log.all) {
+        log_call(&mut lent, function);
     }
-    // SAFETY: as in `slice` and `slice_mut` (the master passes arrays of nvr elements).
-    let (vrs, out) = unsafe {
-        (
-            std::slice::from_raw_parts(vr, nvr),
-            std::slice::from_raw_parts_mut(value, nvr),
-        )
-    };
-    i.quick_read(allowed, vrs, out)
+    match catch_unwind(AssertUnwindSafe(|| body(&mut lent))) {
+        Ok(Ok(status)) => status as Status_,
+        Ok(Err(e)) => failed(&mut lent, e),
+        Err(payload) => panicked(&mut lent, function, payload),
+    }
+}
+
+// The boundary's rare branches, out of line: the step and the read inline `call_lent`.
+
+#[cold]
+#[inline(never)]
+fn log_call(lent: &mut Lent, function: &'static str) {
+    lent.with(|i| i.log(Status::Ok, c"logAll", function));
+}
+
+#[cold]
+#[inline(never)]
+fn failed(lent: &mut Lent, e: FmiError) -> Status_ {
+    lent.with(|i| i.fail(&e)) as Status_
+}
+
+#[cold]
+#[inline(never)]
+fn panicked(
+    lent: &mut Lent,
+    function: &'static str,
+    payload: Box<dyn std::any::Any + Send>,
+) -> Status_ {
+    let message = panic_text(payload.as_ref());
+    lent.with(|i| i.fail(&FmiError::Panic { function, message })) as Status_
 }
 
 /// An input array: `n = 0` gives an empty slice whatever the pointer, NULL with `n > 0`
@@ -374,16 +371,6 @@ pub unsafe extern "C" fn fmi2GetReal(
     nvr: usize,
     value: *mut f64,
 ) -> Status_ {
-    // The per-step read of the states, in code that makes no call.
-    if unsafe { quick_read(c, mask::GET, vr, nvr, value) } {
-        return Status::Ok as Status_;
-    }
-    unsafe { get_real(c, vr, nvr, value) }
-}
-
-/// `fmi2GetReal`'s full path.
-#[inline(never)]
-unsafe fn get_real(c: Component, vr: *const u32, nvr: usize, value: *mut f64) -> Status_ {
     unsafe {
         get_through_call(c, "fmi2GetReal", (vr, nvr), value, |i, v, o| {
             i.get_real(v, o)
@@ -761,25 +748,10 @@ pub unsafe extern "C" fn fmi2DoStep(
     communication_step_size: f64,
     _no_set_prior: c_int,
 ) -> Status_ {
-    // The common step, in code that makes no call (`Instance::quick_step`: arithmetic on
-    // the instance's fields, no panic can come of it); anything else, errors included,
-    // on the full path.
-    if let Some(i) = unsafe { quiet(c) }
-        && i.quick_step(
-            mask::DO_STEP,
-            current_communication_point,
-            communication_step_size,
-        )
-    {
-        return Status::Ok as Status_;
-    }
-    unsafe { do_step(c, current_communication_point, communication_step_size) }
-}
-
-/// `fmi2DoStep`'s full path.
-#[inline(never)]
-unsafe fn do_step(c: Component, current: f64, h: f64) -> Status_ {
-    call(c, "fmi2DoStep", |i| i.do_step(current, h).map(ok))
+    call(c, "fmi2DoStep", |i| {
+        i.do_step(current_communication_point, communication_step_size)
+            .map(ok)
+    })
 }
 
 /// # Safety

@@ -8,13 +8,14 @@
 
 #![allow(non_snake_case)]
 
-use super::data::{FsmState, InstanceData};
 use super::description::{COMMITTED_INSTANTIATION_TOKEN, MODEL_NAME};
 use super::error::{FmiError, Status};
-use super::ffi::{FmuState, call, fmu_state, ok, out, quick_read, quiet, slice, slice_mut, string};
-use super::instance::{Fmi3Options, Instance, IntermediateUpdate3, LogMessage3, mask3};
+use super::ffi::{FmuState, call, call_lent, fmu_state, ok, out, slice, slice_mut, string};
+use super::instance::{
+    Fmi3Options, Instance, IntermediateUpdate, IntermediateUpdate3, LogMessage3,
+};
+use super::instance3::mask3;
 use super::variables::ApiType;
-use crate::model::contact::is_finite;
 use std::ffi::{CString, c_char, c_int, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
@@ -44,7 +45,7 @@ pub unsafe extern "C" fn fmi3SetDebugLogging(
         for &p in raw {
             names.push(unsafe { string(p, F, "categories[i]") }?);
         }
-        i.set_debug_logging(logging_on != 0, &names).map(ok)
+        i.set_debug_logging3(logging_on != 0, &names).map(ok)
     })
 }
 
@@ -129,7 +130,9 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
         let options = Fmi3Options {
             event_mode_used: event_mode_used != 0,
             early_return_allowed: early_return_allowed != 0,
-            intermediate_update,
+            // SAFETY: the master's callback, with the environment it gave for it.
+            intermediate_update: intermediate_update
+                .map(|update| unsafe { IntermediateUpdate::new(update, env) }),
         };
         let instance = Instance::new_fmi3(
             name.to_owned(),
@@ -234,12 +237,12 @@ macro_rules! lifecycle {
 lifecycle!(
     fmi3ExitInitializationMode,
     "fmi3ExitInitializationMode",
-    exit_initialization_mode
+    exit_initialization_mode3
 );
 lifecycle!(fmi3EnterEventMode, "fmi3EnterEventMode", enter_event_mode);
 lifecycle!(fmi3EnterStepMode, "fmi3EnterStepMode", enter_step_mode);
-lifecycle!(fmi3Terminate, "fmi3Terminate", terminate);
-lifecycle!(fmi3Reset, "fmi3Reset", reset);
+lifecycle!(fmi3Terminate, "fmi3Terminate", terminate3);
+lifecycle!(fmi3Reset, "fmi3Reset", reset3);
 
 /// Checks FMI 3.0's `nValues` against `nValueReferences`: every variable is a scalar.
 fn scalar_count(function: &'static str, nvr: usize, n_values: usize) -> Result<(), FmiError> {
@@ -304,24 +307,14 @@ pub unsafe extern "C" fn fmi3GetFloat64(
     values: *mut f64,
     n_values: usize,
 ) -> Status_ {
-    // The per-step read of the states, in code that makes no call (as fmi2GetReal's).
-    if n_values == nvr && unsafe { quick_read(c, mask3::GET, vr, nvr, values) } {
-        return Status::Ok as Status_;
-    }
-    unsafe { get_float64(c, (vr, nvr), (values, n_values)) }
-}
-
-/// `fmi3GetFloat64`'s full path.
-#[inline(never)]
-unsafe fn get_float64(
-    c: Instance3,
-    references: (*const ValueReference, usize),
-    values: (*mut f64, usize),
-) -> Status_ {
     unsafe {
-        get_through_call(c, "fmi3GetFloat64", references, values, |i, v, o| {
-            i.get_float64(v, o)
-        })
+        get_through_call(
+            c,
+            "fmi3GetFloat64",
+            (vr, nvr),
+            (values, n_values),
+            |i, v, o| i.get_float64(v, o),
+        )
     }
 }
 
@@ -785,26 +778,8 @@ pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
     })
 }
 
-/// Where a step stands between its segments (each segment runs to the step's end or to
-/// the next event).
-struct Segment {
-    /// The FMU time the step must reach.
-    target_model_time: f64,
-    first_h: f64,
-    stop: crate::model::StopAt,
-    options: Fmi3Options,
-    environment: *mut c_void,
-    /// The instance's data when the step began: a step refused after a segment went
-    /// through goes back to it.
-    start: InstanceData,
-}
-
 /// # Safety
 /// The output pointers are writable; `c` comes from `fmi3InstantiateCoSimulation`.
-///
-/// The step runs in segments, each through its own `call`, so that no reference to the
-/// instance is alive while `intermediateUpdate` runs (the master may call back into the
-/// FMU from it, and gets a clear refusal for what is not allowed there).
 #[cfg_attr(feature = "fmi3", unsafe(no_mangle))]
 #[allow(clippy::too_many_arguments)]
 pub unsafe extern "C" fn fmi3DoStep(
@@ -817,210 +792,22 @@ pub unsafe extern "C" fn fmi3DoStep(
     early_return: *mut Bool,
     last_successful_time: *mut f64,
 ) -> Status_ {
-    // The common step, as fmi2DoStep's quick path: no event can end it and nobody is
-    // called back, every output pointer is there, and the model's cached fast step
-    // takes it; anything else, errors included, on the full path.
-    if let Some(i) = unsafe { quiet(c) } {
-        let outputs = !(event_handling_needed.is_null()
-            || terminate_simulation.is_null()
-            || early_return.is_null()
-            || last_successful_time.is_null());
-        if outputs
-            && i.stop_at().is_never()
-            && i.fmi3.intermediate_update.is_none()
-            && i.quick_step(
-                mask3::DO_STEP,
-                current_communication_point,
-                communication_step_size,
-            )
-        {
-            // SAFETY: checked non-NULL; the master's variables outlive the call.
-            unsafe {
-                *event_handling_needed = 0;
-                *terminate_simulation = 0;
-                *early_return = 0;
-                *last_successful_time = i.data.time();
-            }
-            return Status::Ok as Status_;
-        }
-    }
-    unsafe {
-        do_step(
-            c,
-            current_communication_point,
-            communication_step_size,
-            event_handling_needed,
-            terminate_simulation,
-            early_return,
-            last_successful_time,
-        )
-    }
-}
-
-/// `fmi3DoStep`'s full path.
-#[inline(never)]
-unsafe fn do_step(
-    c: Instance3,
-    current_communication_point: f64,
-    communication_step_size: f64,
-    event_handling_needed: *mut Bool,
-    terminate_simulation: *mut Bool,
-    early_return: *mut Bool,
-    last_successful_time: *mut f64,
-) -> Status_ {
     const F: &str = "fmi3DoStep";
-    let mut plan: Option<Segment> = None;
-    let status = call(c, F, |i| {
-        let needed = unsafe { out(event_handling_needed, F, "eventHandlingNeeded") }?;
-        let terminate = unsafe { out(terminate_simulation, F, "terminateSimulation") }?;
-        let early = unsafe { out(early_return, F, "earlyReturn") }?;
-        let last = unsafe { out(last_successful_time, F, "lastSuccessfulTime") }?;
-        i.check_step(
-            F,
-            mask3::DO_STEP,
-            current_communication_point,
-            communication_step_size,
-        )?;
-        *needed = 0;
-        *terminate = 0;
-        *early = 0;
-        let stop = i.stop_at();
-        if stop.is_never() && i.fmi3.intermediate_update.is_none() {
-            // No event ends the step and nobody is called back: one segment, in this
-            // call, exactly as FMI 2.0 takes the step.
-            let result = i.advance_segment(F, communication_step_size, stop);
-            *last = i.data.time();
-            return result.map(|_| Status::Ok);
+    // The instance is lent out by segment (`Lent::do_step3`): the outputs are held as
+    // pointers, checked here and written once the step is over.
+    call_lent(c, F, |lent| {
+        let needed: *mut Bool = unsafe { out(event_handling_needed, F, "eventHandlingNeeded") }?;
+        let terminate: *mut Bool = unsafe { out(terminate_simulation, F, "terminateSimulation") }?;
+        let early: *mut Bool = unsafe { out(early_return, F, "earlyReturn") }?;
+        let last: *mut f64 = unsafe { out(last_successful_time, F, "lastSuccessfulTime") }?;
+        let step = lent.do_step3(current_communication_point, communication_step_size)?;
+        // SAFETY: checked non-NULL above; the master's variables outlive the call.
+        unsafe {
+            *needed = u8::from(step.event_handling_needed);
+            *terminate = 0;
+            *early = u8::from(step.early_return);
+            *last = step.last_successful_time;
         }
-        *last = i.data.time();
-        plan = Some(Segment {
-            target_model_time: i.data.model.state().time + communication_step_size,
-            first_h: communication_step_size,
-            stop,
-            options: i.fmi3,
-            environment: i.environment,
-            start: i.data,
-        });
-        Ok(Status::Ok)
-    });
-    match plan {
-        None => status,
-        Some(plan) => unsafe {
-            step_in_segments(
-                c,
-                plan,
-                event_handling_needed,
-                early_return,
-                last_successful_time,
-            )
-        },
-    }
-}
-
-/// A step that may end early or call intermediateUpdate, one `call` per segment (out of
-/// line: the plain step above is every step's cost).
-///
-/// # Safety
-/// As `fmi3DoStep`, with the output pointers checked non-NULL there.
-#[inline(never)]
-unsafe fn step_in_segments(
-    c: Instance3,
-    plan: Segment,
-    event_handling_needed: *mut Bool,
-    early_return: *mut Bool,
-    last_successful_time: *mut f64,
-) -> Status_ {
-    const F: &str = "fmi3DoStep";
-    let mut first = true;
-    loop {
-        let mut event = None;
-        let status = call(c, F, |i| {
-            // The first segment is the whole step, exactly as FMI 2.0 takes it.
-            let h = if first {
-                plan.first_h
-            } else {
-                plan.target_model_time - i.data.model.state().time
-            };
-            let result = if h > 0.0 && is_finite(h) {
-                i.advance_planned_segment(F, h, plan.stop)
-            } else if h > 0.0 {
-                // The step's end overflowed: the general path refuses such an h.
-                i.advance_general_segment(F, h, plan.stop)
-            } else {
-                Ok(None)
-            };
-            // A first segment refused has changed nothing; a later one has the earlier
-            // segments to undo.
-            if result.is_err() && !first {
-                i.back_to_step_start(&plan.start);
-            }
-            // SAFETY: checked non-NULL above; the master's variable outlives the call.
-            unsafe { *last_successful_time = i.data.time() };
-            event = result?;
-            Ok(Status::Ok)
-        });
-        first = false;
-        if status != Status::Ok as Status_ {
-            return status;
-        }
-        let Some(time) = event else {
-            return status;
-        };
-        if let Some(update) = plan.options.intermediate_update {
-            call(c, F, |i| {
-                i.data.fsm = FsmState::IntermediateUpdateMode;
-                Ok(Status::Ok)
-            });
-            let (mut requested, mut requested_time) = (0u8, time);
-            // SAFETY: the master's callback with its own environment; the two outputs
-            // are locals. No reference to the instance is held across it.
-            unsafe {
-                update(
-                    plan.environment,
-                    time,
-                    0,
-                    0,
-                    0,
-                    u8::from(plan.options.early_return_allowed),
-                    &mut requested,
-                    &mut requested_time,
-                )
-            };
-            let status = call(c, F, |i| {
-                if i.data.fsm == FsmState::IntermediateUpdateMode {
-                    i.data.fsm = FsmState::StepMode;
-                }
-                if std::mem::take(&mut i.callback_failed) {
-                    i.back_to_step_start(&plan.start);
-                    // SAFETY: checked non-NULL above.
-                    unsafe { *last_successful_time = i.data.time() };
-                    return Err(FmiError::InvalidArgument {
-                        function: F,
-                        message: format!(
-                            "a call from intermediateUpdate at t = {time} failed (logged before this); the step is refused and the instance left at its start"
-                        ),
-                    });
-                }
-                Ok(Status::Ok)
-            });
-            if status != Status::Ok as Status_ {
-                return status;
-            }
-        }
-        if plan.options.early_return_allowed {
-            // The FMU returns at the event on its own initiative; with event mode the
-            // master handles it there first.
-            return call(c, F, |i| {
-                let event_mode = i.fmi3.event_mode_used;
-                i.data.event_pending = event_mode;
-                // SAFETY: checked non-NULL above.
-                unsafe {
-                    *early_return = 1;
-                    *event_handling_needed = u8::from(event_mode);
-                    *last_successful_time = time;
-                }
-                Ok(Status::Ok)
-            });
-        }
-    }
+        step.result.map(ok)
+    })
 }

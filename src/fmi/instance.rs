@@ -23,7 +23,7 @@ use FsmState::*;
 pub mod mask {
     use super::FsmState::*;
     /// The mask of a list of states.
-    pub(super) const fn m(states: &[super::FsmState]) -> u32 {
+    pub(in crate::fmi) const fn m(states: &[super::FsmState]) -> u32 {
         let mut bits = 0;
         let mut i = 0;
         while i < states.len() {
@@ -62,43 +62,6 @@ pub mod mask {
     pub const GET_STATUS: u32 = m(&[StepComplete, StepInProgress, StepFailed, Terminated]);
 }
 
-/// FMI 3.0's masks (co-simulation, over the states this FMU can be in).
-pub mod mask3 {
-    use super::FsmState::*;
-    use super::mask::m;
-    /// Every state of an FMI 3.0 instance but fatal.
-    pub const ANY: u32 = m(&[
-        Instantiated,
-        InitializationMode,
-        EventMode,
-        StepMode,
-        StepDiscarded,
-        IntermediateUpdateMode,
-        Terminated,
-        Error,
-    ]);
-    /// Not inside a call of intermediateUpdate (the step is under way).
-    const BETWEEN_CALLS: u32 = ANY & !(IntermediateUpdateMode as u32);
-    pub const SET_DEBUG_LOGGING: u32 = ANY;
-    pub const ENTER_INITIALIZATION_MODE: u32 = m(&[Instantiated]);
-    pub const EXIT_INITIALIZATION_MODE: u32 = m(&[InitializationMode]);
-    pub const ENTER_EVENT_MODE: u32 = m(&[StepMode]);
-    pub const TERMINATE: u32 = m(&[EventMode, StepMode, StepDiscarded]);
-    pub const RESET: u32 = BETWEEN_CALLS;
-    /// Every state but inside intermediateUpdate (which this FMU calls with
-    /// intermediateVariableGetAllowed false). In Instantiated the standard allows reading
-    /// start values (FMI 3.0, "State: Instantiated"); variables without one are refused.
-    pub const GET: u32 = BETWEEN_CALLS;
-    pub const SET: u32 = m(&[Instantiated, InitializationMode, EventMode, StepMode]);
-    pub const FMU_STATE: u32 = BETWEEN_CALLS;
-    pub const UPDATE_DISCRETE_STATES: u32 = m(&[EventMode]);
-    pub const ENTER_STEP_MODE: u32 = m(&[EventMode]);
-    pub const DO_STEP: u32 = m(&[StepMode]);
-    /// Functions of other interface types or capabilities: every live state, so that
-    /// the refusal names the missing capability rather than the state.
-    pub const NOT_PROVIDED: u32 = ANY;
-}
-
 /// The FMI version an instance was made through.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Api {
@@ -127,7 +90,72 @@ pub enum LogSink {
 pub struct Fmi3Options {
     pub event_mode_used: bool,
     pub early_return_allowed: bool,
-    pub intermediate_update: Option<IntermediateUpdate3>,
+    pub intermediate_update: Option<IntermediateUpdate>,
+}
+
+/// The master's `intermediateUpdate` with its `instanceEnvironment`: the one place that
+/// calls it, so the step's loop in the instance layer stays safe code.
+#[derive(Clone, Copy)]
+pub struct IntermediateUpdate {
+    update: IntermediateUpdate3,
+    environment: *mut c_void,
+}
+
+impl IntermediateUpdate {
+    /// # Safety
+    /// `update` is the master's callback of FMI 3.0's signature, callable with
+    /// `environment` for the instance's lifetime (the master's obligation at
+    /// instantiation).
+    pub unsafe fn new(update: IntermediateUpdate3, environment: *mut c_void) -> Self {
+        IntermediateUpdate {
+            update,
+            environment,
+        }
+    }
+
+    /// Tells the master of an event at `time` (no intermediate variable to set or get, the
+    /// step not finished); what the master requests back is not used: this FMU returns
+    /// early at every event when early return is allowed.
+    pub fn event_at(self, time: f64, can_return_early: bool) {
+        let (mut requested, mut requested_time) = (0u8, time);
+        // SAFETY: as `new` promised; both outputs are locals that outlive the call.
+        unsafe {
+            (self.update)(
+                self.environment,
+                time,
+                0,
+                0,
+                0,
+                u8::from(can_return_early),
+                &mut requested,
+                &mut requested_time,
+            )
+        };
+    }
+}
+
+/// An instance behind the master's handle, lent out one closure at a time: a step that
+/// calls the master back (which may call the FMU again through the handle) holds no
+/// reference to the instance across that call.
+pub struct Lent(std::ptr::NonNull<Instance>);
+
+impl Lent {
+    /// `None` for a NULL handle.
+    ///
+    /// # Safety
+    /// A non-NULL `c` is an `Instance` this library made and has not freed, and no other
+    /// reference to it is alive while `with` runs.
+    #[inline(always)]
+    pub unsafe fn new(c: *mut c_void) -> Option<Lent> {
+        std::ptr::NonNull::new(c as *mut Instance).map(Lent)
+    }
+
+    /// Runs `f` on the instance (`&mut self`: never nested).
+    #[inline(always)]
+    pub fn with<R>(&mut self, f: impl FnOnce(&mut Instance) -> R) -> R {
+        // SAFETY: as `new` promised; the reference does not outlive `f`.
+        f(unsafe { self.0.as_mut() })
+    }
 }
 
 /// The logger callback of `fmi2CallbackFunctions` (variadic, printf-style).
@@ -301,6 +329,35 @@ fn event_message(e: &Event, out: &mut MessageBuffer) {
             ),
         },
     };
+}
+
+/// Where a step's events are logged (category logEvents), copied out of the instance so
+/// that the model can be stepped while they are written.
+struct EventLog<'a> {
+    logger: LogSink,
+    environment: *mut c_void,
+    name: &'a CStr,
+    on: bool,
+}
+
+impl EventLog<'_> {
+    fn log(&self, e: &Event) {
+        if self.on {
+            let mut buf = MessageBuffer {
+                bytes: [0; MESSAGE_CAPACITY],
+                len: 0,
+            };
+            event_message(e, &mut buf);
+            send(
+                self.logger,
+                self.environment,
+                self.name,
+                Status::Ok,
+                c"logEvents",
+                &buf.bytes[..buf.len],
+            );
+        }
+    }
 }
 
 impl Instance {
@@ -492,10 +549,18 @@ impl Instance {
     }
 
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&CStr]) -> Result<(), FmiError> {
-        let (f, allowed) = match self.api {
-            Api::Fmi2 => ("fmi2SetDebugLogging", mask::SET_DEBUG_LOGGING),
-            Api::Fmi3 => ("fmi3SetDebugLogging", mask3::SET_DEBUG_LOGGING),
-        };
+        const F: &str = "fmi2SetDebugLogging";
+        self.set_debug_logging_as(F, mask::SET_DEBUG_LOGGING, on, categories)
+    }
+
+    /// Either version's fmi*SetDebugLogging, as `f`, in states `allowed`.
+    pub(super) fn set_debug_logging_as(
+        &mut self,
+        f: &'static str,
+        allowed: u32,
+        on: bool,
+        categories: &[&CStr],
+    ) -> Result<(), FmiError> {
         self.check_state(f, allowed)?;
         let mut flags = self.log;
         if categories.is_empty() {
@@ -583,17 +648,8 @@ impl Instance {
     }
 
     pub fn enter_initialization_mode(&mut self) -> Result<(), FmiError> {
-        let (f, allowed) = match self.api {
-            Api::Fmi2 => (
-                "fmi2EnterInitializationMode",
-                mask::ENTER_INITIALIZATION_MODE,
-            ),
-            Api::Fmi3 => (
-                "fmi3EnterInitializationMode",
-                mask3::ENTER_INITIALIZATION_MODE,
-            ),
-        };
-        self.check_state(f, allowed)?;
+        const F: &str = "fmi2EnterInitializationMode";
+        self.check_state(F, mask::ENTER_INITIALIZATION_MODE)?;
         self.data.fsm = InitializationMode;
         Ok(())
     }
@@ -611,13 +667,16 @@ impl Instance {
     }
 
     pub fn exit_initialization_mode(&mut self) -> Result<(), FmiError> {
-        let (f, allowed) = match self.api {
-            Api::Fmi2 => ("fmi2ExitInitializationMode", mask::EXIT_INITIALIZATION_MODE),
-            Api::Fmi3 => (
-                "fmi3ExitInitializationMode",
-                mask3::EXIT_INITIALIZATION_MODE,
-            ),
-        };
+        const F: &str = "fmi2ExitInitializationMode";
+        self.exit_initialization_mode_as(F, mask::EXIT_INITIALIZATION_MODE)
+    }
+
+    /// Either version's fmi*ExitInitializationMode, as `f`, in states `allowed`.
+    pub(super) fn exit_initialization_mode_as(
+        &mut self,
+        f: &'static str,
+        allowed: u32,
+    ) -> Result<(), FmiError> {
         self.check_state(f, allowed)?;
         self.refresh(f)?;
         self.data.last_successful_time = self.data.time();
@@ -631,20 +690,22 @@ impl Instance {
     }
 
     pub fn terminate(&mut self) -> Result<(), FmiError> {
-        let (f, allowed) = match self.api {
-            Api::Fmi2 => ("fmi2Terminate", mask::TERMINATE),
-            Api::Fmi3 => ("fmi3Terminate", mask3::TERMINATE),
-        };
+        self.terminate_as("fmi2Terminate", mask::TERMINATE)
+    }
+
+    /// Either version's fmi*Terminate, as `f`, in states `allowed`.
+    pub(super) fn terminate_as(&mut self, f: &'static str, allowed: u32) -> Result<(), FmiError> {
         self.check_state(f, allowed)?;
         self.data.fsm = Terminated;
         Ok(())
     }
 
     pub fn reset(&mut self) -> Result<(), FmiError> {
-        let (f, allowed) = match self.api {
-            Api::Fmi2 => ("fmi2Reset", mask::RESET),
-            Api::Fmi3 => ("fmi3Reset", mask3::RESET),
-        };
+        self.reset_as("fmi2Reset", mask::RESET)
+    }
+
+    /// Either version's fmi*Reset, as `f`, in states `allowed`.
+    pub(super) fn reset_as(&mut self, f: &'static str, allowed: u32) -> Result<(), FmiError> {
         self.check_state(f, allowed)?;
         self.data = InstanceData::default();
         Ok(())
@@ -729,40 +790,34 @@ impl Instance {
             type_name: ty.name,
             vr,
         };
-        let first_unknown = || vrs.iter().find(|&&vr| variables::real_read(vr).is_none());
-        if matches!(self.data.fsm, InitializationMode | Instantiated) {
-            // Every reference first: an unknown one leaves the instance (its model not
-            // yet rebuilt) untouched.
-            if let Some(&vr) = first_unknown() {
-                return Err(unknown(vr));
+        let stepping = !matches!(self.data.fsm, InitializationMode | Instantiated);
+        // The per-step read, of states only, in one pass that only loads: 100
+        // instructions for four values where the general pass below takes 144
+        // (callgrind, benches/c_abi.rs); the general pass would give the same values.
+        if stepping && vrs.iter().all(|&vr| variables::stored_real(vr).is_some()) {
+            let stored = variables::StoredReal::gather(&self.data);
+            for (slot, &vr) in out.iter_mut().zip(vrs) {
+                *slot = variables::stored_real_of_accepted(vr).pick(&stored);
             }
+            return Ok(());
+        }
+        // Every reference first: an unknown one leaves the output and the instance (its
+        // model not yet rebuilt) untouched.
+        if let Some(&vr) = vrs.iter().find(|&&vr| variables::real_read(vr).is_none()) {
+            return Err(unknown(vr));
+        }
+        if !stepping {
             for &vr in vrs {
                 self.readable_now(function, Self::lookup(function, ty, vr)?)?;
             }
             self.refresh(function)?;
         }
-        // A few values (the per-step read) in one pass through the table into a local
-        // buffer, then copied: an unknown reference still leaves the output untouched.
-        const FEW: usize = 8;
-        let n = vrs.len();
-        if n <= FEW && out.len() == n {
-            let mut values = [0.0; FEW];
-            let stored = variables::StoredReal::gather(&self.data);
-            for (value, &vr) in values[..n].iter_mut().zip(vrs) {
-                *value = variables::real_read(vr)
-                    .ok_or_else(|| unknown(vr))?
-                    .read_with(&self.data, &stored);
-            }
-            out.copy_from_slice(&values[..n]);
-            return Ok(());
-        }
-        if let Some(&vr) = first_unknown() {
-            return Err(unknown(vr));
-        }
+        // One pass, the states gathered once: the per-step read is of states.
+        let stored = variables::StoredReal::gather(&self.data);
         for (slot, &vr) in out.iter_mut().zip(vrs) {
             *slot = variables::real_read(vr)
                 .ok_or_else(|| unknown(vr))?
-                .read(&self.data);
+                .read_with(&self.data, &stored);
         }
         Ok(())
     }
@@ -979,11 +1034,11 @@ impl Instance {
     pub fn do_step(&mut self, current: f64, h: f64) -> Result<(), FmiError> {
         const F: &str = "fmi2DoStep";
         self.check_step(F, mask::DO_STEP, current, h)?;
-        self.advance_segment(F, h, StopAt::NEVER).map(|_| ())
+        self.advance(F, h, StopAt::NEVER).map(|_| ())
     }
 
     /// The checks of a step's arguments, in states `allowed`.
-    #[inline]
+    #[inline(always)]
     pub(super) fn check_step(
         &self,
         function: &'static str,
@@ -1007,83 +1062,71 @@ impl Instance {
         Ok(())
     }
 
-    /// The common step in code that makes no call: in a state `allowed`, with arguments
-    /// `check_step` accepts, taken by the model's cached fast step (`true`, as
-    /// `advance_segment` would have taken it), or else nothing changed (`false`: the full
-    /// path decides, and names any error).
+    /// The one place that steps the model, for every step and segment of both versions:
+    /// by `h` (positive), or to the first event `stop` names (`Some(FMU time)` of it). A
+    /// failure leaves the state of the segment's start (the last successful time) and is
+    /// a discard.
     #[inline(always)]
-    pub(super) fn quick_step(&mut self, allowed: u32, current: f64, h: f64) -> bool {
-        let d = &self.data;
-        let arguments_hold = self.in_state(allowed)
-            && step_rules::at_time(current, d.time())
-            && step_rules::step_size(h)
-            && d.stop_time
-                .is_none_or(|stop| step_rules::within_stop(current, h, stop));
-        if arguments_hold
+    pub(super) fn advance(
+        &mut self,
+        function: &'static str,
+        h: f64,
+        stop: StopAt,
+    ) -> Result<Option<f64>, FmiError> {
+        debug_assert!(h > 0.0);
+        // A segment's h may have overflowed to infinity: only the general path takes it
+        // (and refuses it).
+        let valid_h = is_finite(h);
+        // The cached fast step inline (no call, no event, no sink): every step's cost.
+        if valid_h
             && self
                 .data
                 .model
                 .try_cached_fast_step(h, self.data.input_force)
         {
             self.step_succeeded();
-            return true;
-        }
-        false
-    }
-
-    /// The per-step read in code that makes no call, when every reference is a stored
-    /// state's and the state is one `allowed` where no refresh is due: `true` with `out`
-    /// written as `get_reals` writes it, else `false` with nothing written (the full path
-    /// decides).
-    #[inline(always)]
-    pub(super) fn quick_read(&self, allowed: u32, vrs: &[u32], out: &mut [f64]) -> bool {
-        if !self.in_state(allowed)
-            || matches!(self.data.fsm, InitializationMode | Instantiated)
-            || vrs.len() != out.len()
-            || !vrs.iter().all(|&vr| variables::stored_real(vr).is_some())
-        {
-            return false;
-        }
-        let stored = variables::StoredReal::gather(&self.data);
-        for (slot, &vr) in out.iter_mut().zip(vrs) {
-            *slot = variables::stored_real_of_accepted(vr).pick(&stored);
-        }
-        true
-    }
-
-    /// Advances by `h` (positive and finite, as `check_step` requires), or to the first
-    /// event `stop` names: `Some(FMU time)` of that event. A failure restores the state
-    /// of the segment's start (the last successful time) and is a discard.
-    #[inline(always)]
-    pub(super) fn advance_segment(
-        &mut self,
-        function: &'static str,
-        h: f64,
-        stop: StopAt,
-    ) -> Result<Option<f64>, FmiError> {
-        // A fast step has no event within it: no event sink to build, no stop to make.
-        // `check_step` has refused an h that is not positive and finite.
-        if self
-            .data
-            .model
-            .try_fast_step_of_valid_h(h, self.data.input_force)
-        {
-            self.step_succeeded();
             return Ok(None);
         }
-        self.advance_general_segment(function, h, stop)
-    }
+        /// Past the cached fast step, out of line so that the cached step stays short: the
+        /// proven fast step, then the general path with its event log.
+        #[inline(never)]
+        fn uncached(
+            i: &mut Instance,
+            function: &'static str,
+            h: f64,
+            valid_h: bool,
+            stop: StopAt,
+        ) -> Result<Option<f64>, FmiError> {
+            let force = i.data.input_force;
+            // A fast step has no event within it: no event sink to build, no stop to make.
+            if valid_h && i.data.model.try_fast_step_of_valid_h(h, force) {
+                i.step_succeeded();
+                return Ok(None);
+            }
+            let now = i.data.time();
+            let events = EventLog {
+                logger: i.logger,
+                environment: i.environment,
+                name: &i.name,
+                on: i.log.events,
+            };
+            let result = i
+                .data
+                .model
+                .advance_general(h, force, stop, &mut |e| events.log(e));
+            match result {
+                Ok(stopped) => {
+                    i.step_succeeded();
+                    Ok(stopped.map(|_| i.data.last_successful_time))
+                }
+                Err(e) => {
+                    i.data.last_step_status = Status::Discard as i32;
+                    Err(step_errors::discarded(function, &e, now))
+                }
+            }
+        }
 
-    /// `advance_segment` for a segment of an FMI 3.0 step taken in segments: out of
-    /// line, so that the plain step's call site inlines the fast step as FMI 2.0's does.
-    #[inline(never)]
-    pub(super) fn advance_planned_segment(
-        &mut self,
-        function: &'static str,
-        h: f64,
-        stop: StopAt,
-    ) -> Result<Option<f64>, FmiError> {
-        self.advance_segment(function, h, stop)
+        uncached(self, function, h, valid_h, stop)
     }
 
     /// A step's bookkeeping once the model has taken it.
@@ -1093,54 +1136,12 @@ impl Instance {
         self.data.last_step_status = Status::Ok as i32;
     }
 
-    /// `advance_segment` on the core's general path, with the event sink that logs.
-    #[inline(never)]
-    pub(super) fn advance_general_segment(
-        &mut self,
-        function: &'static str,
-        h: f64,
-        stop: StopAt,
-    ) -> Result<Option<f64>, FmiError> {
-        let now = self.data.time();
-        // A failed step leaves the model's state as it was (`advance_until`'s contract).
-        let force = self.data.input_force;
-        let (logger, env, name, log_events) =
-            (self.logger, self.environment, &self.name, self.log.events);
-        let result = self.data.model.advance_general(h, force, stop, &mut |e| {
-            if log_events {
-                let mut buf = MessageBuffer {
-                    bytes: [0; MESSAGE_CAPACITY],
-                    len: 0,
-                };
-                event_message(e, &mut buf);
-                send(
-                    logger,
-                    env,
-                    name,
-                    Status::Ok,
-                    c"logEvents",
-                    &buf.bytes[..buf.len],
-                );
-            }
-        });
-        match result {
-            Ok(stopped) => {
-                self.step_succeeded();
-                Ok(stopped.map(|_| self.data.last_successful_time))
-            }
-            Err(e) => {
-                self.data.last_step_status = Status::Discard as i32;
-                Err(step_errors::discarded(function, &e, now))
-            }
-        }
-    }
-
     pub fn status_check(&self, function: &'static str) -> Result<(), FmiError> {
         self.check_state(function, mask::GET_STATUS)
     }
 }
 
-/// What a step's arguments must satisfy, once for `check_step` and `quick_step`.
+/// What a step's arguments must satisfy (`check_step`).
 mod step_rules {
     use super::{TIME_TOLERANCE, is_finite};
 
