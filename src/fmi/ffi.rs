@@ -76,6 +76,45 @@ pub(super) fn call_lent(
     }
 }
 
+/// `call` for the per-step calls, with a quick path: `quick` is their common case in code
+/// that makes no call (`true` when it took the call, having logged nothing), inside the
+/// same catch as the rest, which costs it nothing (callgrind counts the same without the
+/// catch); else `body` decides, through `call_lent`, out of line. The quick path's shape is
+/// kept for speed: folded into `body`, the step's calls on its rare branches cost the
+/// common case a stack frame and spills (fmi2DoStep 138 instructions instead of 123,
+/// fmi2GetReal of four states 119 instead of 100; 6 to 10 ns a step and read).
+#[inline(always)]
+pub(super) fn call_quick(
+    c: Component,
+    function: &'static str,
+    quick: impl FnOnce(&mut Instance) -> bool,
+    body: impl FnOnce(&mut Lent) -> Result<Status, FmiError>,
+) -> Status_ {
+    let quick = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: as in `call_lent`.
+        unsafe { Lent::new(c) }.is_some_and(|mut lent| lent.with(|i| !i.log.all && quick(i)))
+    }));
+    match quick {
+        Ok(true) => Status::Ok as Status_,
+        Ok(false) => full_path(c, function, body),
+        // SAFETY: as in `call_lent` (a panic came from an instance, so `c` is one).
+        Err(payload) => match unsafe { Lent::new(c) } {
+            Some(mut lent) => panicked(&mut lent, function, payload),
+            None => Status::Fatal as Status_,
+        },
+    }
+}
+
+/// `call_quick`'s full path.
+#[inline(never)]
+fn full_path(
+    c: Component,
+    function: &'static str,
+    body: impl FnOnce(&mut Lent) -> Result<Status, FmiError>,
+) -> Status_ {
+    call_lent(c, function, body)
+}
+
 // The boundary's rare branches, out of line: the step and the read inline `call_lent`.
 
 #[cold]
@@ -371,11 +410,20 @@ pub unsafe extern "C" fn fmi2GetReal(
     nvr: usize,
     value: *mut f64,
 ) -> Status_ {
-    unsafe {
-        get_through_call(c, "fmi2GetReal", (vr, nvr), value, |i, v, o| {
-            i.get_real(v, o)
-        })
-    }
+    const F: &str = "fmi2GetReal";
+    let quick = |i: &mut Instance| {
+        // SAFETY: as in `slice` and `slice_mut` (the master passes arrays of nvr elements).
+        nvr > 0 && !vr.is_null() && !value.is_null() && {
+            let vrs = unsafe { std::slice::from_raw_parts(vr, nvr) };
+            let out = unsafe { std::slice::from_raw_parts_mut(value, nvr) };
+            i.quick_read(mask::GET, vrs, out)
+        }
+    };
+    call_quick(c, F, quick, |lent| {
+        let vrs = unsafe { slice(vr, nvr, F, "vr") }?;
+        let out = unsafe { slice_mut(value, nvr, F, "value") }?;
+        lent.with(|i| i.get_real(vrs, out)).map(ok)
+    })
 }
 
 getter!(fmi2GetInteger, "fmi2GetInteger", c_int, get_integer);
@@ -748,10 +796,13 @@ pub unsafe extern "C" fn fmi2DoStep(
     communication_step_size: f64,
     _no_set_prior: c_int,
 ) -> Status_ {
-    call(c, "fmi2DoStep", |i| {
-        i.do_step(current_communication_point, communication_step_size)
-            .map(ok)
-    })
+    let (current, h) = (current_communication_point, communication_step_size);
+    call_quick(
+        c,
+        "fmi2DoStep",
+        |i| i.quick_step(mask::DO_STEP, current, h),
+        |lent| lent.with(|i| i.do_step(current, h)).map(ok),
+    )
 }
 
 /// # Safety

@@ -10,7 +10,7 @@
 
 use super::description::{COMMITTED_INSTANTIATION_TOKEN, MODEL_NAME};
 use super::error::{FmiError, Status};
-use super::ffi::{FmuState, call, call_lent, fmu_state, ok, out, slice, slice_mut, string};
+use super::ffi::{FmuState, call, call_quick, fmu_state, ok, out, slice, slice_mut, string};
 use super::instance::{
     Fmi3Options, Instance, IntermediateUpdate, IntermediateUpdate3, LogMessage3,
 };
@@ -307,15 +307,21 @@ pub unsafe extern "C" fn fmi3GetFloat64(
     values: *mut f64,
     n_values: usize,
 ) -> Status_ {
-    unsafe {
-        get_through_call(
-            c,
-            "fmi3GetFloat64",
-            (vr, nvr),
-            (values, n_values),
-            |i, v, o| i.get_float64(v, o),
-        )
-    }
+    const F: &str = "fmi3GetFloat64";
+    let quick = |i: &mut Instance| {
+        // SAFETY: as in `slice` and `slice_mut` (the master passes arrays of nvr elements).
+        n_values == nvr && nvr > 0 && !vr.is_null() && !values.is_null() && {
+            let vrs = unsafe { std::slice::from_raw_parts(vr, nvr) };
+            let out = unsafe { std::slice::from_raw_parts_mut(values, nvr) };
+            i.quick_read(mask3::GET, vrs, out)
+        }
+    };
+    call_quick(c, F, quick, |lent| {
+        scalar_count(F, nvr, n_values)?;
+        let vrs = unsafe { slice(vr, nvr, F, "valueReferences") }?;
+        let out = unsafe { slice_mut(values, nvr, F, "values") }?;
+        lent.with(|i| i.get_float64(vrs, out)).map(ok)
+    })
 }
 
 getter!(fmi3GetInt32, "fmi3GetInt32", i32, get_int32);
@@ -793,14 +799,35 @@ pub unsafe extern "C" fn fmi3DoStep(
     last_successful_time: *mut f64,
 ) -> Status_ {
     const F: &str = "fmi3DoStep";
-    // The instance is lent out by segment (`Lent::do_step3`): the outputs are held as
-    // pointers, checked here and written once the step is over.
-    call_lent(c, F, |lent| {
+    let (current, h) = (current_communication_point, communication_step_size);
+    let outputs = [event_handling_needed, terminate_simulation, early_return];
+    // The common step, as fmi2DoStep's: no event can end it and nobody is called back,
+    // every output pointer is there, and the cached fast step takes it.
+    let quick = |i: &mut Instance| {
+        let taken = outputs.iter().all(|p| !p.is_null())
+            && !last_successful_time.is_null()
+            && i.stop_at().is_never()
+            && i.fmi3.intermediate_update.is_none()
+            && i.quick_step(mask3::DO_STEP, current, h);
+        if taken {
+            // SAFETY: checked non-NULL; the master's variables outlive the call.
+            unsafe {
+                for p in outputs {
+                    *p = 0;
+                }
+                *last_successful_time = i.data.time();
+            }
+        }
+        taken
+    };
+    // The full path lends the instance out by segment (`Lent::do_step3`): the outputs
+    // are held as pointers, checked here and written once the step is over.
+    call_quick(c, F, quick, |lent| {
         let needed: *mut Bool = unsafe { out(event_handling_needed, F, "eventHandlingNeeded") }?;
         let terminate: *mut Bool = unsafe { out(terminate_simulation, F, "terminateSimulation") }?;
         let early: *mut Bool = unsafe { out(early_return, F, "earlyReturn") }?;
         let last: *mut f64 = unsafe { out(last_successful_time, F, "lastSuccessfulTime") }?;
-        let step = lent.do_step3(current_communication_point, communication_step_size)?;
+        let step = lent.do_step3(current, h)?;
         // SAFETY: checked non-NULL above; the master's variables outlive the call.
         unsafe {
             *needed = u8::from(step.event_handling_needed);

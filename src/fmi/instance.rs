@@ -790,23 +790,12 @@ impl Instance {
             type_name: ty.name,
             vr,
         };
-        let stepping = !matches!(self.data.fsm, InitializationMode | Instantiated);
-        // The per-step read, of states only, in one pass that only loads: 100
-        // instructions for four values where the general pass below takes 144
-        // (callgrind, benches/c_abi.rs); the general pass would give the same values.
-        if stepping && vrs.iter().all(|&vr| variables::stored_real(vr).is_some()) {
-            let stored = variables::StoredReal::gather(&self.data);
-            for (slot, &vr) in out.iter_mut().zip(vrs) {
-                *slot = variables::stored_real_of_accepted(vr).pick(&stored);
-            }
-            return Ok(());
-        }
         // Every reference first: an unknown one leaves the output and the instance (its
         // model not yet rebuilt) untouched.
         if let Some(&vr) = vrs.iter().find(|&&vr| variables::real_read(vr).is_none()) {
             return Err(unknown(vr));
         }
-        if !stepping {
+        if matches!(self.data.fsm, InitializationMode | Instantiated) {
             for &vr in vrs {
                 self.readable_now(function, Self::lookup(function, ty, vr)?)?;
             }
@@ -820,6 +809,27 @@ impl Instance {
                 .read_with(&self.data, &stored);
         }
         Ok(())
+    }
+
+    /// The per-step read of states in code that makes no call (the boundary's quick
+    /// path), kept for speed: 100 instructions for four states where `get_reals` takes
+    /// about 145 (callgrind, benches/c_abi.rs). `true` with `out` written as `get_reals`
+    /// writes it, when every reference is a state's and the state is one `allowed` where
+    /// no refresh is due; else `false` with nothing written (the full path decides).
+    #[inline(always)]
+    pub(super) fn quick_read(&self, allowed: u32, vrs: &[u32], out: &mut [f64]) -> bool {
+        if !self.in_state(allowed)
+            || matches!(self.data.fsm, InitializationMode | Instantiated)
+            || vrs.len() != out.len()
+            || !vrs.iter().all(|&vr| variables::stored_real(vr).is_some())
+        {
+            return false;
+        }
+        let stored = variables::StoredReal::gather(&self.data);
+        for (slot, &vr) in out.iter_mut().zip(vrs) {
+            *slot = variables::stored_real_of_accepted(vr).pick(&stored);
+        }
+        true
     }
 
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Result<(), FmiError> {
@@ -1062,10 +1072,9 @@ impl Instance {
         Ok(())
     }
 
-    /// The one place that steps the model, for every step and segment of both versions:
-    /// by `h` (positive), or to the first event `stop` names (`Some(FMU time)` of it). A
-    /// failure leaves the state of the segment's start (the last successful time) and is
-    /// a discard.
+    /// A step by `h` (positive), or to the first event `stop` names (`Some(FMU time)` of
+    /// it). A failure leaves the state of the segment's start (the last successful time)
+    /// and is a discard.
     #[inline(always)]
     pub(super) fn advance(
         &mut self,
@@ -1073,6 +1082,39 @@ impl Instance {
         h: f64,
         stop: StopAt,
     ) -> Result<Option<f64>, FmiError> {
+        self.step_model(function, h, stop, Reach::Any)
+            .unwrap_or_else(|| unreachable!("Reach::Any always steps"))
+    }
+
+    /// The common step in code that makes no call (the boundary's quick path): in a state
+    /// `allowed`, with arguments `check_step` accepts, taken by the model's cached fast
+    /// step (`true`, as `advance` takes it); else nothing changed (`false`: the full path
+    /// decides, and names any error).
+    #[inline(always)]
+    pub(super) fn quick_step(&mut self, allowed: u32, current: f64, h: f64) -> bool {
+        let d = &self.data;
+        let arguments_hold = self.in_state(allowed)
+            && step_rules::at_time(current, d.time())
+            && step_rules::step_size(h)
+            && d.stop_time
+                .is_none_or(|stop| step_rules::within_stop(current, h, stop));
+        arguments_hold
+            && self
+                .step_model("", h, StopAt::NEVER, Reach::Cached)
+                .is_some()
+    }
+
+    /// The one place that steps the model, for every step and segment of both versions
+    /// (`advance`, `quick_step`): `None` only when `reach` is `Cached` and the cached
+    /// fast step declined, with nothing changed.
+    #[inline(always)]
+    fn step_model(
+        &mut self,
+        function: &'static str,
+        h: f64,
+        stop: StopAt,
+        reach: Reach,
+    ) -> Option<Result<Option<f64>, FmiError>> {
         debug_assert!(h > 0.0);
         // A segment's h may have overflowed to infinity: only the general path takes it
         // (and refuses it).
@@ -1085,7 +1127,10 @@ impl Instance {
                 .try_cached_fast_step(h, self.data.input_force)
         {
             self.step_succeeded();
-            return Ok(None);
+            return Some(Ok(None));
+        }
+        if reach == Reach::Cached {
+            return None;
         }
         /// Past the cached fast step, out of line so that the cached step stays short: the
         /// proven fast step, then the general path with its event log.
@@ -1126,7 +1171,7 @@ impl Instance {
             }
         }
 
-        uncached(self, function, h, valid_h, stop)
+        Some(uncached(self, function, h, valid_h, stop))
     }
 
     /// A step's bookkeeping once the model has taken it.
@@ -1141,7 +1186,15 @@ impl Instance {
     }
 }
 
-/// What a step's arguments must satisfy (`check_step`).
+/// How far `Instance::step_model` may go: the cached fast step only (the quick path, code
+/// that makes no call), or every path.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Reach {
+    Cached,
+    Any,
+}
+
+/// What a step's arguments must satisfy (`check_step`, `quick_step`).
 mod step_rules {
     use super::{TIME_TOLERANCE, is_finite};
 
