@@ -197,6 +197,7 @@ fn name_is_copied_environment_passed_back_and_messages_go_through_percent_s() {
     unsafe { fmi2FreeInstance(c) };
 }
 
+// Long by design: one independent block per illegal call order, a list.
 #[test]
 fn every_illegal_call_order_is_an_error_with_its_message() {
     type Call = fn(&Fmu) -> c_int;
@@ -657,6 +658,8 @@ fn reset_restores_the_start_values() {
 /// Every state-dependent function in every reachable state: allowed exactly where the
 /// standard's table (the masks in `instance::mask`) allows it, else fmi2Error with the
 /// "not allowed in state" message.
+// Long by design (a table): one row per function and state, in one place so that it reads
+// against the standard's state table; data, not control flow.
 #[test]
 fn state_machine_table() {
     const STATES: [&str; 5] = [
@@ -1093,6 +1096,7 @@ fn a_contact_that_refuses_its_events_for_ever_is_discarded() {
 /// that does not, stepped alike through flight, impacts, slip and stick, with the step size
 /// and the force changed on the way; mixed and unknown references take the full path, and
 /// an unknown one leaves the output untouched.
+// Over 80 lines: the scenarios and the comparison of the two paths belong together.
 #[test]
 fn quick_paths_give_what_the_full_paths_give() {
     // 10 kg on a slope (k_n = 1e6 N/m): dropped from 0.2 m onto 25 deg with phi = 0.3

@@ -224,6 +224,7 @@ fn core_event_times(duration: f64) -> Vec<(bool, f64)> {
     times
 }
 
+// Long by design: one independent block per refused instantiation argument, a list.
 #[test]
 fn instantiation_checks_its_arguments() {
     let env = 0xA11CE;
@@ -772,6 +773,8 @@ fn start_values_can_be_read_before_initialization() {
 ///   EnterEventMode. An fmi3Discard from fmi3DoStep leaves Step Mode as it was.
 /// - Terminated: Get.
 /// Functions of capabilities this FMU lacks are refused for that reason in every state.
+// Long by design (a table): one row per function and state, in one place so that it reads
+// against the standard's state table; data, not control flow.
 #[test]
 fn the_state_machine_table() {
     #[derive(Clone, Copy, Debug, PartialEq)]
@@ -1364,6 +1367,7 @@ impl Fmu {
     }
 }
 
+// Long by design: one independent block per function with pointer arguments, a list.
 #[test]
 fn null_and_bad_arguments_are_refused_and_change_nothing() {
     // A NULL instance: fmi3Error from everything, nothing to log to.
@@ -1548,6 +1552,7 @@ fn functions_that_do_not_apply_say_why() {
     assert!(last_message(f.env).contains("for type Clock"));
 }
 
+// Over 80 lines: one round trip per direction (FMI 3.0 to 2.0 and back) on shared instances.
 #[test]
 fn fmu_states_round_trip_and_blobs_are_shared_with_fmi2() {
     let f = Fmu::with(Flags {

@@ -1,9 +1,12 @@
 //! The FMI 2.0 co-simulation C ABI: short `extern "C"` shims over `Instance`.
 //!
-//! Every export runs inside `call` (one panic-catching wrapper that turns a panic into
-//! fmi2Fatal and a log message) and checks every pointer through `slice`, `slice_mut` and
-//! `out` (one helper family that returns early with an error). Signatures use only C
-//! types: `fmi2Boolean` is `c_int`, structs come by pointer, no Rust enums or references.
+//! Every export that takes an instance runs inside one panic-catching boundary:
+//! `call_lent` (`call` and, for the per-step calls with their call-free quick path,
+//! `call_quick` are its two forms), where a panic becomes fmi2Fatal and a log message.
+//! Instantiation and fmi2FreeInstance, which have no instance to log through, catch
+//! their own. Every pointer is checked through `slice`, `slice_mut` and `out` (one helper
+//! family that returns early with an error). Signatures use only C types: `fmi2Boolean`
+//! is `c_int`, structs come by pointer, no Rust enums or references.
 
 #![allow(non_snake_case)]
 
@@ -995,6 +998,30 @@ mod tests {
             MESSAGES.lock().unwrap().last().unwrap().1,
             "fmi2Reset: not allowed in state fatal"
         );
+        unsafe { fmi2FreeInstance(c) };
+    }
+
+    /// The quick path of the per-step calls is inside the boundary too: a panic there is
+    /// fmi2Fatal, as anywhere else.
+    #[test]
+    fn a_panic_on_the_quick_path_becomes_fmi2_fatal() {
+        let cb = testing::callbacks(testing::discard, std::ptr::null_mut());
+        let g = CString::new(crate::fmi::description::guid()).unwrap();
+        let c = unsafe {
+            fmi2Instantiate(
+                c"panics".as_ptr(),
+                1,
+                g.as_ptr(),
+                std::ptr::null(),
+                &cb,
+                0,
+                0,
+            )
+        };
+        assert!(!c.is_null());
+        let status = call_quick(c, "fmi2Test", |_| panic!("boom"), |_| Ok(Status::Ok));
+        assert_eq!(status, Status::Fatal as c_int);
+        assert_eq!(unsafe { fmi2Reset(c) }, Status::Error as c_int);
         unsafe { fmi2FreeInstance(c) };
     }
 }

@@ -1,5 +1,6 @@
 //! The FMI 3.0 co-simulation C ABI: short `extern "C"` shims over the same `Instance` as
-//! FMI 2.0's, through the same panic-catching `call` and pointer helpers.
+//! FMI 2.0's, through the same panic-catching boundary (`ffi::call`, `call_quick`) and
+//! pointer helpers; the step itself (segments, intermediateUpdate) is `Lent::do_step3`.
 //!
 //! Built with the `fmi3` feature these are the library's exports (and FMI 2.0's are not);
 //! without it they are plain Rust functions, so the tests drive both APIs from one build.

@@ -200,6 +200,8 @@ impl Run {
         self.calls += 1;
     }
 
+    // Long by design: one match arm per C function the fuzzer calls, so the dispatch
+    // reads as the API's list; each arm is a few lines.
     fn one_call(&mut self, input: &mut Input) {
         let op = input.below(24);
         if op == 0 || self.slots.is_empty() {

@@ -177,6 +177,7 @@ impl Run {
         };
     }
 
+    // Over 80 lines: one short branch per instantiation argument the fuzzer varies.
     fn instantiate(&mut self, input: &mut Input) {
         if self.slots.len() >= 3 {
             return;
@@ -269,6 +270,8 @@ impl Run {
         self.calls += 1;
     }
 
+    // Long by design: one match arm per C function the fuzzer calls, so the dispatch
+    // reads as the API's list; each arm is a few lines.
     fn one_call(&mut self, input: &mut Input, guided: bool) {
         let mut op = input.below(26);
         if op == 0 || self.slots.is_empty() {
