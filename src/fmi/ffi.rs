@@ -1,15 +1,18 @@
 //! The FMI 2.0 co-simulation C ABI: short `extern "C"` shims over `Instance`.
 //!
-//! Every export runs inside `call` (one panic-catching wrapper that turns a panic into
-//! fmi2Fatal and a log message) and checks every pointer through `slice`, `slice_mut` and
-//! `out` (one helper family that returns early with an error). Signatures use only C
-//! types: `fmi2Boolean` is `c_int`, structs come by pointer, no Rust enums or references.
+//! Every export that takes an instance runs inside one panic-catching boundary:
+//! `call_lent` (`call` and, for the per-step calls with their call-free quick path,
+//! `call_quick` are its two forms), where a panic becomes fmi2Fatal and a log message.
+//! Instantiation and fmi2FreeInstance, which have no instance to log through, catch
+//! their own. Every pointer is checked through `slice`, `slice_mut` and `out` (one helper
+//! family that returns early with an error). Signatures use only C types: `fmi2Boolean`
+//! is `c_int`, structs come by pointer, no Rust enums or references.
 
 #![allow(non_snake_case)]
 
 use super::description::{COMMITTED_GUID, MODEL_NAME};
 use super::error::{FmiError, Status};
-use super::instance::{Instance, Logger, Snapshot, mask};
+use super::instance::{Instance, Lent, Logger, Snapshot, mask};
 use super::variables::{ApiType, BaseType};
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -48,60 +51,96 @@ pub(super) fn call(
     function: &'static str,
     body: impl FnOnce(&mut Instance) -> Result<Status, FmiError>,
 ) -> Status_ {
-    if c.is_null() {
-        return Status::Error as Status_;
-    }
-    // SAFETY: a non-NULL component is one this library returned from fmi2Instantiate
-    // and that has not been freed (the master's obligation under the standard).
-    let instance = unsafe { &mut *(c as *mut Instance) };
-    if instance.log.all {
-        instance.log(Status::Ok, c"logAll", function);
-    }
-    match catch_unwind(AssertUnwindSafe(|| body(&mut *instance))) {
-        Ok(Ok(status)) => status as Status_,
-        Ok(Err(e)) => instance.fail(&e) as Status_,
-        Err(payload) => instance.fail(&FmiError::Panic {
-            function,
-            message: panic_text(payload.as_ref()),
-        }) as Status_,
-    }
+    call_lent(c, function, |lent| lent.with(body))
 }
 
-/// The instance behind `c` for a call's quick path, which makes no call and logs
-/// nothing: non-NULL, and not logging every call. `None` sends the call down its full
-/// path, through `call`, which decides every case the quick path does not take.
+/// `call` for a body that borrows the instance only for parts of the call (fmi3DoStep,
+/// which calls the master back between its segments): the one panic-catching boundary
+/// of every export of both versions that takes an instance, the per-step calls included.
 #[inline(always)]
-pub(super) unsafe fn quiet<'a>(c: Component) -> Option<&'a mut Instance> {
-    // SAFETY: as in `call`.
-    let instance = unsafe { (c as *mut Instance).as_mut() }?;
-    (!instance.log.all).then_some(instance)
-}
-
-/// The quick path of a per-step read of Reals (`Instance::quick_read`): `true` when it
-/// wrote every value, `false` having written nothing. No panic can come of it (a read of
-/// table entries and state fields), so it runs outside `call`'s catch.
-#[inline(always)]
-pub(super) unsafe fn quick_read(
+pub(super) fn call_lent(
     c: Component,
-    allowed: u32,
-    vr: *const u32,
-    nvr: usize,
-    value: *mut f64,
-) -> bool {
-    let Some(i) = (unsafe { quiet(c) }) else {
-        return false;
+    function: &'static str,
+    body: impl FnOnce(&mut Lent) -> Result<Status, FmiError>,
+) -> Status_ {
+    // SAFETY: a non-NULL component is one this library returned at instantiation and
+    // that has not been freed (the master's obligation under the standard); no
+    // reference to it is alive but those this call lends out.
+    let Some(mut lent) = (unsafe { Lent::new(c) }) else {
+        return Status::Error as Status_;
     };
-    if nvr == 0 || vr.is_null() || value.is_null() {
-        return false;
+    if lent.with(|i| i.log.all) {
+        log_call(&mut lent, function);
     }
-    // SAFETY: as in `slice` and `slice_mut` (the master passes arrays of nvr elements).
-    let (vrs, out) = unsafe {
-        (
-            std::slice::from_raw_parts(vr, nvr),
-            std::slice::from_raw_parts_mut(value, nvr),
-        )
-    };
-    i.quick_read(allowed, vrs, out)
+    match catch_unwind(AssertUnwindSafe(|| body(&mut lent))) {
+        Ok(Ok(status)) => status as Status_,
+        Ok(Err(e)) => failed(&mut lent, e),
+        Err(payload) => panicked(&mut lent, function, payload),
+    }
+}
+
+/// `call` for the per-step calls, with a quick path: `quick` is their common case in code
+/// that makes no call (`true` when it took the call, having logged nothing), inside the
+/// same catch as the rest, which costs it nothing (callgrind counts the same without the
+/// catch); else `body` decides, through `call_lent`, out of line. The quick path's shape is
+/// kept for speed: folded into `body`, the step's calls on its rare branches cost the
+/// common case a stack frame and spills (fmi2DoStep 138 instructions instead of 123,
+/// fmi2GetReal of four states 119 instead of 100; 6 to 10 ns a step and read).
+#[inline(always)]
+pub(super) fn call_quick(
+    c: Component,
+    function: &'static str,
+    quick: impl FnOnce(&mut Instance) -> bool,
+    body: impl FnOnce(&mut Lent) -> Result<Status, FmiError>,
+) -> Status_ {
+    let quick = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: as in `call_lent`.
+        unsafe { Lent::new(c) }.is_some_and(|mut lent| lent.with(|i| !i.log.all && quick(i)))
+    }));
+    match quick {
+        Ok(true) => Status::Ok as Status_,
+        Ok(false) => full_path(c, function, body),
+        // SAFETY: as in `call_lent` (a panic came from an instance, so `c` is one).
+        Err(payload) => match unsafe { Lent::new(c) } {
+            Some(mut lent) => panicked(&mut lent, function, payload),
+            None => Status::Fatal as Status_,
+        },
+    }
+}
+
+/// `call_quick`'s full path.
+#[inline(never)]
+fn full_path(
+    c: Component,
+    function: &'static str,
+    body: impl FnOnce(&mut Lent) -> Result<Status, FmiError>,
+) -> Status_ {
+    call_lent(c, function, body)
+}
+
+// The boundary's rare branches, out of line: the step and the read inline `call_lent`.
+
+#[cold]
+#[inline(never)]
+fn log_call(lent: &mut Lent, function: &'static str) {
+    lent.with(|i| i.log(Status::Ok, c"logAll", function));
+}
+
+#[cold]
+#[inline(never)]
+fn failed(lent: &mut Lent, e: FmiError) -> Status_ {
+    lent.with(|i| i.fail(&e)) as Status_
+}
+
+#[cold]
+#[inline(never)]
+fn panicked(
+    lent: &mut Lent,
+    function: &'static str,
+    payload: Box<dyn std::any::Any + Send>,
+) -> Status_ {
+    let message = panic_text(payload.as_ref());
+    lent.with(|i| i.fail(&FmiError::Panic { function, message })) as Status_
 }
 
 /// An input array: `n = 0` gives an empty slice whatever the pointer, NULL with `n > 0`
@@ -374,21 +413,20 @@ pub unsafe extern "C" fn fmi2GetReal(
     nvr: usize,
     value: *mut f64,
 ) -> Status_ {
-    // The per-step read of the states, in code that makes no call.
-    if unsafe { quick_read(c, mask::GET, vr, nvr, value) } {
-        return Status::Ok as Status_;
-    }
-    unsafe { get_real(c, vr, nvr, value) }
-}
-
-/// `fmi2GetReal`'s full path.
-#[inline(never)]
-unsafe fn get_real(c: Component, vr: *const u32, nvr: usize, value: *mut f64) -> Status_ {
-    unsafe {
-        get_through_call(c, "fmi2GetReal", (vr, nvr), value, |i, v, o| {
-            i.get_real(v, o)
-        })
-    }
+    const F: &str = "fmi2GetReal";
+    let quick = |i: &mut Instance| {
+        // SAFETY: as in `slice` and `slice_mut` (the master passes arrays of nvr elements).
+        nvr > 0 && !vr.is_null() && !value.is_null() && {
+            let vrs = unsafe { std::slice::from_raw_parts(vr, nvr) };
+            let out = unsafe { std::slice::from_raw_parts_mut(value, nvr) };
+            i.quick_read(mask::GET, vrs, out)
+        }
+    };
+    call_quick(c, F, quick, |lent| {
+        let vrs = unsafe { slice(vr, nvr, F, "vr") }?;
+        let out = unsafe { slice_mut(value, nvr, F, "value") }?;
+        lent.with(|i| i.get_real(vrs, out)).map(ok)
+    })
 }
 
 getter!(fmi2GetInteger, "fmi2GetInteger", c_int, get_integer);
@@ -761,25 +799,13 @@ pub unsafe extern "C" fn fmi2DoStep(
     communication_step_size: f64,
     _no_set_prior: c_int,
 ) -> Status_ {
-    // The common step, in code that makes no call (`Instance::quick_step`: arithmetic on
-    // the instance's fields, no panic can come of it); anything else, errors included,
-    // on the full path.
-    if let Some(i) = unsafe { quiet(c) }
-        && i.quick_step(
-            mask::DO_STEP,
-            current_communication_point,
-            communication_step_size,
-        )
-    {
-        return Status::Ok as Status_;
-    }
-    unsafe { do_step(c, current_communication_point, communication_step_size) }
-}
-
-/// `fmi2DoStep`'s full path.
-#[inline(never)]
-unsafe fn do_step(c: Component, current: f64, h: f64) -> Status_ {
-    call(c, "fmi2DoStep", |i| i.do_step(current, h).map(ok))
+    let (current, h) = (current_communication_point, communication_step_size);
+    call_quick(
+        c,
+        "fmi2DoStep",
+        |i| i.quick_step(mask::DO_STEP, current, h),
+        |lent| lent.with(|i| i.do_step(current, h)).map(ok),
+    )
 }
 
 /// # Safety
@@ -972,6 +998,30 @@ mod tests {
             MESSAGES.lock().unwrap().last().unwrap().1,
             "fmi2Reset: not allowed in state fatal"
         );
+        unsafe { fmi2FreeInstance(c) };
+    }
+
+    /// The quick path of the per-step calls is inside the boundary too: a panic there is
+    /// fmi2Fatal, as anywhere else.
+    #[test]
+    fn a_panic_on_the_quick_path_becomes_fmi2_fatal() {
+        let cb = testing::callbacks(testing::discard, std::ptr::null_mut());
+        let g = CString::new(crate::fmi::description::guid()).unwrap();
+        let c = unsafe {
+            fmi2Instantiate(
+                c"panics".as_ptr(),
+                1,
+                g.as_ptr(),
+                std::ptr::null(),
+                &cb,
+                0,
+                0,
+            )
+        };
+        assert!(!c.is_null());
+        let status = call_quick(c, "fmi2Test", |_| panic!("boom"), |_| Ok(Status::Ok));
+        assert_eq!(status, Status::Fatal as c_int);
+        assert_eq!(unsafe { fmi2Reset(c) }, Status::Error as c_int);
         unsafe { fmi2FreeInstance(c) };
     }
 }
