@@ -1,6 +1,7 @@
 //! The contact model: parameters, derived constants and the state, with the bookkeeping
 //! that both integrators share (touch-down, stick/slip choice, separation records).
 
+use super::cache::StickPropagator;
 use super::damping::{self, PerImpactChoice, UnreachableTarget};
 use super::formulas::{self, NormalContact, Oscillator};
 use super::motion::Dynamics;
@@ -181,13 +182,13 @@ impl fmt::Display for StepError {
                 } else {
                     "beyond 1e308".into()
                 },
-                super::explicit::MAX_STEPS_PER_ADVANCE
+                MAX_STEPS_PER_ADVANCE
             ),
             StepError::TooManyPeriods { periods, time } => write!(
                 f,
                 "the contact at t = {} would span {periods:e} oscillation periods in this step, more than {:e}; take shorter communication steps",
                 Readable(*time),
-                super::exact::MAX_PERIODS_PER_STEP
+                MAX_PERIODS_PER_STEP
             ),
             StepError::Overflow { time } => write!(
                 f,
@@ -211,6 +212,13 @@ impl fmt::Display for StepError {
 
 impl std::error::Error for StepError {}
 
+/// The most explicit steps one `advance` takes (about half a second of work); a longer
+/// request is refused by `ContactModel::advance_general` before any step is taken.
+pub const MAX_STEPS_PER_ADVANCE: f64 = 1e7;
+
+/// The most oscillation periods of a contact one step may span on the general path
+/// (10^7: 17 hours of contact at 1000 rad/s).
+pub const MAX_PERIODS_PER_STEP: f64 = 1e7;
 /// The events at which `ContactModel::advance_until` ends a step early (FMI 3.0 early
 /// return): touch-downs and separations, and optionally the stick/slip changes.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -260,37 +268,30 @@ impl ContactForces {
     }
 }
 
+/// The take-off `R_et` of the impact starting now with a given `zeta_t`, as an integrator
+/// simulates it (`exact::simulated_ratio`); passed in, so the model calls no integrator.
+pub type Simulate = fn(&ContactModel, f64) -> Option<f64>;
+
 /// The point mass and the plane.
 #[derive(Clone, Copy, Debug)]
 pub struct ContactModel {
-    params: Parameters,
+    pub(crate) params: Parameters,
     normal_zeta: f64,
     /// The cached sticking maps of `exact::stick_step` (per instance; cleared when an
     /// oscillator changes).
-    pub(crate) stick_propagator: super::exact::StickPropagator,
+    pub(crate) stick_propagator: StickPropagator,
     /// Positions, speeds and elongations below this keep every energy term finite:
     /// `sqrt(f64::MAX / (8 max(m, k_n, k_t, m g, 1)))`.
     pub(crate) finite_limit: f64,
     pub(crate) dynamics: Dynamics,
-    explicit_step: f64,
+    pub(crate) explicit_step: f64,
     pub(crate) state: State,
 }
 
 impl ContactModel {
-    /// A model at time 0 with the given position `(x1, x3)` and velocity `(v1, v3)`.
-    /// Rule `TargetRet` is solved here; an unreachable target is an error.
-    pub fn new(
-        params: Parameters,
-        position: [f64; 2],
-        velocity: [f64; 2],
-    ) -> Result<Self, ModelError> {
-        Self::with_suggestion(params, position, velocity, true)
-    }
-
-    /// As `new`; a refused rule `TargetRet` names a `k_t/k_n` that reaches its target
-    /// only if `suggest` (the search costs tens of microseconds: a caller that shows no
-    /// message skips it).
-    pub fn with_suggestion(
+    /// The model of `new` before the phase at t = 0 is settled (`ContactModel::new` in
+    /// `step.rs` settles it): parameters validated, damping chosen, dynamics derived.
+    pub(crate) fn unsettled(
         params: Parameters,
         position: [f64; 2],
         velocity: [f64; 2],
@@ -376,7 +377,7 @@ impl ContactModel {
             params,
             normal_zeta,
             finite_limit: (f64::MAX / (8.0 * scale)).sqrt(),
-            stick_propagator: super::exact::StickPropagator::default(),
+            stick_propagator: StickPropagator::default(),
             dynamics,
             explicit_step,
             state: State {
@@ -402,22 +403,7 @@ impl ContactModel {
                 energy: model.state.initial_energy,
             });
         }
-        // Settle the phase at t = 0 (a start on or inside the plane begins a contact).
-        let settled = if model.params.integrator == Integrator::Exact {
-            model.settle(&mut |_| {})
-        } else if model.explicit_in_contact(model.state.position[1], model.state.velocity[1]) {
-            let begun = model.begin_contact(&mut |_| {});
-            model.state.phase = Phase::Stick;
-            begun
-        } else {
-            Ok(())
-        };
-        match settled {
-            Err(StepError::TargetUnreachable(refusal)) => {
-                Err(ModelError::UnreachableAtStart(refusal))
-            }
-            _ => Ok(model),
-        }
+        Ok(model)
     }
 
     #[doc(hidden)]
@@ -431,21 +417,6 @@ impl ContactModel {
 
     pub fn state(&self) -> &State {
         &self.state
-    }
-
-    /// A model with these parameters in a given state (an FMU state restore): the
-    /// parameters are validated; the rules' `zeta_t` is the state's.
-    pub fn restore(params: Parameters, state: State) -> Result<Self, ModelError> {
-        // Built under rule `Given`: the state holds the rule's `zeta_t` and status, so no
-        // choice is made again (a touch-down at the restored position would make one).
-        let given = Parameters {
-            tangential_damping: TangentialDamping::Given,
-            ..params
-        };
-        let mut model = ContactModel::new(given, state.position, state.velocity)?;
-        model.params = params;
-        model.set_state(state);
-        Ok(model)
     }
 
     /// Replaces the state (an FMU state restore); the `zeta_t` in it is re-applied.
@@ -495,126 +466,14 @@ impl ContactModel {
         if self.dynamics.tangential.damping_ratio != zeta {
             self.dynamics.tangential =
                 Oscillator::new(self.params.mass, self.params.tangential_stiffness, zeta);
-            self.stick_propagator = super::exact::StickPropagator::default();
+            self.stick_propagator = StickPropagator::default();
         }
-    }
-
-    /// Advances by `h` seconds under the external force `(F1, F3)`, held constant.
-    #[inline]
-    pub fn advance(
-        &mut self,
-        h: f64,
-        force: [f64; 2],
-        sink: &mut dyn FnMut(&Event),
-    ) -> Result<(), StepError> {
-        self.advance_until(h, force, StopAt::NEVER, sink)
-            .map(|_| ())
-    }
-
-    /// As `advance`, but ends the step right after the first event that `stop` names and
-    /// that happens after the step's start (an event at the start instant never ends a
-    /// step, so a master always makes progress): `Some(elapsed)` then, with the state at
-    /// that event's instant, `None` when the whole step was taken. A failed step leaves
-    /// the state as it was before the call.
-    #[inline]
-    pub fn advance_until(
-        &mut self,
-        h: f64,
-        force: [f64; 2],
-        stop: StopAt,
-        sink: &mut dyn FnMut(&Event),
-    ) -> Result<Option<f64>, StepError> {
-        if self.try_fast_step(h, force) {
-            return Ok(None);
-        }
-        self.advance_general(h, force, stop, sink)
-    }
-
-    /// The step without an event search, when it applies: `true` when the whole step of
-    /// `h` was taken (exact integrator; no event can occur within it, proved from the
-    /// closed form), `false` with the state unchanged otherwise (then `advance_general`
-    /// takes the step, or refuses a bad `h` or force). A caller that tries this first
-    /// builds its event sink only when the step needs one.
-    #[inline]
-    pub fn try_fast_step(&mut self, h: f64, force: [f64; 2]) -> bool {
-        h > 0.0 && is_finite(h) && self.try_fast_step_of_valid_h(h, force)
-    }
-
-    /// `try_fast_step_of_valid_h` for the steps that need nothing computed or proved
-    /// first (`exact::cached_fast_step`), in code that makes no call: a caller's quick
-    /// path stays a leaf function. `false` changes nothing.
-    #[inline(always)]
-    pub(crate) fn try_cached_fast_step(&mut self, h: f64, force: [f64; 2]) -> bool {
-        debug_assert!(h > 0.0 && is_finite(h));
-        if self.params.integrator == Integrator::Exact
-            && super::exact::cached_fast_step(self, h, force)
-        {
-            self.state.external_force = force;
-            return true;
-        }
-        false
-    }
-
-    /// `try_fast_step` for a caller that has already refused any `h` that is not
-    /// positive and finite (the FMI layer does, before every step).
-    #[inline]
-    pub(crate) fn try_fast_step_of_valid_h(&mut self, h: f64, force: [f64; 2]) -> bool {
-        debug_assert!(h > 0.0 && is_finite(h));
-        // A fast step changes nothing unless it is taken whole (`exact::commit`); it
-        // refuses a non-finite force itself, where the force's terms are cached.
-        if self.params.integrator == Integrator::Exact && super::exact::fast_step(self, h, force) {
-            self.state.external_force = force;
-            return true;
-        }
-        false
-    }
-
-    /// The step on the general path (root isolation, events; or the explicit scheme), as
-    /// `advance_until` after `try_fast_step` declined: out of line, so that the fast
-    /// steps' code stays small. A failed step leaves the state as it was.
-    #[inline(never)]
-    pub fn advance_general(
-        &mut self,
-        h: f64,
-        force: [f64; 2],
-        stop: StopAt,
-        sink: &mut dyn FnMut(&Event),
-    ) -> Result<Option<f64>, StepError> {
-        if !(h > 0.0 && is_finite(h)) {
-            return Err(StepError::BadStep(h));
-        }
-        if !(is_finite(force[0]) && is_finite(force[1])) {
-            return Err(StepError::BadForce(force));
-        }
-        if self.params.integrator == Integrator::CentralDifference {
-            // A tiny dt_explicit against a long step would keep the host busy for ever.
-            let steps = (h / self.explicit_step).ceil();
-            if steps > super::explicit::MAX_STEPS_PER_ADVANCE {
-                return Err(StepError::TooManyExplicitSteps {
-                    steps,
-                    dt: self.explicit_step,
-                });
-            }
-        }
-        let before = self.state;
-        self.state.external_force = force;
-        let result = match self.params.integrator {
-            Integrator::Exact => super::exact::advance_until(self, h, force, stop, sink),
-            Integrator::CentralDifference => {
-                super::explicit::advance_until(self, h, force, stop, sink)
-            }
-        }
-        .and_then(|stopped| self.check_finite().map(|()| stopped));
-        if result.is_err() {
-            self.set_state(before);
-        }
-        result
     }
 
     /// A step whose state or energy left the floating-point range (a huge force on a
     /// tiny mass, say) is refused rather than handed on as infinities.
     #[inline]
-    fn check_finite(&self) -> Result<(), StepError> {
+    pub(crate) fn check_finite(&self) -> Result<(), StepError> {
         let s = &self.state;
         // Below `finite_limit` every term of the energy is finite (six comparisons, NaN
         // failing them); only near the floating-point limits is the energy computed.
@@ -644,12 +503,6 @@ impl ContactModel {
         } else {
             Err(StepError::Overflow { time: s.time })
         }
-    }
-
-    /// Resolves zero-time events at the current instant: only a refused per-impact target
-    /// fails (a zero-length advance handles nothing but the events at this instant).
-    fn settle(&mut self, sink: &mut dyn FnMut(&Event)) -> Result<(), StepError> {
-        super::exact::resolve_instant(self, [0.0, 0.0], sink)
     }
 
     /// Mechanical energy (J): kinetic, gravity, and the springs' stored energy.
@@ -705,7 +558,11 @@ impl ContactModel {
     /// the per-impact choice of `zeta_t` made (rule `RigidBodyPerImpact`, or rule
     /// `TargetRet` under `target_model = with_cap`); a refused target is an error and
     /// leaves the model to be discarded by the caller.
-    pub(crate) fn begin_contact(&mut self, sink: &mut dyn FnMut(&Event)) -> Result<(), StepError> {
+    pub(crate) fn begin_contact(
+        &mut self,
+        simulate: Simulate,
+        sink: &mut dyn FnMut(&Event),
+    ) -> Result<(), StepError> {
         let velocity = self.state.velocity;
         self.state.spring_elongation = 0.0;
         self.state.touchdown = Touchdown {
@@ -747,7 +604,7 @@ impl ContactModel {
                 false,
             )
             .map_err(|e| (e.range.min, e.range.max)),
-            TargetModel::WithCap => self.capped_choice(target),
+            TargetModel::WithCap => self.capped_choice(target, simulate),
         };
         let choice = choice.map_err(|(min, max)| {
             StepError::TargetUnreachable(TargetRefusal {
@@ -770,34 +627,14 @@ impl ContactModel {
         Ok(())
     }
 
-    /// The take-off `R_et` of the impact starting now, simulated by the exact integrator
-    /// on a copy with `zeta_t` fixed (friction cap, gravity and the external force of the
-    /// last step included); `None` if the contact does not end within `CAP_HORIZON`
-    /// contact times or the copy's step fails.
-    fn simulated_ratio(&self, zeta: f64) -> Option<f64> {
+    /// A copy of this model for simulating the impact starting now with `zeta_t` fixed:
+    /// rule `Given`, the exact integrator.
+    pub(crate) fn with_fixed_zeta(&self, zeta: f64) -> ContactModel {
         let mut copy = *self;
         copy.params.tangential_damping = TangentialDamping::Given;
         copy.params.integrator = Integrator::Exact;
         copy.set_tangential_damping_ratio(zeta);
-        let force = self.state.external_force;
-        let count = copy.state.impact_count;
-        let stop = StopAt {
-            impacts: true,
-            stick_slip: false,
-        };
-        let mut left = CAP_HORIZON * self.contact_time();
-        // A touch-down found just after this instant (a rounding above the plane) ends
-        // the first call: go on until the separation or the horizon.
-        for _ in 0..4 {
-            match super::exact::advance_until(&mut copy, left, force, stop, &mut |_| {}) {
-                Ok(_) if copy.state.impact_count > count => {
-                    return Some(copy.state.last_impact.tangential_ratio);
-                }
-                Ok(Some(elapsed)) if elapsed < left => left -= elapsed,
-                _ => return None,
-            }
-        }
-        None
+        copy
     }
 
     /// `target_model = with_cap`: the `zeta_t` in [0, 0.99] whose simulated impact takes
@@ -807,7 +644,11 @@ impl ContactModel {
     /// tried (one simulation: exact where the impact sticks), then `theta` (`zeta_t =
     /// sin(theta)`) is sampled at about a third of a radian of eq. (19)'s phase, a sign
     /// change refined by regula falsi and an extremum by golden section.
-    fn capped_choice(&self, target: f64) -> Result<PerImpactChoice, (f64, f64)> {
+    fn capped_choice(
+        &self,
+        target: f64,
+        simulate: Simulate,
+    ) -> Result<PerImpactChoice, (f64, f64)> {
         let normal = self.normal_contact();
         let ratio = self.params.stiffness_ratio();
         let preferred = self.params.tangential_damping_ratio;
@@ -827,13 +668,13 @@ impl ContactModel {
             fallback: None,
             status,
         };
-        let Some(first) = self.simulated_ratio(stick.zeta) else {
+        let Some(first) = simulate(self, stick.zeta) else {
             return Ok(chosen(stick.zeta, stick.achieved, TargetStatus::NoTakeoff));
         };
         if (first - target).abs() <= CAP_TOLERANCE {
             return Ok(chosen(stick.zeta, first, TargetStatus::Reached));
         }
-        let residual = |theta: f64| self.simulated_ratio(theta.sin()).map(|r| r - target);
+        let residual = |theta: f64| simulate(self, theta.sin()).map(|r| r - target);
         // zeta_t up to 0.99: nearer critical damping the closed-form phases lose their
         // frequency and one simulated impact costs milliseconds.
         let last = damping::NEAREST_ZETA_CEILING.asin();

@@ -11,7 +11,9 @@
 //! finite incoming speed the damped normal oscillation about the gravity equilibrium
 //! `-m g cos(theta)/k_n` no longer reaches `x3 = 0`, so the mass stays in contact.
 
-use super::contact::{ContactModel, Event, StepError, StopAt, is_finite};
+pub use super::cache::{CarriedProof, ForceTerms, StickPropagator};
+pub use super::contact::MAX_PERIODS_PER_STEP;
+use super::contact::{CAP_HORIZON, ContactModel, Event, StepError, StopAt, is_finite};
 use super::motion::{EventKind, PhaseMotion};
 use super::state::Phase;
 
@@ -19,9 +21,6 @@ use super::state::Phase;
 /// a step that long is far too large for the motion, and the master can retry smaller.
 pub const MAX_EVENTS_PER_STEP: usize = 1_000_000;
 
-/// The most oscillation periods of a contact one step may span on the general path
-/// (10^7: 17 hours of contact at 1000 rad/s).
-pub const MAX_PERIODS_PER_STEP: f64 = 1e7;
 /// Phase changes at one instant before the step is abandoned.
 pub const MAX_ZERO_LENGTH_EVENTS: usize = 64;
 /// Refused events (a phase that would not hold: a grazing touch) in one step before the
@@ -411,64 +410,6 @@ pub fn oscillator_map(osc: &super::formulas::Oscillator, h: f64) -> [f64; 4] {
     [e * cos + b * es, es, -w0 * w0 * es, e * cos - b * es]
 }
 
-/// The maps of both oscillators for the last step size used in stick (NaN: none yet),
-/// and the terms of the last external force (NaN: none yet): the divisions a fast step
-/// would otherwise repeat every step.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct StickPropagator {
-    pub h: f64,
-    pub normal: [f64; 4],
-    pub tangential: [f64; 4],
-    /// The normal deviation's integrals over `h` (`integrals_map`), for slip.
-    pub normal_integrals: [f64; 4],
-    pub force: ForceTerms,
-    /// The proof of stick carried (`stick_step`).
-    pub proof: CarriedProof,
-    /// The proof of slip carried (`slip_step`).
-    pub slip_proof: CarriedProof,
-}
-
-/// A sticking or slipping contact proved event-free for all time ahead (see `stick_step`
-/// and `prove_slip`), carried to the next steps: the exact motion from the proved state
-/// never reaches an event, and the amplitudes only decay along it, so the proof holds for
-/// the states the steps then compute, up to their rounding. The proof is made with twice
-/// the margin a step needs, and reused for at most `REUSE` steps that start exactly from
-/// the state the previous one committed, under the same force (so no one else changed
-/// the state in between): the rounding of those steps moves the amplitudes by about
-/// `REUSE * 8 * 2^-53 * (1 + w0/w_d)` of the terms the margin is relative to, far inside
-/// the margin's other half for `w0/w_d <= 1000` (checked when the proof is made).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CarriedProof {
-    /// Steps that may still reuse the proof (0: none).
-    pub remaining: u32,
-    /// The state a step must start from to reuse it: (x3, v3, spring, v1) in stick,
-    /// (x3, v3, v1, slip direction x h) in slip.
-    pub from: [f64; 4],
-}
-
-impl CarriedProof {
-    const NONE: CarriedProof = CarriedProof {
-        remaining: 0,
-        from: [f64::NAN; 4],
-    };
-
-    /// The steps that may reuse the proof after a step from `start`: one fewer than this
-    /// proof's when the step starts where the proof was left, else (a new proof being
-    /// needed) `REUSE` when `prove` holds for all time, 0 when only for the step, `None`
-    /// when an event may occur within it.
-    #[inline(always)]
-    fn carry_or_prove(self, start: [f64; 4], prove: impl FnOnce() -> Option<bool>) -> Option<u32> {
-        if self.remaining > 0 && self.from == start {
-            Some(self.remaining - 1)
-        } else {
-            prove().map(|for_all_time| for_all_time as u32 * REUSE)
-        }
-    }
-}
-
-/// Steps that reuse one proof before it is made again.
-const REUSE: u32 = 64;
-
 /// The proof of stick the next fast step may reuse (for tests and diagnostics).
 pub fn stick_proof(model: &ContactModel) -> CarriedProof {
     model.stick_propagator.proof
@@ -477,47 +418,6 @@ pub fn stick_proof(model: &ContactModel) -> CarriedProof {
 /// The proof of slip the next fast step may reuse (for tests and diagnostics).
 pub fn slip_proof(model: &ContactModel) -> CarriedProof {
     model.stick_propagator.slip_proof
-}
-
-impl Default for StickPropagator {
-    fn default() -> Self {
-        StickPropagator {
-            h: f64::NAN,
-            normal: [0.0; 4],
-            tangential: [0.0; 4],
-            normal_integrals: [0.0; 4],
-            force: ForceTerms {
-                force: [f64::NAN; 2],
-                acceleration: [0.0; 2],
-                normal_equilibrium: 0.0,
-                spring_equilibrium: 0.0,
-                cap_ratio: 0.0,
-                cap_acceleration: 0.0,
-                inverse_damped_frequency: [0.0; 2],
-            },
-            proof: CarriedProof::NONE,
-            slip_proof: CarriedProof::NONE,
-        }
-    }
-}
-
-/// What a fast step needs of one external force, computed as the general path computes
-/// it (so bit for bit the same values).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ForceTerms {
-    pub force: [f64; 2],
-    /// `g + F / m` along (x1, x3).
-    pub acceleration: [f64; 2],
-    /// `x3_eq = a3 / w0_n^2`: the normal oscillator's equilibrium.
-    pub normal_equilibrium: f64,
-    /// `s_eq = a1 / w0_t^2`: the spring's equilibrium in stick.
-    pub spring_equilibrium: f64,
-    /// `mu k_n / k_t`: the spring elongation per unit depth at the cap.
-    pub cap_ratio: f64,
-    /// `mu k_n / m`: the friction force per unit depth and mass.
-    pub cap_acceleration: f64,
-    /// `1 / w_d` of the normal and the tangential oscillators (for the amplitude bounds).
-    pub inverse_damped_frequency: [f64; 2],
 }
 
 /// The force's terms, from the per-instance cache (computed when the force changes);
@@ -1012,6 +912,33 @@ fn at_rest_cached(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     true
 }
 
+/// The take-off `R_et` of the impact starting now, simulated by the exact integrator
+/// on a copy with `zeta_t` fixed (friction cap, gravity and the external force of the
+/// last step included); `None` if the contact does not end within `CAP_HORIZON`
+/// contact times or the copy's step fails.
+pub fn simulated_ratio(model: &ContactModel, zeta: f64) -> Option<f64> {
+    let mut copy = model.with_fixed_zeta(zeta);
+    let force = model.state.external_force;
+    let count = copy.state.impact_count;
+    let stop = StopAt {
+        impacts: true,
+        stick_slip: false,
+    };
+    let mut left = CAP_HORIZON * model.contact_time();
+    // A touch-down found just after this instant (a rounding above the plane) ends
+    // the first call: go on until the separation or the horizon.
+    for _ in 0..4 {
+        match advance_until(&mut copy, left, force, stop, &mut |_| {}) {
+            Ok(_) if copy.state.impact_count > count => {
+                return Some(copy.state.last_impact.tangential_ratio);
+            }
+            Ok(Some(elapsed)) if elapsed < left => left -= elapsed,
+            _ => return None,
+        }
+    }
+    None
+}
+
 /// Handles only the events due at the current instant.
 pub fn resolve_instant(
     model: &mut ContactModel,
@@ -1065,7 +992,7 @@ fn handle(
             let mut pending = None;
             // A refused target counts only for a touch-down that holds (the normal motion
             // decides that, whatever zeta_t).
-            let begun = trial.begin_contact(&mut |e| pending = Some(*e));
+            let begun = trial.begin_contact(simulated_ratio, &mut |e| pending = Some(*e));
             trial.choose_contact_phase(force);
             // Only the contact's end matters here; a degenerate stick/slip choice is no
             // reason to let the mass pass through the plane.

@@ -3,12 +3,9 @@
 //! (solved in closed form, so the scheme stays explicit and second order), contact and
 //! slip decided at step ends with an incremental tangential spring, as DEM codes do.
 
+pub use super::contact::MAX_STEPS_PER_ADVANCE;
 use super::contact::{ContactModel, Event, StepError, StopAt};
 use super::state::Phase;
-
-/// The most explicit steps one `advance` takes (about half a second of work); a longer
-/// request is refused by `ContactModel::advance` before any step is taken.
-pub const MAX_STEPS_PER_ADVANCE: f64 = 1e7;
 
 /// Advances by `h` in steps of the model's explicit step; the last step is shortened so
 /// that the step ends exactly at `t + h`.
@@ -94,7 +91,7 @@ fn step(
     let now_contact = model.explicit_in_contact(x[1], half[1]);
     if now_contact && !was_contact {
         model.state.time += dt;
-        model.begin_contact(sink)?;
+        model.begin_contact(super::exact::simulated_ratio, sink)?;
         sink(&Event::Touchdown {
             time: model.state.time,
             velocity: s.velocity,

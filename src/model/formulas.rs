@@ -1,7 +1,7 @@
 //! The paper's closed-form results (MODEL.md §2-§5), each as a pure function.
 //! Equation numbers refer to Nishimura's paper as restated in MODEL.md.
 
-use super::params::Separation;
+use super::law::Separation;
 use std::f64::consts::PI;
 
 /// A linear one-DOF damped oscillator `m y'' + eta y' + k y = 0` (eqs. 8-11, 16-17).

@@ -5,15 +5,18 @@
 //! (each phase's closed form), `exact` and `explicit` (the two integrators), `contact`
 //! (the model and its bookkeeping), `params` and `state`.
 
+pub mod cache;
 pub mod contact;
 pub mod damping;
 pub mod exact;
 pub mod explicit;
 pub mod formulas;
+pub mod law;
 pub mod motion;
 pub mod params;
 pub mod signal;
 pub mod state;
+pub mod step;
 
 pub use contact::{ContactForces, ContactModel, Event, ModelError, StepError, StopAt};
 pub use params::{

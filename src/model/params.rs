@@ -1,5 +1,6 @@
 //! The model's parameters: one documented struct with `Default` and `validate()`.
 
+pub use super::law::Separation;
 use std::f64::consts::FRAC_PI_2;
 use std::fmt;
 
@@ -42,17 +43,6 @@ pub enum TargetModel {
     WithCap = 2,
 }
 
-/// When a contact ends.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Separation {
-    /// When `x3` returns to 0 (the paper's criterion; the force is tensile just before).
-    Overlap = 1,
-    /// When the normal spring-dashpot force reaches zero, never tensile (Schwager and Poeschel).
-    /// While the mass is still below the surface the contact re-engages as soon as the
-    /// force would be compressive again (the clamped force model), so a mass can settle.
-    Force = 2,
-}
-
 /// How the normal damping `eta_n` follows from `R_en`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum NormalDamping {
@@ -92,7 +82,6 @@ int_enum!(
     TargetRet,
     RigidBodyPerImpact
 );
-int_enum!(Separation, Overlap, Force);
 int_enum!(TargetUnreachable, Refuse, Nearest);
 int_enum!(TargetModel, Stick, WithCap);
 int_enum!(NormalDamping, Restitution, Eq1);

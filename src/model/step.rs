@@ -1,0 +1,181 @@
+//! The one step entry of the model, and its construction: the model (`contact`) is
+//! data; these pick the integrator (`exact`, `explicit`) and settle the start.
+
+use super::contact::{
+    ContactModel, Event, MAX_STEPS_PER_ADVANCE, ModelError, StepError, StopAt, is_finite,
+};
+use super::params::{Integrator, Parameters, TangentialDamping};
+use super::state::{Phase, State};
+
+impl ContactModel {
+    /// A model at time 0 with the given position `(x1, x3)` and velocity `(v1, v3)`.
+    /// Rule `TargetRet` is solved here; an unreachable target is an error.
+    pub fn new(
+        params: Parameters,
+        position: [f64; 2],
+        velocity: [f64; 2],
+    ) -> Result<Self, ModelError> {
+        Self::with_suggestion(params, position, velocity, true)
+    }
+
+    /// As `new`; a refused rule `TargetRet` names a `k_t/k_n` that reaches its target
+    /// only if `suggest` (the search costs tens of microseconds: a caller that shows no
+    /// message skips it).
+    pub fn with_suggestion(
+        params: Parameters,
+        position: [f64; 2],
+        velocity: [f64; 2],
+        suggest: bool,
+    ) -> Result<Self, ModelError> {
+        let mut model = ContactModel::unsettled(params, position, velocity, suggest)?;
+        // Settle the phase at t = 0 (a start on or inside the plane begins a contact).
+        let settled = if model.params.integrator == Integrator::Exact {
+            model.settle(&mut |_| {})
+        } else if model.explicit_in_contact(model.state.position[1], model.state.velocity[1]) {
+            let begun = model.begin_contact(super::exact::simulated_ratio, &mut |_| {});
+            model.state.phase = Phase::Stick;
+            begun
+        } else {
+            Ok(())
+        };
+        match settled {
+            Err(StepError::TargetUnreachable(refusal)) => {
+                Err(ModelError::UnreachableAtStart(refusal))
+            }
+            _ => Ok(model),
+        }
+    }
+
+    /// A model with these parameters in a given state (an FMU state restore): the
+    /// parameters are validated; the rules' `zeta_t` is the state's.
+    pub fn restore(params: Parameters, state: State) -> Result<Self, ModelError> {
+        // Built under rule `Given`: the state holds the rule's `zeta_t` and status, so no
+        // choice is made again (a touch-down at the restored position would make one).
+        let given = Parameters {
+            tangential_damping: TangentialDamping::Given,
+            ..params
+        };
+        let mut model = ContactModel::new(given, state.position, state.velocity)?;
+        model.params = params;
+        model.set_state(state);
+        Ok(model)
+    }
+
+    /// Advances by `h` seconds under the external force `(F1, F3)`, held constant.
+    #[inline]
+    pub fn advance(
+        &mut self,
+        h: f64,
+        force: [f64; 2],
+        sink: &mut dyn FnMut(&Event),
+    ) -> Result<(), StepError> {
+        self.advance_until(h, force, StopAt::NEVER, sink)
+            .map(|_| ())
+    }
+
+    /// As `advance`, but ends the step right after the first event that `stop` names and
+    /// that happens after the step's start (an event at the start instant never ends a
+    /// step, so a master always makes progress): `Some(elapsed)` then, with the state at
+    /// that event's instant, `None` when the whole step was taken. A failed step leaves
+    /// the state as it was before the call.
+    #[inline]
+    pub fn advance_until(
+        &mut self,
+        h: f64,
+        force: [f64; 2],
+        stop: StopAt,
+        sink: &mut dyn FnMut(&Event),
+    ) -> Result<Option<f64>, StepError> {
+        if self.try_fast_step(h, force) {
+            return Ok(None);
+        }
+        self.advance_general(h, force, stop, sink)
+    }
+
+    /// The step without an event search, when it applies: `true` when the whole step of
+    /// `h` was taken (exact integrator; no event can occur within it, proved from the
+    /// closed form), `false` with the state unchanged otherwise (then `advance_general`
+    /// takes the step, or refuses a bad `h` or force). A caller that tries this first
+    /// builds its event sink only when the step needs one.
+    #[inline]
+    pub fn try_fast_step(&mut self, h: f64, force: [f64; 2]) -> bool {
+        h > 0.0 && is_finite(h) && self.try_fast_step_of_valid_h(h, force)
+    }
+
+    /// `try_fast_step_of_valid_h` for the steps that need nothing computed or proved
+    /// first (`exact::cached_fast_step`), in code that makes no call: a caller's quick
+    /// path stays a leaf function. `false` changes nothing.
+    #[inline(always)]
+    pub(crate) fn try_cached_fast_step(&mut self, h: f64, force: [f64; 2]) -> bool {
+        debug_assert!(h > 0.0 && is_finite(h));
+        if self.params.integrator == Integrator::Exact
+            && super::exact::cached_fast_step(self, h, force)
+        {
+            self.state.external_force = force;
+            return true;
+        }
+        false
+    }
+
+    /// `try_fast_step` for a caller that has already refused any `h` that is not
+    /// positive and finite (the FMI layer does, before every step).
+    #[inline]
+    pub(crate) fn try_fast_step_of_valid_h(&mut self, h: f64, force: [f64; 2]) -> bool {
+        debug_assert!(h > 0.0 && is_finite(h));
+        // A fast step changes nothing unless it is taken whole (`exact::commit`); it
+        // refuses a non-finite force itself, where the force's terms are cached.
+        if self.params.integrator == Integrator::Exact && super::exact::fast_step(self, h, force) {
+            self.state.external_force = force;
+            return true;
+        }
+        false
+    }
+
+    /// The step on the general path (root isolation, events; or the explicit scheme), as
+    /// `advance_until` after `try_fast_step` declined: out of line, so that the fast
+    /// steps' code stays small. A failed step leaves the state as it was.
+    #[inline(never)]
+    pub fn advance_general(
+        &mut self,
+        h: f64,
+        force: [f64; 2],
+        stop: StopAt,
+        sink: &mut dyn FnMut(&Event),
+    ) -> Result<Option<f64>, StepError> {
+        if !(h > 0.0 && is_finite(h)) {
+            return Err(StepError::BadStep(h));
+        }
+        if !(is_finite(force[0]) && is_finite(force[1])) {
+            return Err(StepError::BadForce(force));
+        }
+        if self.params.integrator == Integrator::CentralDifference {
+            // A tiny dt_explicit against a long step would keep the host busy for ever.
+            let steps = (h / self.explicit_step).ceil();
+            if steps > MAX_STEPS_PER_ADVANCE {
+                return Err(StepError::TooManyExplicitSteps {
+                    steps,
+                    dt: self.explicit_step,
+                });
+            }
+        }
+        let before = self.state;
+        self.state.external_force = force;
+        let result = match self.params.integrator {
+            Integrator::Exact => super::exact::advance_until(self, h, force, stop, sink),
+            Integrator::CentralDifference => {
+                super::explicit::advance_until(self, h, force, stop, sink)
+            }
+        }
+        .and_then(|stopped| self.check_finite().map(|()| stopped));
+        if result.is_err() {
+            self.set_state(before);
+        }
+        result
+    }
+
+    /// Resolves zero-time events at the current instant: only a refused per-impact target
+    /// fails (a zero-length advance handles nothing but the events at this instant).
+    fn settle(&mut self, sink: &mut dyn FnMut(&Event)) -> Result<(), StepError> {
+        super::exact::resolve_instant(self, [0.0, 0.0], sink)
+    }
+}
