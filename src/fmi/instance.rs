@@ -1053,7 +1053,8 @@ impl Instance {
 
     /// Advances by `h` (positive and finite, as `check_step` requires), or to the first
     /// event `stop` names: `Some(FMU time)` of that event. A failure restores the state
-    /// of the segment's start (the last successful time) and is a discard.
+    /// of the segment's start (the last successful time) and is a discard. The model's
+    /// one step entry takes fast steps inline; its event sink logs.
     #[inline(always)]
     pub(super) fn advance_segment(
         &mut self,
@@ -1061,52 +1062,11 @@ impl Instance {
         h: f64,
         stop: StopAt,
     ) -> Result<Option<f64>, FmiError> {
-        // A fast step has no event within it: no event sink to build, no stop to make.
-        // `check_step` has refused an h that is not positive and finite.
-        if self
-            .data
-            .model
-            .try_fast_step_of_valid_h(h, self.data.input_force)
-        {
-            self.step_succeeded();
-            return Ok(None);
-        }
-        self.advance_general_segment(function, h, stop)
-    }
-
-    /// `advance_segment` for a segment of an FMI 3.0 step taken in segments: out of
-    /// line, so that the plain step's call site inlines the fast step as FMI 2.0's does.
-    #[inline(never)]
-    pub(super) fn advance_planned_segment(
-        &mut self,
-        function: &'static str,
-        h: f64,
-        stop: StopAt,
-    ) -> Result<Option<f64>, FmiError> {
-        self.advance_segment(function, h, stop)
-    }
-
-    /// A step's bookkeeping once the model has taken it.
-    #[inline(always)]
-    fn step_succeeded(&mut self) {
-        self.data.last_successful_time = self.data.time();
-        self.data.last_step_status = Status::Ok as i32;
-    }
-
-    /// `advance_segment` on the core's general path, with the event sink that logs.
-    #[inline(never)]
-    pub(super) fn advance_general_segment(
-        &mut self,
-        function: &'static str,
-        h: f64,
-        stop: StopAt,
-    ) -> Result<Option<f64>, FmiError> {
-        let now = self.data.time();
         // A failed step leaves the model's state as it was (`advance_until`'s contract).
         let force = self.data.input_force;
         let (logger, env, name, log_events) =
             (self.logger, self.environment, &self.name, self.log.events);
-        let result = self.data.model.advance_general(h, force, stop, &mut |e| {
+        let result = self.data.model.advance_until(h, force, stop, &mut |e| {
             if log_events {
                 let mut buf = MessageBuffer {
                     bytes: [0; MESSAGE_CAPACITY],
@@ -1130,9 +1090,41 @@ impl Instance {
             }
             Err(e) => {
                 self.data.last_step_status = Status::Discard as i32;
-                Err(step_errors::discarded(function, &e, now))
+                // The state is the step's start again.
+                Err(step_errors::discarded(function, &e, self.data.time()))
             }
         }
+    }
+
+    /// `advance_segment` for a segment of an FMI 3.0 step taken in segments: out of
+    /// line, so that the plain step's call site inlines the fast step as FMI 2.0's does.
+    #[inline(never)]
+    pub(super) fn advance_planned_segment(
+        &mut self,
+        function: &'static str,
+        h: f64,
+        stop: StopAt,
+    ) -> Result<Option<f64>, FmiError> {
+        self.advance_segment(function, h, stop)
+    }
+
+    /// A step's bookkeeping once the model has taken it.
+    #[inline(always)]
+    fn step_succeeded(&mut self) {
+        self.data.last_successful_time = self.data.time();
+        self.data.last_step_status = Status::Ok as i32;
+    }
+
+    /// `advance_segment` out of line (an FMI 3.0 step whose end overflowed: the model
+    /// refuses such an h).
+    #[inline(never)]
+    pub(super) fn advance_general_segment(
+        &mut self,
+        function: &'static str,
+        h: f64,
+        stop: StopAt,
+    ) -> Result<Option<f64>, FmiError> {
+        self.advance_segment(function, h, stop)
     }
 
     pub fn status_check(&self, function: &'static str) -> Result<(), FmiError> {

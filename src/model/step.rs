@@ -73,12 +73,16 @@ impl ContactModel {
             .map(|_| ())
     }
 
-    /// As `advance`, but ends the step right after the first event that `stop` names and
-    /// that happens after the step's start (an event at the start instant never ends a
-    /// step, so a master always makes progress): `Some(elapsed)` then, with the state at
-    /// that event's instant, `None` when the whole step was taken. A failed step leaves
-    /// the state as it was before the call.
-    #[inline]
+    /// The one step entry: as `advance`, but ends the step right after the first event
+    /// that `stop` names and that happens after the step's start (an event at the start
+    /// instant never ends a step, so a master always makes progress): `Some(elapsed)`
+    /// then, with the state at that event's instant, `None` when the whole step was taken.
+    /// A failed step leaves the state as it was before the call.
+    ///
+    /// The exact integrator's cached fast step first (inline, no call), then its proven
+    /// fast step, then the general path out of line; a fast step has no event within it,
+    /// so the sink is not called then.
+    #[inline(always)]
     pub fn advance_until(
         &mut self,
         h: f64,
@@ -86,25 +90,24 @@ impl ContactModel {
         stop: StopAt,
         sink: &mut dyn FnMut(&Event),
     ) -> Result<Option<f64>, StepError> {
-        if self.try_fast_step(h, force) {
+        // A fast step changes nothing unless it is taken whole (`exact::commit`); it
+        // refuses a non-finite force itself, where the force's terms are cached.
+        if h > 0.0
+            && is_finite(h)
+            && self.params.integrator == Integrator::Exact
+            && (super::exact::cached_fast_step(self, h, force)
+                || super::exact::fast_step(self, h, force))
+        {
+            self.state.external_force = force;
             return Ok(None);
         }
         self.advance_general(h, force, stop, sink)
     }
 
-    /// The step without an event search, when it applies: `true` when the whole step of
-    /// `h` was taken (exact integrator; no event can occur within it, proved from the
-    /// closed form), `false` with the state unchanged otherwise (then `advance_general`
-    /// takes the step, or refuses a bad `h` or force). A caller that tries this first
-    /// builds its event sink only when the step needs one.
-    #[inline]
-    pub fn try_fast_step(&mut self, h: f64, force: [f64; 2]) -> bool {
-        h > 0.0 && is_finite(h) && self.try_fast_step_of_valid_h(h, force)
-    }
-
-    /// `try_fast_step_of_valid_h` for the steps that need nothing computed or proved
-    /// first (`exact::cached_fast_step`), in code that makes no call: a caller's quick
-    /// path stays a leaf function. `false` changes nothing.
+    /// The first tier of `advance_until` alone, for a caller's quick path that must stay
+    /// a leaf function making no call (the FMI 2.0 step before its panic guard): the
+    /// steps that need nothing computed or proved first (`exact::cached_fast_step`).
+    /// `false` changes nothing; the caller then takes the step by `advance_until`.
     #[inline(always)]
     pub(crate) fn try_cached_fast_step(&mut self, h: f64, force: [f64; 2]) -> bool {
         debug_assert!(h > 0.0 && is_finite(h));
@@ -117,25 +120,11 @@ impl ContactModel {
         false
     }
 
-    /// `try_fast_step` for a caller that has already refused any `h` that is not
-    /// positive and finite (the FMI layer does, before every step).
-    #[inline]
-    pub(crate) fn try_fast_step_of_valid_h(&mut self, h: f64, force: [f64; 2]) -> bool {
-        debug_assert!(h > 0.0 && is_finite(h));
-        // A fast step changes nothing unless it is taken whole (`exact::commit`); it
-        // refuses a non-finite force itself, where the force's terms are cached.
-        if self.params.integrator == Integrator::Exact && super::exact::fast_step(self, h, force) {
-            self.state.external_force = force;
-            return true;
-        }
-        false
-    }
-
     /// The step on the general path (root isolation, events; or the explicit scheme), as
-    /// `advance_until` after `try_fast_step` declined: out of line, so that the fast
+    /// `advance_until` after the fast steps declined: out of line, so that the fast
     /// steps' code stays small. A failed step leaves the state as it was.
     #[inline(never)]
-    pub fn advance_general(
+    fn advance_general(
         &mut self,
         h: f64,
         force: [f64; 2],
