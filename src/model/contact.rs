@@ -93,6 +93,9 @@ pub enum StepError {
     /// More events inside one step than `MAX_EVENTS_PER_STEP`, or a run of
     /// zero-length events (a degenerate contact the model cannot resolve).
     EventStorm { time: f64, events: usize },
+    /// More root-search work in one step than `exact::MAX_SEARCH_WORK_PER_STEP`
+    /// (evaluations of the event functions): a step that would keep the master waiting.
+    SearchBudget { time: f64, events: usize, work: u64 },
     /// More than `exact::MAX_REFUSED_EVENTS` events refused in one step: a grazing
     /// contact the floating-point state cannot follow.
     Unresolved { time: f64, refusals: usize },
@@ -200,6 +203,12 @@ impl fmt::Display for StepError {
                 "the contact at t = {time:e} s cannot be resolved: {refusals} events refused in one step (a grazing contact the floating-point state cannot follow; parameters or forces too extreme for the motion); step abandoned"
             ),
             StepError::TargetUnreachable(refusal) => write!(f, "{refusal}"),
+            StepError::SearchBudget { time, events, work } => write!(
+                f,
+                "the step's root search reached its budget ({work} evaluations of the event functions, more than {:e}) after {events} events at t = {}; step abandoned; take shorter communication steps",
+                MAX_SEARCH_WORK_PER_STEP as f64,
+                Readable(*time)
+            ),
             StepError::EventStorm { time, events } => {
                 write!(
                     f,
@@ -219,6 +228,14 @@ pub const MAX_STEPS_PER_ADVANCE: f64 = 1e7;
 /// The most oscillation periods of a contact one step may span on the general path
 /// (10^7: 17 hours of contact at 1000 rad/s).
 pub const MAX_PERIODS_PER_STEP: f64 = 1e7;
+/// The root-search work one step may do before it is refused (evaluations of the event
+/// functions, `Signal::first_crossing_counted`, and one a pass of the event loop): what a
+/// master can wait for, about 0.1-0.2 s at the 80 ns a unit of the former slow units
+/// (tests/slow_units.rs), which took 2.9e8 units and 11-14 s under the event bound alone.
+/// Of the tests' steps only two need more, both refused before as now (a discard either
+/// way): 5.5e6 (the 10^6-event step of tests/ffi.rs) and 1.4e7 (a fuzz input's contact
+/// refused for its periods); the next is 4.5e5, a step of the golden cases a few hundred.
+pub const MAX_SEARCH_WORK_PER_STEP: u64 = 2_000_000;
 /// The events at which `ContactModel::advance_until` ends a step early (FMI 3.0 early
 /// return): touch-downs and separations, and optionally the stick/slip changes.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

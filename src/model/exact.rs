@@ -12,8 +12,8 @@
 //! `-m g cos(theta)/k_n` no longer reaches `x3 = 0`, so the mass stays in contact.
 
 pub use super::cache::{CarriedProof, ForceTerms, StickPropagator};
-pub use super::contact::MAX_PERIODS_PER_STEP;
 use super::contact::{CAP_HORIZON, ContactModel, Event, StepError, StopAt, is_finite};
+pub use super::contact::{MAX_PERIODS_PER_STEP, MAX_SEARCH_WORK_PER_STEP};
 use super::motion::{EventKind, PhaseMotion};
 use super::state::Phase;
 
@@ -612,6 +612,20 @@ pub fn advance_until(
     stop: StopAt,
     sink: &mut dyn FnMut(&Event),
 ) -> Result<Option<f64>, StepError> {
+    advance_until_counted(model, h, force, stop, sink, &mut 0)
+}
+
+/// `advance_until` with the step's root-search work (`Signal::first_crossing_counted`'s
+/// evaluations, one more per pass) added to `work`; refused once it passes
+/// `MAX_SEARCH_WORK_PER_STEP`.
+fn advance_until_counted(
+    model: &mut ContactModel,
+    h: f64,
+    force: [f64; 2],
+    stop: StopAt,
+    sink: &mut dyn FnMut(&Event),
+    work: &mut u64,
+) -> Result<Option<f64>, StepError> {
     let start = model.state.time;
     let mut elapsed = 0.0;
     let mut events = 0usize;
@@ -662,7 +676,7 @@ pub fn advance_until(
                     0.0
                 };
                 let horizon = first.map_or(window, |(t, _)| t);
-                if let Some(t) = f.first_crossing(from, horizon) {
+                if let Some(t) = f.first_crossing_counted(from, horizon, work) {
                     if first.is_none_or(|(best, _)| t < best) {
                         first = Some((t, *kind));
                     }
@@ -672,6 +686,15 @@ pub fn advance_until(
                 break;
             }
             window = (window * 64.0).min(search);
+        }
+        // One unit for the pass itself (building the phase's motion, applying it).
+        *work += 1;
+        if *work > MAX_SEARCH_WORK_PER_STEP {
+            return Err(StepError::SearchBudget {
+                time: model.state.time,
+                events: events + touches,
+                work: *work,
+            });
         }
         let Some((t, kind)) = first else {
             if search < remaining {

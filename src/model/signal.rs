@@ -283,11 +283,17 @@ impl Signal {
     /// (a root where `f` only touches zero without going below is no crossing). The
     /// returned time has `f <= 0` there, within one or two ulps of the true crossing.
     pub fn first_crossing(&self, from: f64, horizon: f64) -> Option<f64> {
+        self.first_crossing_counted(from, horizon, &mut 0)
+    }
+
+    /// `first_crossing`, adding to `work` the evaluations of `f` (or of its value and
+    /// slope) it made: the measure of root-search work a step's budget bounds.
+    pub fn first_crossing_counted(&self, from: f64, horizon: f64, work: &mut u64) -> Option<f64> {
         if !(horizon > from) {
             return None;
         }
         if self.wave_count == 0 {
-            return self.first_crossing_poly(from, horizon);
+            return self.first_crossing_poly(from, horizon, work);
         }
         // Quick exclusion: the constant term dominates every other term for all t >= 0.
         if self.poly[1] == 0.0 && self.poly[2] == 0.0 {
@@ -296,14 +302,14 @@ impl Signal {
                 return None;
             }
             if self.wave_count == 1 {
-                return self.first_crossing_one_wave(from, horizon);
+                return self.first_crossing_one_wave(from, horizon, work);
             }
         }
-        self.first_crossing_bisect(from, horizon)
+        self.first_crossing_bisect(from, horizon, work)
     }
 
     /// A quadratic: its roots in closed form, each polished on a bracket.
-    fn first_crossing_poly(&self, from: f64, horizon: f64) -> Option<f64> {
+    fn first_crossing_poly(&self, from: f64, horizon: f64, work: &mut u64) -> Option<f64> {
         let [c0, c1, c2] = self.poly;
         // The roots do not change when every coefficient is scaled: a power of two near
         // the largest one's inverse keeps the discriminant's squares in range.
@@ -347,8 +353,9 @@ impl Signal {
             for _ in 0..64 {
                 let a = (center - delta).max(from);
                 let b = (center + delta).min(horizon);
+                *work += 2;
                 if self.eval(a) > 0.0 && self.eval(b) <= 0.0 {
-                    return Some(self.refine(a, b));
+                    return Some(self.refine(a, b, work));
                 }
                 if a <= from && b >= horizon {
                     break;
@@ -361,12 +368,12 @@ impl Signal {
 
     /// Constant plus one wave: the derivative's zeros are `pi/freq` apart and known in
     /// closed form, so `f` is monotone between them and each piece has at most one root.
-    fn first_crossing_one_wave(&self, from: f64, horizon: f64) -> Option<f64> {
+    fn first_crossing_one_wave(&self, from: f64, horizon: f64, work: &mut u64) -> Option<f64> {
         let c = self.poly[0];
         let w = self.waves[0];
         let d = w.derivative();
         if w.freq == 0.0 {
-            return self.first_crossing_bisect(from, horizon);
+            return self.first_crossing_bisect(from, horizon, work);
         }
         // d(t) = e^(-bt) R cos(freq t - phase): zeros at (phase + pi/2 + k pi)/freq.
         let phase = d.sin_coeff.atan2(d.cos_coeff);
@@ -395,10 +402,12 @@ impl Signal {
             let z = z0 + half * ((0.5 * (a + b) - z0) / half).round();
             if z > a && z < b { z } else { 0.5 * (a + b) }
         };
+        *work += 1;
         loop {
             let fb = self.eval(b);
+            *work += 1;
             if fa > 0.0 && fb <= 0.0 {
-                return Some(self.refine_from(a, b, zero_near(a, b)));
+                return Some(self.refine_from(a, b, zero_near(a, b), work));
             }
             if b >= horizon {
                 return None;
@@ -416,7 +425,7 @@ impl Signal {
     /// General case: split `[0, horizon]` left to right, discarding intervals on which a
     /// second-order Taylor bound keeps `f` away from zero, and refining on intervals on
     /// which `f` is provably monotone.
-    fn first_crossing_bisect(&self, from: f64, horizon: f64) -> Option<f64> {
+    fn first_crossing_bisect(&self, from: f64, horizon: f64, work: &mut u64) -> Option<f64> {
         let min_half_width = horizon * 1e-15;
         let mut stack = [(0.0f64, 0.0f64); 128];
         let mut top = 1;
@@ -425,7 +434,7 @@ impl Signal {
         while top > 0 {
             budget -= 1;
             if budget == 0 {
-                return self.first_crossing_scan(from, horizon);
+                return self.first_crossing_scan(from, horizon, work);
             }
             top -= 1;
             let (a, b) = stack[top];
@@ -433,10 +442,11 @@ impl Signal {
             let r = 0.5 * (b - a);
             let (fc, dc) = self.value_and_slope(c);
             let m = self.second_derivative_bound(a);
+            *work += 1;
             if !(m < f64::INFINITY) {
                 // No bound (magnitudes beyond the floating-point range): no interval could
                 // ever be discarded, and splitting would only spend the budget.
-                return self.first_crossing_scan(from, horizon);
+                return self.first_crossing_scan(from, horizon, work);
             }
             if fc.abs() > dc.abs() * r + 0.5 * m * r * r {
                 continue;
@@ -444,11 +454,12 @@ impl Signal {
             if dc.abs() > m * r || r < min_half_width || top + 2 > stack.len() {
                 // Monotone (or too small to split): a crossing shows as a sign change.
                 let (fa, fb) = (self.eval(a), self.eval(b));
+                *work += 2;
                 if fa > 0.0 && fc <= 0.0 {
-                    return Some(self.refine(a, c));
+                    return Some(self.refine(a, c, work));
                 }
                 if fc > 0.0 && fb <= 0.0 {
-                    return Some(self.refine(c, b));
+                    return Some(self.refine(c, b, work));
                 }
                 continue;
             }
@@ -461,15 +472,16 @@ impl Signal {
 
     /// Last resort for a signal that stays within rounding of zero over a long stretch:
     /// the first sign change on a uniform grid of 4096 intervals.
-    fn first_crossing_scan(&self, from: f64, horizon: f64) -> Option<f64> {
+    fn first_crossing_scan(&self, from: f64, horizon: f64, work: &mut u64) -> Option<f64> {
         let n = 4096;
         let mut a = from;
         let mut fa = self.eval(a);
         for i in 1..=n {
             let b = from + (horizon - from) * i as f64 / n as f64;
             let fb = self.eval(b);
+            *work += 1;
             if fa > 0.0 && fb <= 0.0 {
-                return Some(self.refine(a, b));
+                return Some(self.refine(a, b, work));
             }
             (a, fa) = (b, fb);
         }
@@ -478,14 +490,15 @@ impl Signal {
 
     /// Safeguarded Newton on a bracket with `f(a) > 0 >= f(b)`; returns the right end of
     /// the final bracket, where `f <= 0`, once the bracket is a few ulps wide.
-    fn refine(&self, a: f64, b: f64) -> f64 {
-        self.refine_from(a, b, 0.5 * (a + b))
+    fn refine(&self, a: f64, b: f64, work: &mut u64) -> f64 {
+        self.refine_from(a, b, 0.5 * (a + b), work)
     }
 
     /// `refine` starting Newton from `t` inside the bracket.
-    fn refine_from(&self, mut a: f64, mut b: f64, mut t: f64) -> f64 {
+    fn refine_from(&self, mut a: f64, mut b: f64, mut t: f64, work: &mut u64) -> f64 {
         for _ in 0..200 {
             let (ft, slope) = self.value_and_slope(t);
+            *work += 1;
             if ft > 0.0 {
                 a = t;
             } else {
@@ -521,6 +534,7 @@ impl Signal {
             if mid <= a || mid >= b {
                 break;
             }
+            *work += 1;
             if self.eval(mid) > 0.0 {
                 a = mid;
             } else {

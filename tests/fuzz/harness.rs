@@ -59,6 +59,8 @@ pub struct Run {
     /// Calls made and, per status, how many returned it (for the drivers' reports).
     pub calls: u64,
     pub statuses: [u64; 4],
+    /// The longest one call of the program took, with the oracle's checks after it.
+    pub slowest_call: std::time::Duration,
 }
 
 /// The states from which a call may succeed, per the FMI 2.0 co-simulation state machine.
@@ -87,6 +89,7 @@ impl Run {
             blobs: Vec::new(),
             calls: 0,
             statuses: [0; 4],
+            slowest_call: std::time::Duration::ZERO,
         }
     }
 
@@ -561,7 +564,9 @@ pub fn run(bytes: &[u8]) -> Run {
     let mut run = Run::new();
     let mut guard = 0;
     while !input.done() && guard < 400 {
+        let began = std::time::Instant::now();
         run.one_call(&mut input);
+        run.slowest_call = run.slowest_call.max(began.elapsed());
         guard += 1;
     }
     run.finish();
