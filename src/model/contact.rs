@@ -2,6 +2,7 @@
 //! that both integrators share (touch-down, stick/slip choice, separation records).
 
 use super::cache::StickPropagator;
+use super::capped::{CappedImpact, capped_choice};
 use super::damping::{self, PerImpactChoice, UnreachableTarget};
 use super::formulas::{self, NormalContact, Oscillator};
 use super::motion::Dynamics;
@@ -654,13 +655,8 @@ impl ContactModel {
         copy
     }
 
-    /// `target_model = with_cap`: the `zeta_t` in [0, 0.99] whose simulated impact takes
-    /// off with `R_et = target` (within `CAP_TOLERANCE`), the root nearest the `zeta_t`
-    /// parameter; else, under `nearest`, the `zeta_t` in [0.01, 0.99] whose `R_et` is
-    /// nearest; else `Err((min, max))`, the extremes found. First the sticking choice is
-    /// tried (one simulation: exact where the impact sticks), then `theta` (`zeta_t =
-    /// sin(theta)`) is sampled at about a third of a radian of eq. (19)'s phase, a sign
-    /// change refined by regula falsi and an extremum by golden section.
+    /// `target_model = with_cap`: the search of `capped::capped_choice` on this impact,
+    /// from the sticking choice, with the impact simulated by `simulate`.
     fn capped_choice(
         &self,
         target: f64,
@@ -678,247 +674,14 @@ impl ContactModel {
             false,
         )
         .map_err(|e| (e.range.min, e.range.max))?;
-        let chosen = |zeta: f64, achieved: f64, status| PerImpactChoice {
-            target,
-            zeta,
-            achieved,
-            fallback: None,
-            status,
+        let impact = CappedImpact {
+            normal,
+            stiffness_ratio: ratio,
+            preferred,
+            refuse: self.params.target_unreachable == TargetUnreachable::Refuse,
+            simulated: &|zeta| simulate(self, zeta),
         };
-        let Some(first) = simulate(self, stick.zeta) else {
-            return Ok(chosen(stick.zeta, stick.achieved, TargetStatus::NoTakeoff));
-        };
-        if (first - target).abs() <= CAP_TOLERANCE {
-            return Ok(chosen(stick.zeta, first, TargetStatus::Reached));
-        }
-        let residual = |theta: f64| simulate(self, theta.sin()).map(|r| r - target);
-        // zeta_t up to 0.99: nearer critical damping the closed-form phases lose their
-        // frequency and one simulated impact costs milliseconds.
-        let last = damping::NEAREST_ZETA_CEILING.asin();
-        let a = std::f64::consts::PI * formulas::frequency_ratio_for(ratio, normal, 0.0);
-        let n = (((1.0 + a) * 3.0 * last).ceil() as usize).clamp(12, 96);
-        let theta = |i: usize| last * i as f64 / n as f64;
-        // The sign change nearest the preferred zeta_t, and the extremes.
-        let mut bracket: Option<(f64, f64, f64, f64)> = None;
-        let (floor, ceiling) = (
-            damping::NEAREST_ZETA_FLOOR.asin(),
-            damping::NEAREST_ZETA_CEILING.asin(),
-        );
-        let (mut low, mut high) = ((f64::INFINITY, 0usize), (f64::NEG_INFINITY, 0usize));
-        let mut prev: Option<(f64, f64)> = None;
-        let mut samples = [None; 97];
-        // Every sample's extremes (the refusal's range), and within [floor, ceiling].
-        let mut span = (first - target, first - target);
-        for i in 0..=n {
-            let t = theta(i);
-            let Some(r) = residual(t) else {
-                prev = None;
-                continue;
-            };
-            samples[i] = Some(r);
-            (span.0, span.1) = (span.0.min(r), span.1.max(r));
-            if r == 0.0 {
-                return Ok(chosen(t.sin(), target, TargetStatus::Reached));
-            }
-            if let Some((pt, pr)) = prev {
-                if (pr > 0.0) != (r > 0.0) {
-                    let distance = |a: f64, b: f64| (0.5 * (a.sin() + b.sin()) - preferred).abs();
-                    if bracket.is_none_or(|(a, b, _, _)| distance(pt, t) < distance(a, b)) {
-                        bracket = Some((pt, t, pr, r));
-                    }
-                }
-            }
-            if t >= floor && (t <= ceiling || i == n) {
-                if r < low.0 {
-                    low = (r, i);
-                }
-                if r > high.0 {
-                    high = (r, i);
-                }
-            }
-            prev = Some((t, r));
-        }
-        if let Some((mut lo, mut hi, mut flo, mut fhi)) = bracket {
-            // Illinois regula falsi on the simulated residual.
-            let mut side = 0;
-            for _ in 0..60 {
-                let m = (lo * fhi - hi * flo) / (fhi - flo);
-                let m = if m > lo && m < hi { m } else { 0.5 * (lo + hi) };
-                if m <= lo || m >= hi {
-                    break;
-                }
-                let Some(fm) = residual(m) else { break };
-                if fm.abs() <= 1e-15 {
-                    (lo, flo, hi, fhi) = (m, fm, m, fm);
-                    break;
-                }
-                if (fm > 0.0) == (flo > 0.0) {
-                    (lo, flo) = (m, fm);
-                    if side == -1 {
-                        fhi *= 0.5;
-                    }
-                    side = -1;
-                } else {
-                    (hi, fhi) = (m, fm);
-                    if side == 1 {
-                        flo *= 0.5;
-                    }
-                    side = 1;
-                }
-            }
-            let (t, r) = if flo.abs() <= fhi.abs() {
-                (lo, flo)
-            } else {
-                (hi, fhi)
-            };
-            let r = residual(t).unwrap_or(r);
-            if r.abs() <= CAP_TOLERANCE {
-                return Ok(chosen(t.sin(), r + target, TargetStatus::Reached));
-            }
-        }
-        // The floor itself: nearest's range starts there, between two samples.
-        const AT_FLOOR: usize = usize::MAX;
-        if let Some(r) = residual(floor) {
-            if r < low.0 {
-                low = (r, AT_FLOOR);
-            }
-            if r > high.0 {
-                high = (r, AT_FLOOR);
-            }
-        }
-        if !low.0.is_finite() {
-            // No impact with the cap ends within the horizon: the sticking choice stays.
-            return Ok(chosen(stick.zeta, stick.achieved, TargetStatus::NoTakeoff));
-        }
-        if self.params.target_unreachable == TargetUnreachable::Refuse {
-            return Err((span.0 + target, span.1 + target));
-        }
-        let (min, max) = (low.0 + target, high.0 + target);
-        // The nearest: the extreme sample on the target's side, polished by golden section
-        // over its two cells (within [floor, ceiling]). Where the extreme is a plateau (an
-        // impact that slides throughout, whatever zeta_t: the take-off R_et jumps to it
-        // where sticking ends), both its ends are polished: the extreme may be the limit
-        // at the jump, on the cell beside the plateau.
-        let (sign, i, status) = if low.0 > 0.0 {
-            (1.0, low.1, TargetStatus::NearestBelow)
-        } else {
-            (-1.0, high.1, TargetStatus::NearestAbove)
-        };
-        let objective = |t: f64| residual(t).map_or(f64::INFINITY, |r| sign * r);
-        let above_floor = (0..=n).find(|&j| theta(j) > floor).unwrap_or(n);
-        let (i, at_floor) = if i == AT_FLOOR {
-            (above_floor, true)
-        } else {
-            (i, false)
-        };
-        let level = if at_floor {
-            if sign > 0.0 { low.0 } else { high.0 }
-        } else {
-            samples[i].unwrap_or(0.0)
-        };
-        let flat = |j: usize| samples[j].is_some_and(|r| (r - level).abs() <= 1e-9);
-        let (mut first, mut last_flat) = (i, i);
-        while first > 0 && flat(first - 1) {
-            first -= 1;
-        }
-        while last_flat < n && flat(last_flat + 1) {
-            last_flat += 1;
-        }
-        let golden = |mut a: f64, mut b: f64| {
-            let g = 0.5 * (5f64.sqrt() - 1.0);
-            let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
-            let (mut fc, mut fd) = (objective(c), objective(d));
-            for _ in 0..CAP_GOLDEN_STEPS {
-                if fc < fd {
-                    (b, d, fd) = (d, c, fc);
-                    c = b - g * (b - a);
-                    fc = objective(c);
-                } else {
-                    (a, c, fc) = (c, d, fd);
-                    d = a + g * (b - a);
-                    fd = objective(d);
-                }
-            }
-            if fc < fd { (c, fc) } else { (d, fd) }
-        };
-        // The plateau's edge between a sample off it and one on it (bisected to 2^-30 of
-        // the cell); then the golden section between the off sample and the edge, where
-        // the other branch rises to its extreme and falls steeply onto the plateau.
-        let edge = |mut off: f64, mut on: f64| {
-            let outer = off;
-            for _ in 0..30 {
-                let m = 0.5 * (off + on);
-                if residual(m).is_some_and(|r| (r - level).abs() <= 1e-9) {
-                    on = m;
-                } else {
-                    off = m;
-                }
-            }
-            let (a, b) = if outer < on { (outer, on) } else { (on, outer) };
-            golden(a, b)
-        };
-        let cells = |i: usize| {
-            (
-                theta(i.saturating_sub(1)).max(floor),
-                theta((i + 1).min(n)).min(ceiling),
-            )
-        };
-        let sampled = if at_floor {
-            floor
-        } else {
-            theta(i).clamp(floor, ceiling)
-        };
-        let mut best = (sampled, objective(sampled));
-        let mut candidates = [None; 2];
-        if at_floor {
-            candidates[0] = Some(golden(floor, theta(above_floor)));
-        } else if first == last_flat {
-            let (a, b) = cells(i);
-            candidates[0] = Some(golden(a, b));
-        } else {
-            if first > 0 && theta(first - 1) >= floor {
-                candidates[0] = Some(edge(theta(first - 1), theta(first)));
-            }
-            if last_flat < n && theta(last_flat + 1) <= ceiling {
-                candidates[1] = Some(edge(theta(last_flat + 1), theta(last_flat)));
-            }
-        }
-        for candidate in candidates.into_iter().flatten() {
-            if candidate.1 < best.1 {
-                best = candidate;
-            }
-        }
-        // Every other local extreme of the samples on the target's side (a kink where
-        // sticking starts or ends can rise above the extreme sample between two samples),
-        // the first few.
-        let mut polished = 0;
-        for j in 1..n {
-            let (Some(l), Some(m), Some(r)) = (samples[j - 1], samples[j], samples[j + 1]) else {
-                continue;
-            };
-            let (l, m, r) = (sign * l, sign * m, sign * r);
-            if j == i || !(m <= l && m <= r && (m < l || m < r)) || polished == CAP_LOCAL_EXTREMES {
-                continue;
-            }
-            polished += 1;
-            let (a, b) = cells(j);
-            let candidate = golden(a, b);
-            if candidate.1 < best.1 {
-                best = candidate;
-            }
-        }
-        Ok(PerImpactChoice {
-            target,
-            zeta: best.0.sin(),
-            achieved: sign * best.1 + target,
-            fallback: Some(damping::ReachableRange {
-                min,
-                zeta_at_min: f64::NAN,
-                max,
-                zeta_at_max: f64::NAN,
-            }),
-            status,
-        })
+        capped_choice(&impact, target, stick)
     }
 
     /// Ends the contact: the impact record, the spring released.
@@ -1030,18 +793,6 @@ fn heading_strength(f: &Signal) -> f64 {
 /// The longest contact `target_model = with_cap` simulates, in contact times `t_c`: a
 /// contact still on after it is a mass coming to rest, not an impact.
 pub const CAP_HORIZON: f64 = 8.0;
-
-/// A simulated `R_et` within this of the target reaches it (`target_model = with_cap`):
-/// the root is refined to about 1e-15; a jump of the simulated `R_et` (a change of the
-/// event sequence) is not taken for a root.
-pub const CAP_TOLERANCE: f64 = 1e-9;
-
-/// Golden-section steps polishing the nearest reachable `R_et` under `with_cap`
-/// (0.618^30 = 5e-7 of two sampling cells in `theta`).
-const CAP_GOLDEN_STEPS: usize = 30;
-
-/// At most this many local extremes of the samples besides the extreme one are polished.
-const CAP_LOCAL_EXTREMES: usize = 4;
 
 /// `zeta_n` from `R_en`: eq. (1)/(15), or under `separation = force` with
 /// `normal_damping = restitution` the force-zero restitution inverted, so that the impact

@@ -6,6 +6,7 @@
 //! (the model and its bookkeeping), `params` and `state`.
 
 pub mod cache;
+pub mod capped;
 pub mod contact;
 pub mod damping;
 pub mod exact;
