@@ -612,88 +612,22 @@ pub fn advance_until(
     stop: StopAt,
     sink: &mut dyn FnMut(&Event),
 ) -> Result<Option<f64>, StepError> {
-    advance_until_counted(model, h, force, stop, sink, &mut 0)
-}
-
-/// `advance_until` with the step's root-search work (`Signal::first_crossing_counted`'s
-/// evaluations, one more per pass) added to `work`; refused once it passes
-/// `MAX_SEARCH_WORK_PER_STEP`.
-fn advance_until_counted(
-    model: &mut ContactModel,
-    h: f64,
-    force: [f64; 2],
-    stop: StopAt,
-    sink: &mut dyn FnMut(&Event),
-    work: &mut u64,
-) -> Result<Option<f64>, StepError> {
     let start = model.state.time;
     let mut elapsed = 0.0;
-    let mut events = 0usize;
-    let mut zero_length = 0usize;
-    let mut refused = [false; KINDS];
-    let mut refusals = 0usize;
-    let mut touches = 0usize;
+    let mut n = Counts::default();
     loop {
         let remaining = h - elapsed;
-        // Root isolation walks the oscillations: searching a contact over more than
-        // MAX_PERIODS_PER_STEP of them (say 1e300 s of an undamped spring) would keep the
-        // host busy for ever. The search goes that far at most; a contact with no event
-        // within it while more of the step remains is refused (the caller keeps the state).
-        let search = if model.state.phase == Phase::Flight {
-            remaining
-        } else {
-            let d = &model.dynamics;
-            let fastest = d.normal.damped_frequency.max(d.tangential.damped_frequency);
-            remaining.min(MAX_PERIODS_PER_STEP * std::f64::consts::TAU / fastest)
-        };
+        let search = search_bound(model, remaining);
         let pm = model.dynamics.phase_motion(&model.state, force);
-        // A refused event is looked for again only from the next representable time on.
         let now = model.state.time;
-        let next_tick = (now.abs().next_up() - now.abs()) * 2.0;
-        // A long contact search looks in windows growing 64-fold from 64 periods, so its
-        // cost follows the time to the first event rather than the search bound: one
-        // event function with no crossing (separation, deep in the plane) no longer walks
-        // all 10^7 periods while another's crossing is near. Windows restart at 0, so the
-        // first crossing found is the first within the search.
-        let period = if model.state.phase == Phase::Flight {
-            f64::INFINITY
-        } else {
-            let d = &model.dynamics;
-            std::f64::consts::TAU / d.normal.damped_frequency.max(d.tangential.damped_frequency)
-        };
-        let mut window = (64.0 * period).min(search);
-        let mut first: Option<(f64, EventKind)> = None;
-        loop {
-            for (kind, f) in pm.events() {
-                let is_refused = refused[kind_index(*kind)];
-                if !is_refused && f.heading() < 0.0 {
-                    first = Some((0.0, *kind));
-                    break;
-                }
-                let from = if is_refused {
-                    next_tick.min(window)
-                } else {
-                    0.0
-                };
-                let horizon = first.map_or(window, |(t, _)| t);
-                if let Some(t) = f.first_crossing_counted(from, horizon, work) {
-                    if first.is_none_or(|(best, _)| t < best) {
-                        first = Some((t, *kind));
-                    }
-                }
-            }
-            if first.is_some() || window >= search {
-                break;
-            }
-            window = (window * 64.0).min(search);
-        }
+        let first = first_event(model, &pm, &n.refused, search, &mut n.work);
         // One unit for the pass itself (building the phase's motion, applying it).
-        *work += 1;
-        if *work > MAX_SEARCH_WORK_PER_STEP {
+        n.work += 1;
+        if n.work > MAX_SEARCH_WORK_PER_STEP {
             return Err(StepError::SearchBudget {
                 time: model.state.time,
-                events: events + touches,
-                work: *work,
+                events: n.events + n.touches,
+                work: n.work,
             });
         }
         let Some((t, kind)) = first else {
@@ -713,24 +647,19 @@ fn advance_until_counted(
         elapsed += t;
         model.state.time = start + elapsed;
         if model.state.time != now {
-            zero_length = 0;
-            refused = [false; KINDS];
+            n.zero_length = 0;
+            n.refused = [false; KINDS];
         }
         if model.state.phase == Phase::Stick
-            && touches < touches_allowed(model, elapsed)
+            && n.touches < touches_allowed(model, elapsed)
             && grazes_cap(&pm, kind, t)
         {
             // A touch of the cap, not a crossing: the motion stays in stick, and the
             // function is looked for again only past this instant. Each touch cost a
             // search as an event does: both share the step's event bound.
-            refused[kind_index(kind)] = true;
-            touches += 1;
-            if events + touches > MAX_EVENTS_PER_STEP {
-                return Err(StepError::EventStorm {
-                    time: model.state.time,
-                    events: events + touches,
-                });
-            }
+            n.refused[kind_index(kind)] = true;
+            n.touches += 1;
+            n.check_events(model)?;
             continue;
         }
         let mut hit = false;
@@ -743,31 +672,130 @@ fn advance_until_counted(
             })
         }?;
         if handled {
-            events += 1;
-            refused = [false; KINDS];
+            n.events += 1;
+            n.refused = [false; KINDS];
             // Early return after an event past the step's start and before its end.
             if hit && elapsed > 0.0 && elapsed < h {
                 return Ok(Some(elapsed));
             }
         } else {
-            refused[kind_index(kind)] = true;
-            refusals += 1;
+            n.refused[kind_index(kind)] = true;
+            n.refusals += 1;
         }
         if model.state.time == now {
-            zero_length += 1;
+            n.zero_length += 1;
         }
-        if refusals > MAX_REFUSED_EVENTS {
-            return Err(StepError::Unresolved {
-                time: model.state.time,
-                refusals,
-            });
-        }
-        if events + touches > MAX_EVENTS_PER_STEP || zero_length > MAX_ZERO_LENGTH_EVENTS {
+        n.check(model)?;
+    }
+}
+
+/// What one step of `advance_until` has done so far, against its bounds.
+#[derive(Default)]
+struct Counts {
+    events: usize,
+    /// Phase changes at the current instant.
+    zero_length: usize,
+    /// The event kinds refused at the current instant.
+    refused: [bool; KINDS],
+    refusals: usize,
+    /// Touches of the cap (`grazes_cap`), which share the event bound.
+    touches: usize,
+    /// Root-search work (`Signal::first_crossing_counted`'s evaluations, one a pass),
+    /// against `MAX_SEARCH_WORK_PER_STEP`.
+    work: u64,
+}
+
+impl Counts {
+    fn check_events(&self, model: &ContactModel) -> Result<(), StepError> {
+        if self.events + self.touches > MAX_EVENTS_PER_STEP {
             return Err(StepError::EventStorm {
                 time: model.state.time,
-                events: events + touches,
+                events: self.events + self.touches,
             });
         }
+        Ok(())
+    }
+
+    fn check(&self, model: &ContactModel) -> Result<(), StepError> {
+        if self.refusals > MAX_REFUSED_EVENTS {
+            return Err(StepError::Unresolved {
+                time: model.state.time,
+                refusals: self.refusals,
+            });
+        }
+        if self.zero_length > MAX_ZERO_LENGTH_EVENTS {
+            return Err(StepError::EventStorm {
+                time: model.state.time,
+                events: self.events + self.touches,
+            });
+        }
+        self.check_events(model)
+    }
+}
+
+/// How far this pass searches for an event. Root isolation walks the oscillations:
+/// searching a contact over more than MAX_PERIODS_PER_STEP of them (say 1e300 s of an
+/// undamped spring) would keep the host busy for ever. The search goes that far at most;
+/// a contact with no event within it while more of the step remains is refused (the
+/// caller keeps the state).
+fn search_bound(model: &ContactModel, remaining: f64) -> f64 {
+    if model.state.phase == Phase::Flight {
+        remaining
+    } else {
+        let d = &model.dynamics;
+        let fastest = d.normal.damped_frequency.max(d.tangential.damped_frequency);
+        remaining.min(MAX_PERIODS_PER_STEP * std::f64::consts::TAU / fastest)
+    }
+}
+
+/// The first event within `search` of the phase's motion, its time from now and kind
+/// (time 0: an event function already heading out), the search's work added to `work`.
+/// A refused event is looked for again only from the next representable time on.
+fn first_event(
+    model: &ContactModel,
+    pm: &PhaseMotion,
+    refused: &[bool; KINDS],
+    search: f64,
+    work: &mut u64,
+) -> Option<(f64, EventKind)> {
+    let now = model.state.time;
+    let next_tick = (now.abs().next_up() - now.abs()) * 2.0;
+    // A long contact search looks in windows growing 64-fold from 64 periods, so its
+    // cost follows the time to the first event rather than the search bound: one event
+    // function with no crossing (separation, deep in the plane) no longer walks all 10^7
+    // periods while another's crossing is near. Windows restart at 0, so the first
+    // crossing found is the first within the search.
+    let period = if model.state.phase == Phase::Flight {
+        f64::INFINITY
+    } else {
+        let d = &model.dynamics;
+        std::f64::consts::TAU / d.normal.damped_frequency.max(d.tangential.damped_frequency)
+    };
+    let mut window = (64.0 * period).min(search);
+    let mut first: Option<(f64, EventKind)> = None;
+    loop {
+        for (kind, f) in pm.events() {
+            let is_refused = refused[kind_index(*kind)];
+            if !is_refused && f.heading() < 0.0 {
+                first = Some((0.0, *kind));
+                break;
+            }
+            let from = if is_refused {
+                next_tick.min(window)
+            } else {
+                0.0
+            };
+            let horizon = first.map_or(window, |(t, _)| t);
+            if let Some(t) = f.first_crossing_counted(from, horizon, work) {
+                if first.is_none_or(|(best, _)| t < best) {
+                    first = Some((t, *kind));
+                }
+            }
+        }
+        if first.is_some() || window >= search {
+            return first;
+        }
+        window = (window * 64.0).min(search);
     }
 }
 
