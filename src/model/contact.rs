@@ -327,56 +327,11 @@ impl ContactModel {
             }
         }
         let normal_zeta = normal_damping_ratio(&params)?;
-        let end = NormalContact {
-            zeta: normal_zeta,
-            separation: params.separation,
-        };
-        let ratio = params.stiffness_ratio();
-        let (zeta_t, target_status) = match params.tangential_damping {
-            TangentialDamping::Given | TangentialDamping::RigidBodyPerImpact => {
-                (params.tangential_damping_ratio, TargetStatus::NotApplicable)
-            }
-            TangentialDamping::EqualToNormal => (normal_zeta, TargetStatus::NotApplicable),
-            TangentialDamping::TargetRet => {
-                // With the cap the target is solved at each touch-down; the sticking
-                // choice is the value before the first (and the search's first guess).
-                let with_cap = params.target_model == TargetModel::WithCap;
-                let policy = if with_cap {
-                    TargetUnreachable::Nearest
-                } else {
-                    params.target_unreachable
-                };
-                let choice = damping::sticking_choice(
-                    end,
-                    ratio,
-                    params.target_tangential_ratio,
-                    params.tangential_damping_ratio,
-                    policy,
-                    suggest,
-                )
-                .map_err(ModelError::Unreachable)?;
-                if with_cap {
-                    (choice.zeta, TargetStatus::NotApplicable)
-                } else {
-                    (choice.zeta, choice.status)
-                }
-            }
-        };
-        let normal = Oscillator::new(params.mass, params.normal_stiffness, normal_zeta);
-        let (g1, g3) = params.gravity_components();
-        let dynamics = Dynamics {
-            mass: params.mass,
-            normal_stiffness: params.normal_stiffness,
-            tangential_stiffness: params.tangential_stiffness,
-            normal,
-            tangential: Oscillator::new(params.mass, params.tangential_stiffness, zeta_t),
-            friction: params.friction_coefficient(),
-            separation: params.separation,
-            gravity: [g1, g3],
-        };
+        let (zeta_t, target_status) = initial_tangential_damping(&params, normal_zeta, suggest)?;
+        let dynamics = dynamics_of(&params, normal_zeta, zeta_t);
         // The explicit default step is a fiftieth of half the damped normal period (t_c/50
         // at the overlap end), whatever the separation rule.
-        let t_c = formulas::contact_time(&normal);
+        let t_c = formulas::contact_time(&dynamics.normal);
         let explicit_step = if params.explicit_step > 0.0 {
             params.explicit_step
         } else {
@@ -793,6 +748,64 @@ fn heading_strength(f: &Signal) -> f64 {
 /// The longest contact `target_model = with_cap` simulates, in contact times `t_c`: a
 /// contact still on after it is a mass coming to rest, not an impact.
 pub const CAP_HORIZON: f64 = 8.0;
+
+/// The `zeta_t` and target status before the first impact, by the rule in use.
+fn initial_tangential_damping(
+    params: &Parameters,
+    normal_zeta: f64,
+    suggest: bool,
+) -> Result<(f64, TargetStatus), ModelError> {
+    let end = NormalContact {
+        zeta: normal_zeta,
+        separation: params.separation,
+    };
+    let ratio = params.stiffness_ratio();
+    Ok(match params.tangential_damping {
+        TangentialDamping::Given | TangentialDamping::RigidBodyPerImpact => {
+            (params.tangential_damping_ratio, TargetStatus::NotApplicable)
+        }
+        TangentialDamping::EqualToNormal => (normal_zeta, TargetStatus::NotApplicable),
+        TangentialDamping::TargetRet => {
+            // With the cap the target is solved at each touch-down; the sticking
+            // choice is the value before the first (and the search's first guess).
+            let with_cap = params.target_model == TargetModel::WithCap;
+            let policy = if with_cap {
+                TargetUnreachable::Nearest
+            } else {
+                params.target_unreachable
+            };
+            let choice = damping::sticking_choice(
+                end,
+                ratio,
+                params.target_tangential_ratio,
+                params.tangential_damping_ratio,
+                policy,
+                suggest,
+            )
+            .map_err(ModelError::Unreachable)?;
+            if with_cap {
+                (choice.zeta, TargetStatus::NotApplicable)
+            } else {
+                (choice.zeta, choice.status)
+            }
+        }
+    })
+}
+
+/// The phases' dynamics for these parameters and damping ratios.
+fn dynamics_of(params: &Parameters, normal_zeta: f64, zeta_t: f64) -> Dynamics {
+    let (g1, g3) = params.gravity_components();
+    Dynamics {
+        mass: params.mass,
+        normal_stiffness: params.normal_stiffness,
+        tangential_stiffness: params.tangential_stiffness,
+        normal: Oscillator::new(params.mass, params.normal_stiffness, normal_zeta),
+        tangential: Oscillator::new(params.mass, params.tangential_stiffness, zeta_t),
+        friction: params.friction_coefficient(),
+        separation: params.separation,
+        gravity: [g1, g3],
+    }
+}
 
 /// `zeta_n` from `R_en`: eq. (1)/(15), or under `separation = force` with
 /// `normal_damping = restitution` the force-zero restitution inverted, so that the impact

@@ -1,9 +1,14 @@
 //! The physics core: pure, safe Rust that knows nothing of FMI.
 //!
 //! One algorithm per file: `formulas` (the paper's closed forms), `damping` (choosing
-//! `zeta_t`), `signal` (closed-form time functions and their root isolation), `motion`
-//! (each phase's closed form), `exact` and `explicit` (the two integrators), `contact`
-//! (the model and its bookkeeping), `params` and `state`.
+//! `zeta_t`), `capped` (the `with_cap` search of it over simulated impacts), `signal`
+//! (closed-form time functions and their root isolation), `motion` (each phase's closed
+//! form), `exact` (`general`: the event loop; `fast`: the proven event-free steps) and
+//! `explicit`, the two integrators; `contact` (the model, data and bookkeeping, calling
+//! no integrator), `step` (its one step entry and its construction, which pick the
+//! integrator), `law` (the separation rule), `cache` (the exact integrator's
+//! per-instance cache), `params` and `state`. No module depends on itself through
+//! others (tests/module_graph.rs).
 
 pub mod cache;
 pub mod capped;

@@ -94,6 +94,7 @@ impl Dynamics {
     }
 
     /// The motion of `state.phase` from `state` under the external force `(F1, F3)`.
+    // 82 lines: one match over the four phases, each arm the closed form of its phase.
     pub fn phase_motion(&self, state: &State, force: [f64; 2]) -> PhaseMotion {
         let [x1, x3] = state.position;
         let [v1, v3] = state.velocity;

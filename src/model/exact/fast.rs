@@ -1,46 +1,11 @@
-//! The exact integrator: each phase in closed form, every event located inside the step
-//! by root isolation on the closed form, then handled at its instant.
-//!
-//! Termination: each loop pass either reaches the end of the step or handles an event
-//! that changes the phase. An event that would not change the phase (a grazing touch) is
-//! refused and not looked for again at that instant, and a phase is only entered when
-//! all of its event functions head inwards, so the same instant cannot ping-pong between
-//! phases except in degenerate cases, which `MAX_ZERO_LENGTH_EVENTS` catches. Bounces
-//! that shrink toward rest stop after finitely many: every contact lasts a finite time
-//! (at least the time for the linear oscillator to return to `x3 = 0`), and below a
-//! finite incoming speed the damped normal oscillation about the gravity equilibrium
-//! `-m g cos(theta)/k_n` no longer reaches `x3 = 0`, so the mass stays in contact.
+//! The exact integrator's fast steps: a step in flight, at rest, in stick or in slip
+//! that no event can interrupt, proved from the closed form (bounds of the normal and
+//! tangential deviations over the step), taken without the event loop; `false` with
+//! the state unchanged otherwise (the general path then takes the step).
 
-pub use super::cache::{CarriedProof, ForceTerms, StickPropagator};
-use super::contact::{CAP_HORIZON, ContactModel, Event, StepError, StopAt, is_finite};
-pub use super::contact::{MAX_PERIODS_PER_STEP, MAX_SEARCH_WORK_PER_STEP};
-use super::motion::{EventKind, PhaseMotion};
-use super::state::Phase;
-
-/// Events handled inside one call before the step is abandoned (about a second of work):
-/// a step that long is far too large for the motion, and the master can retry smaller.
-pub const MAX_EVENTS_PER_STEP: usize = 1_000_000;
-
-/// Phase changes at one instant before the step is abandoned.
-pub const MAX_ZERO_LENGTH_EVENTS: usize = 64;
-/// Refused events (a phase that would not hold: a grazing touch) in one step before the
-/// step is abandoned. A state so far outside the floating-point range of its own motion
-/// (g = 1e300 m/s2 against a tiny friction cap, found by libFuzzer) can refuse the same
-/// event again and again, each time a few ulps later, for ever.
-pub const MAX_REFUSED_EVENTS: usize = 32;
-
-const KINDS: usize = 6;
-
-fn kind_index(kind: EventKind) -> usize {
-    match kind {
-        EventKind::Touchdown => 0,
-        EventKind::Emerge => 1,
-        EventKind::Separation => 2,
-        EventKind::SlipPositive => 3,
-        EventKind::SlipNegative => 4,
-        EventKind::Stick => 5,
-    }
-}
+use crate::model::cache::{CarriedProof, ForceTerms, StickPropagator};
+use crate::model::contact::{ContactModel, is_finite};
+use crate::model::state::Phase;
 
 /// The steps that need no event search, taken without entering the general loop:
 /// `true` when the whole step was taken.
@@ -76,15 +41,17 @@ const MARGIN: f64 = 1e-9;
 /// `None` if it may end.
 #[inline]
 fn contact_held(
-    d: &super::motion::Dynamics,
+    d: &crate::model::motion::Dynamics,
     x3_eq: f64,
     n: &Excursion,
     margin: f64,
 ) -> Option<f64> {
     let depth_min = -(x3_eq + n.highest);
     let held = match d.separation {
-        super::params::Separation::Overlap => depth_min > margin * (x3_eq.abs() + n.amplitude),
-        super::params::Separation::Force => {
+        crate::model::params::Separation::Overlap => {
+            depth_min > margin * (x3_eq.abs() + n.amplitude)
+        }
+        crate::model::params::Separation::Force => {
             let push = d.normal_stiffness * depth_min;
             let pull = d.normal.damping * n.fastest;
             push - pull > margin * (d.normal_stiffness * (x3_eq.abs() + n.amplitude) + pull)
@@ -118,7 +85,7 @@ impl Excursion {
     /// The bounds for all time ahead: `R`, `-R`, `R`, `w0 R` (a few operations: tried
     /// first).
     #[inline]
-    fn ever(r: f64, o: &super::formulas::Oscillator) -> Excursion {
+    fn ever(r: f64, o: &crate::model::formulas::Oscillator) -> Excursion {
         Excursion {
             amplitude: r,
             highest: r,
@@ -130,7 +97,7 @@ impl Excursion {
 
     /// The bounds within a step of `h` (tried when those for all time fail).
     #[inline]
-    fn within(y: f64, v: f64, r: f64, o: &super::formulas::Oscillator, h: f64) -> Excursion {
+    fn within(y: f64, v: f64, r: f64, o: &crate::model::formulas::Oscillator, h: f64) -> Excursion {
         let w2r = o.natural_frequency * o.natural_frequency * r;
         let curvature = 0.5 * w2r * h * h;
         // f64::min returns the other operand for a NaN: callers refuse a non-finite R.
@@ -150,13 +117,13 @@ impl Excursion {
 fn amplitude(
     y: f64,
     v: f64,
-    o: &super::formulas::Oscillator,
+    o: &crate::model::formulas::Oscillator,
     inverse_damped_frequency: f64,
 ) -> f64 {
     let q = (v + o.decay_rate * y) * inverse_damped_frequency;
     // Not the plain sqrt(y^2 + q^2): at depths near 1e-160 m its squares underflow, R
     // comes out too small, and a step past a separation was "proved" free of events.
-    super::signal::norm(y, q)
+    crate::model::signal::norm(y, q)
 }
 
 /// Both oscillators' maps for `h`, from the per-instance cache (computed when `h` changes).
@@ -187,7 +154,7 @@ fn refresh_maps(model: &mut ContactModel, h: f64) {
 /// d1 v0`), from its map `p` over `h` and its equation `y'' + 2 b y' + w0^2 y = 0`:
 /// `int y = -((v_h - v0) + 2 b (y_h - y0)) / w0^2`,
 /// `int int y = -((y_h - y0) - v0 h + 2 b (int y - y0 h)) / w0^2`.
-pub fn integrals_map(osc: &super::formulas::Oscillator, p: &[f64; 4], h: f64) -> [f64; 4] {
+pub fn integrals_map(osc: &crate::model::formulas::Oscillator, p: &[f64; 4], h: f64) -> [f64; 4] {
     let (b2, w2) = (
         2.0 * osc.decay_rate,
         osc.natural_frequency * osc.natural_frequency,
@@ -402,7 +369,7 @@ fn commit(
 /// The 2x2 map of a damped oscillator's (deviation, rate) over `h`:
 /// `y(h) = e^{-bh} [y0 (cos wh + b sin(wh)/w) + v0 sin(wh)/w]`,
 /// `v(h) = e^{-bh} [-y0 w0^2 sin(wh)/w + v0 (cos wh - b sin(wh)/w)]`.
-pub fn oscillator_map(osc: &super::formulas::Oscillator, h: f64) -> [f64; 4] {
+pub fn oscillator_map(osc: &crate::model::formulas::Oscillator, h: f64) -> [f64; 4] {
     let (b, w, w0) = (osc.decay_rate, osc.damped_frequency, osc.natural_frequency);
     let e = (-b * h).exp();
     let (sin, cos) = (w * h).sin_cos();
@@ -592,245 +559,6 @@ fn prove_stick(model: &ContactModel, h: f64, [y, vy, u, vu]: [f64; 4]) -> Option
     .then_some(false)
 }
 
-/// Advances `model` by `h >= 0` (0: only the events due at this instant).
-pub fn advance(
-    model: &mut ContactModel,
-    h: f64,
-    force: [f64; 2],
-    sink: &mut dyn FnMut(&Event),
-) -> Result<(), StepError> {
-    advance_until(model, h, force, StopAt::NEVER, sink).map(|_| ())
-}
-
-/// As `advance`, returning `Some(elapsed)` right after handling the first event that
-/// `stop` names once time has moved past the step's start.
-#[inline(never)]
-pub fn advance_until(
-    model: &mut ContactModel,
-    h: f64,
-    force: [f64; 2],
-    stop: StopAt,
-    sink: &mut dyn FnMut(&Event),
-) -> Result<Option<f64>, StepError> {
-    let start = model.state.time;
-    let mut elapsed = 0.0;
-    let mut n = Counts::default();
-    loop {
-        let remaining = h - elapsed;
-        let search = search_bound(model, remaining);
-        let pm = model.dynamics.phase_motion(&model.state, force);
-        let now = model.state.time;
-        let first = first_event(model, &pm, &n.refused, search, &mut n.work);
-        // One unit for the pass itself (building the phase's motion, applying it).
-        n.work += 1;
-        if n.work > MAX_SEARCH_WORK_PER_STEP {
-            return Err(StepError::SearchBudget {
-                time: model.state.time,
-                events: n.events + n.touches,
-                work: n.work,
-            });
-        }
-        let Some((t, kind)) = first else {
-            if search < remaining {
-                let d = &model.dynamics;
-                let fastest = d.normal.damped_frequency.max(d.tangential.damped_frequency);
-                return Err(StepError::TooManyPeriods {
-                    periods: remaining * fastest / std::f64::consts::TAU,
-                    time: model.state.time,
-                });
-            }
-            apply(model, &pm, remaining, force);
-            model.state.time = start + h;
-            return Ok(None);
-        };
-        apply(model, &pm, t, force);
-        elapsed += t;
-        model.state.time = start + elapsed;
-        if model.state.time != now {
-            n.zero_length = 0;
-            n.refused = [false; KINDS];
-        }
-        if model.state.phase == Phase::Stick
-            && n.touches < touches_allowed(model, elapsed)
-            && grazes_cap(&pm, kind, t)
-        {
-            // A touch of the cap, not a crossing: the motion stays in stick, and the
-            // function is looked for again only past this instant. Each touch cost a
-            // search as an event does: both share the step's event bound.
-            n.refused[kind_index(kind)] = true;
-            n.touches += 1;
-            n.check_events(model)?;
-            continue;
-        }
-        let mut hit = false;
-        let handled = if stop.is_never() {
-            handle(model, kind, force, sink)
-        } else {
-            handle(model, kind, force, &mut |e: &Event| {
-                hit |= stop.matches(e);
-                sink(e)
-            })
-        }?;
-        if handled {
-            n.events += 1;
-            n.refused = [false; KINDS];
-            // Early return after an event past the step's start and before its end.
-            if hit && elapsed > 0.0 && elapsed < h {
-                return Ok(Some(elapsed));
-            }
-        } else {
-            n.refused[kind_index(kind)] = true;
-            n.refusals += 1;
-        }
-        if model.state.time == now {
-            n.zero_length += 1;
-        }
-        n.check(model)?;
-    }
-}
-
-/// What one step of `advance_until` has done so far, against its bounds.
-#[derive(Default)]
-struct Counts {
-    events: usize,
-    /// Phase changes at the current instant.
-    zero_length: usize,
-    /// The event kinds refused at the current instant.
-    refused: [bool; KINDS],
-    refusals: usize,
-    /// Touches of the cap (`grazes_cap`), which share the event bound.
-    touches: usize,
-    /// Root-search work (`Signal::first_crossing_counted`'s evaluations, one a pass),
-    /// against `MAX_SEARCH_WORK_PER_STEP`.
-    work: u64,
-}
-
-impl Counts {
-    fn check_events(&self, model: &ContactModel) -> Result<(), StepError> {
-        if self.events + self.touches > MAX_EVENTS_PER_STEP {
-            return Err(StepError::EventStorm {
-                time: model.state.time,
-                events: self.events + self.touches,
-            });
-        }
-        Ok(())
-    }
-
-    fn check(&self, model: &ContactModel) -> Result<(), StepError> {
-        if self.refusals > MAX_REFUSED_EVENTS {
-            return Err(StepError::Unresolved {
-                time: model.state.time,
-                refusals: self.refusals,
-            });
-        }
-        if self.zero_length > MAX_ZERO_LENGTH_EVENTS {
-            return Err(StepError::EventStorm {
-                time: model.state.time,
-                events: self.events + self.touches,
-            });
-        }
-        self.check_events(model)
-    }
-}
-
-/// How far this pass searches for an event. Root isolation walks the oscillations:
-/// searching a contact over more than MAX_PERIODS_PER_STEP of them (say 1e300 s of an
-/// undamped spring) would keep the host busy for ever. The search goes that far at most;
-/// a contact with no event within it while more of the step remains is refused (the
-/// caller keeps the state).
-fn search_bound(model: &ContactModel, remaining: f64) -> f64 {
-    if model.state.phase == Phase::Flight {
-        remaining
-    } else {
-        let d = &model.dynamics;
-        let fastest = d.normal.damped_frequency.max(d.tangential.damped_frequency);
-        remaining.min(MAX_PERIODS_PER_STEP * std::f64::consts::TAU / fastest)
-    }
-}
-
-/// The first event within `search` of the phase's motion, its time from now and kind
-/// (time 0: an event function already heading out), the search's work added to `work`.
-/// A refused event is looked for again only from the next representable time on.
-fn first_event(
-    model: &ContactModel,
-    pm: &PhaseMotion,
-    refused: &[bool; KINDS],
-    search: f64,
-    work: &mut u64,
-) -> Option<(f64, EventKind)> {
-    let now = model.state.time;
-    let next_tick = (now.abs().next_up() - now.abs()) * 2.0;
-    // A long contact search looks in windows growing 64-fold from 64 periods, so its
-    // cost follows the time to the first event rather than the search bound: one event
-    // function with no crossing (separation, deep in the plane) no longer walks all 10^7
-    // periods while another's crossing is near. Windows restart at 0, so the first
-    // crossing found is the first within the search.
-    let period = if model.state.phase == Phase::Flight {
-        f64::INFINITY
-    } else {
-        let d = &model.dynamics;
-        std::f64::consts::TAU / d.normal.damped_frequency.max(d.tangential.damped_frequency)
-    };
-    let mut window = (64.0 * period).min(search);
-    let mut first: Option<(f64, EventKind)> = None;
-    loop {
-        for (kind, f) in pm.events() {
-            let is_refused = refused[kind_index(*kind)];
-            if !is_refused && f.heading() < 0.0 {
-                first = Some((0.0, *kind));
-                break;
-            }
-            let from = if is_refused {
-                next_tick.min(window)
-            } else {
-                0.0
-            };
-            let horizon = first.map_or(window, |(t, _)| t);
-            if let Some(t) = f.first_crossing_counted(from, horizon, work) {
-                if first.is_none_or(|(best, _)| t < best) {
-                    first = Some((t, *kind));
-                }
-            }
-        }
-        if first.is_some() || window >= search {
-            return first;
-        }
-        window = (window * 64.0).min(search);
-    }
-}
-
-/// A spring touches its cap at most once a period in each direction; more touches than
-/// that within a step are rounding noise of a state at the edge of the floating-point
-/// range, and are handled as the events they look like (refused or taken), so that the
-/// step's refusal and event bounds keep its work finite.
-fn touches_allowed(model: &ContactModel, elapsed: f64) -> usize {
-    let d = &model.dynamics;
-    let fastest = d.normal.damped_frequency.max(d.tangential.damped_frequency);
-    let periods = elapsed * fastest / std::f64::consts::TAU;
-    // At most as many as the events a step may hold (each touch costs a search too).
-    (2.0 * periods + 4.0).min(MAX_EVENTS_PER_STEP as f64) as usize
-}
-
-/// Whether a stick-to-slip crossing at `t` is a graze: the spring force touching the cap
-/// without passing it. The slip function's local minimum near `t` (its quadratic model
-/// from the value, slope and curvature there) lies within rounding of zero, as when an
-/// undamped spring (`zeta_t = 0`) oscillates at rest with its peak force on the cap:
-/// rounding alone would read each touch as a slip lasting a few ulps of the period.
-fn grazes_cap(pm: &PhaseMotion, kind: EventKind, t: f64) -> bool {
-    const REL: f64 = 64.0 * f64::EPSILON;
-    if !matches!(kind, EventKind::SlipPositive | EventKind::SlipNegative) {
-        return false;
-    }
-    let Some((_, f)) = pm.events().iter().find(|(k, _)| *k == kind) else {
-        return false;
-    };
-    let jet = f.jet(t);
-    let [value, slope, curvature] = jet.value;
-    // slope * (slope / curvature): the quotient is a time, so the product scales as the
-    // value does and neither underflows nor overflows where the values themselves do not.
-    curvature > 0.0 && value - 0.5 * slope * (slope / curvature) >= -REL * jet.scale[0]
-}
-
 /// The common case of a step in flight with no touch-down in it, without building the
 /// general phase machinery: `true` when the whole step was taken.
 #[inline]
@@ -863,7 +591,7 @@ fn free_flight_cached(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool
 fn flight_allowed(model: &ContactModel) -> bool {
     model.state.phase == Phase::Flight
         && !(model.state.position[1] < 0.0
-            && model.dynamics.separation == super::params::Separation::Force)
+            && model.dynamics.separation == crate::model::params::Separation::Force)
 }
 
 /// `free_flight` when the force's terms are to be computed or the closed form asked
@@ -880,7 +608,7 @@ fn free_flight_checking(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bo
     let a = terms.acceleration;
     let dx = flight_displacement(&model.state, a, h);
     if !clear_of_plane(x3, v3, a, dx) {
-        let height = super::signal::Signal::quadratic(x3, v3, 0.5 * a[1]);
+        let height = crate::model::signal::Signal::quadratic(x3, v3, 0.5 * a[1]);
         if height.heading() < 0.0 || height.first_crossing(0.0, h).is_some() {
             return false;
         }
@@ -890,7 +618,7 @@ fn free_flight_checking(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bo
 
 /// The displacement over a flight step of `h` under the acceleration `a`.
 #[inline(always)]
-fn flight_displacement(s: &super::state::State, a: [f64; 2], h: f64) -> [f64; 2] {
+fn flight_displacement(s: &crate::model::state::State, a: [f64; 2], h: f64) -> [f64; 2] {
     [
         h * (s.velocity[0] + 0.5 * a[0] * h),
         h * (s.velocity[1] + 0.5 * a[1] * h),
@@ -963,170 +691,7 @@ fn at_rest_cached(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     true
 }
 
-/// The take-off `R_et` of the impact starting now, simulated by the exact integrator
-/// on a copy with `zeta_t` fixed (friction cap, gravity and the external force of the
-/// last step included); `None` if the contact does not end within `CAP_HORIZON`
-/// contact times or the copy's step fails.
-pub fn simulated_ratio(model: &ContactModel, zeta: f64) -> Option<f64> {
-    let mut copy = model.with_fixed_zeta(zeta);
-    let force = model.state.external_force;
-    let count = copy.state.impact_count;
-    let stop = StopAt {
-        impacts: true,
-        stick_slip: false,
-    };
-    let mut left = CAP_HORIZON * model.contact_time();
-    // A touch-down found just after this instant (a rounding above the plane) ends
-    // the first call: go on until the separation or the horizon.
-    for _ in 0..4 {
-        match advance_until(&mut copy, left, force, stop, &mut |_| {}) {
-            Ok(_) if copy.state.impact_count > count => {
-                return Some(copy.state.last_impact.tangential_ratio);
-            }
-            Ok(Some(elapsed)) if elapsed < left => left -= elapsed,
-            _ => return None,
-        }
-    }
-    None
-}
-
-/// Handles only the events due at the current instant.
-pub fn resolve_instant(
-    model: &mut ContactModel,
-    force: [f64; 2],
-    sink: &mut dyn FnMut(&Event),
-) -> Result<(), StepError> {
-    advance(model, 0.0, force, sink)
-}
-
-/// Moves the state along the phase's closed form by `t` (0 leaves it untouched).
-fn apply(model: &mut ContactModel, pm: &PhaseMotion, t: f64, force: [f64; 2]) {
-    if t == 0.0 {
-        return;
-    }
-    let m = &pm.motion;
-    let s = &mut model.state;
-    let (x3, v3) = m.normal.value_and_slope(t);
-    let (tangential, rate) = m.tangential.value_and_slope(t);
-    let (x1, v1, spring) = match s.phase {
-        Phase::Stick | Phase::AtCap => (m.x1_offset + tangential, rate, tangential),
-        Phase::Slip => (
-            tangential,
-            rate,
-            -s.slip_direction * ratio(&model.dynamics) * x3,
-        ),
-        Phase::Flight => (tangential, rate, 0.0),
-    };
-    s.external_work += force[0] * (x1 - s.position[0]) + force[1] * (x3 - s.position[1]);
-    s.position = [x1, x3];
-    s.velocity = [v1, v3];
-    s.spring_elongation = spring;
-}
-
 /// `mu k_n / k_t`: the spring elongation per unit depth at the cap.
-fn ratio(d: &super::motion::Dynamics) -> f64 {
+pub(super) fn ratio(d: &crate::model::motion::Dynamics) -> f64 {
     d.friction * d.normal_stiffness / d.tangential_stiffness
-}
-
-/// Handles one event at the current instant; `Ok(false)` when it is refused (the other
-/// phase would not hold: a grazing touch), leaving the model unchanged; an error when a
-/// touch-down's per-impact target is refused.
-fn handle(
-    model: &mut ContactModel,
-    kind: EventKind,
-    force: [f64; 2],
-    sink: &mut dyn FnMut(&Event),
-) -> Result<bool, StepError> {
-    Ok(match kind {
-        EventKind::Touchdown => {
-            let mut trial = model.clone();
-            let mut pending = None;
-            // A refused target counts only for a touch-down that holds (the normal motion
-            // decides that, whatever zeta_t).
-            let begun = trial.begin_contact(simulated_ratio, &mut |e| pending = Some(*e));
-            trial.choose_contact_phase(force);
-            // Only the contact's end matters here; a degenerate stick/slip choice is no
-            // reason to let the mass pass through the plane.
-            let pm = trial.dynamics.phase_motion(&trial.state, force);
-            let stays = pm
-                .events()
-                .iter()
-                .all(|(k, f)| *k != EventKind::Separation || f.heading() >= 0.0);
-            if !stays {
-                return Ok(false);
-            }
-            begun?;
-            *model = trial;
-            if let Some(e) = pending {
-                sink(&e);
-            }
-            sink(&Event::Touchdown {
-                time: model.state.time,
-                velocity: model.state.touchdown.velocity,
-            });
-            if model.state.phase != Phase::Stick {
-                report_phase(model, sink);
-            }
-            true
-        }
-        // Below the surface and rising through it: only the event functions change.
-        EventKind::Emerge => true,
-        EventKind::Separation => {
-            let mut trial = model.state;
-            trial.phase = Phase::Flight;
-            // Put the state exactly on the boundary it reached (it is there to the precision
-            // of the event): a residue of the contact's closed form, of the order of eps
-            // times the oscillation's amplitude, must not read as an immediate touch-down
-            // in the flight that follows.
-            let d = &model.dynamics;
-            trial.position[1] = match d.separation {
-                super::params::Separation::Overlap => trial.position[1].max(0.0),
-                // Zero normal force: k_n x3 + eta_n v3 = 0.
-                super::params::Separation::Force => {
-                    (-d.normal.damping * trial.velocity[1] / d.normal_stiffness).min(0.0)
-                }
-            };
-            let pm = model.dynamics.phase_motion(&trial, force);
-            if !heads_inward(&pm) {
-                return Ok(false);
-            }
-            model.state.position[1] = trial.position[1];
-            model.end_contact(sink);
-            true
-        }
-        EventKind::SlipPositive | EventKind::SlipNegative | EventKind::Stick => {
-            let before = (model.state.phase, model.state.slip_direction);
-            let saved = model.state;
-            let after = model.choose_contact_phase(force);
-            if after == before.0
-                && (after == Phase::Stick || model.state.slip_direction == before.1)
-            {
-                model.state = saved;
-                return Ok(false);
-            }
-            report_phase(model, sink);
-            true
-        }
-    })
-}
-
-fn report_phase(model: &ContactModel, sink: &mut dyn FnMut(&Event)) {
-    let time = model.state.time;
-    match model.state.phase {
-        Phase::Slip => sink(&Event::StickToSlip {
-            time,
-            direction: model.state.slip_direction,
-        }),
-        Phase::Stick => sink(&Event::SlipToStick { time }),
-        Phase::AtCap => sink(&Event::AtCap {
-            time,
-            direction: model.state.slip_direction,
-        }),
-        Phase::Flight => {}
-    }
-}
-
-/// Whether every event function of a phase stays on its inner side from `t = 0`.
-fn heads_inward(pm: &PhaseMotion) -> bool {
-    pm.events().iter().all(|(_, f)| f.heading() >= 0.0)
 }
