@@ -29,3 +29,37 @@ fn every_call_of_the_former_slow_units_returns_within_a_second() {
         assert!(slowest < 1.0, "{name}: a call took {slowest} s");
     }
 }
+
+/// The model's side of the bound: an elastic ball bouncing for days in one step is
+/// refused once the step's root search has spent its budget, with the state kept.
+#[test]
+fn a_step_beyond_the_search_budget_is_refused_with_the_state_kept() {
+    use point_mass_impact::model::exact::MAX_SEARCH_WORK_PER_STEP;
+    use point_mass_impact::model::{ContactModel, Parameters, StepError};
+    let params = Parameters {
+        normal_restitution: 1.0,
+        gravity: 9.81,
+        ..Parameters::default()
+    };
+    let mut m = ContactModel::new(params, [0.0, 0.0], [0.0, -1.0]).unwrap();
+    m.advance(1.0, [0.0, 0.0], &mut |_| {}).unwrap();
+    let before = *m.state();
+    let mut events = 0usize;
+    let r = m.advance(2e5, [0.0, 0.0], &mut |_| events += 1);
+    match r {
+        Err(StepError::SearchBudget {
+            events: n, work, ..
+        }) => {
+            assert!(work > MAX_SEARCH_WORK_PER_STEP, "{work}");
+            assert!(n < 1_000_000, "refused before the event bound: {n}");
+            assert!(r.unwrap_err().to_string().contains("budget"));
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(
+        events > 1000,
+        "the events were handled until then: {events}"
+    );
+    assert_eq!(*m.state(), before, "the state of before the step");
+    m.advance(1.0, [0.0, 0.0], &mut |_| {}).unwrap();
+}
