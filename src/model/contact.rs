@@ -1,7 +1,6 @@
 //! The contact model: parameters, derived constants and the state, with the bookkeeping
 //! that both integrators share (touch-down, stick/slip choice, separation records).
 
-use super::cache::StickPropagator;
 use super::capped::{CappedImpact, capped_choice};
 use super::damping::{self, PerImpactChoice, UnreachableTarget};
 use super::formulas::{self, NormalContact, Oscillator};
@@ -288,16 +287,14 @@ impl ContactForces {
 
 /// The take-off `R_et` of the impact starting now with a given `zeta_t`, as an integrator
 /// simulates it (`exact::simulated_ratio`); passed in, so the model calls no integrator.
-pub type Simulate = fn(&ContactModel, f64) -> Option<f64>;
+pub type Simulate = fn(&Contact, f64) -> Option<f64>;
 
-/// The point mass and the plane.
+/// The point mass and the plane: parameters, derived dynamics and state (data; the
+/// integrators advance it, and `ContactModel` bundles it with their caches).
 #[derive(Clone, Copy, Debug)]
-pub struct ContactModel {
+pub struct Contact {
     pub(crate) params: Parameters,
     normal_zeta: f64,
-    /// The cached sticking maps of `exact::stick_step` (per instance; cleared when an
-    /// oscillator changes).
-    pub(crate) stick_propagator: StickPropagator,
     /// Positions, speeds and elongations below this keep every energy term finite:
     /// `sqrt(f64::MAX / (8 max(m, k_n, k_t, m g, 1)))`.
     pub(crate) finite_limit: f64,
@@ -306,7 +303,7 @@ pub struct ContactModel {
     pub(crate) state: State,
 }
 
-impl ContactModel {
+impl Contact {
     /// The model of `new` before the phase at t = 0 is settled (`ContactModel::new` in
     /// `step.rs` settles it): parameters validated, damping chosen, dynamics derived.
     pub(crate) fn unsettled(
@@ -346,11 +343,10 @@ impl ContactModel {
         ]
         .into_iter()
         .fold(0.0, f64::max);
-        let mut model = ContactModel {
+        let mut model = Contact {
             params,
             normal_zeta,
             finite_limit: (f64::MAX / (8.0 * scale)).sqrt(),
-            stick_propagator: StickPropagator::default(),
             dynamics,
             explicit_step,
             state: State {
@@ -439,7 +435,6 @@ impl ContactModel {
         if self.dynamics.tangential.damping_ratio != zeta {
             self.dynamics.tangential =
                 Oscillator::new(self.params.mass, self.params.tangential_stiffness, zeta);
-            self.stick_propagator = StickPropagator::default();
         }
     }
 
@@ -602,7 +597,7 @@ impl ContactModel {
 
     /// A copy of this model for simulating the impact starting now with `zeta_t` fixed:
     /// rule `Given`, the exact integrator.
-    pub(crate) fn with_fixed_zeta(&self, zeta: f64) -> ContactModel {
+    pub(crate) fn with_fixed_zeta(&self, zeta: f64) -> Contact {
         let mut copy = *self;
         copy.params.tangential_damping = TangentialDamping::Given;
         copy.params.integrator = Integrator::Exact;

@@ -4,14 +4,14 @@
 //! slip decided at step ends with an incremental tangential spring, as DEM codes do.
 
 pub use super::contact::MAX_STEPS_PER_ADVANCE;
-use super::contact::{ContactModel, Event, StepError, StopAt};
+use super::contact::{Contact, Event, StepError, StopAt};
 use super::state::Phase;
 
 /// Advances by `h` in steps of the model's explicit step; the last step is shortened so
 /// that the step ends exactly at `t + h`.
 #[inline(never)]
 pub fn advance(
-    model: &mut ContactModel,
+    model: &mut Contact,
     h: f64,
     force: [f64; 2],
     sink: &mut dyn FnMut(&Event),
@@ -23,7 +23,7 @@ pub fn advance(
 /// the last) in which an event that `stop` names was found: this integrator knows events
 /// only at its step ends. Fails only on a refused per-impact target.
 pub fn advance_until(
-    model: &mut ContactModel,
+    model: &mut Contact,
     h: f64,
     force: [f64; 2],
     stop: StopAt,
@@ -53,7 +53,7 @@ pub fn advance_until(
 
 /// Acceleration `(a1, a3)` of the state's phase with velocity-independent forces only,
 /// plus the dashpot rates `(c1, c3) = eta/m` to apply to the velocity.
-fn spring_acceleration(model: &ContactModel, force: [f64; 2]) -> ([f64; 2], [f64; 2]) {
+fn spring_acceleration(model: &Contact, force: [f64; 2]) -> ([f64; 2], [f64; 2]) {
     let d = &model.dynamics;
     let s = &model.state;
     let mut a = d.acceleration(force);
@@ -70,7 +70,7 @@ fn spring_acceleration(model: &ContactModel, force: [f64; 2]) -> ([f64; 2], [f64
 }
 
 fn step(
-    model: &mut ContactModel,
+    model: &mut Contact,
     dt: f64,
     force: [f64; 2],
     sink: &mut dyn FnMut(&Event),

@@ -23,10 +23,12 @@ pub mod params;
 pub mod signal;
 pub mod state;
 pub mod step;
+pub mod stepper;
 
-pub use contact::{ContactForces, ContactModel, Event, ModelError, StepError, StopAt};
+pub use contact::{Contact, ContactForces, Event, ModelError, StepError, StopAt};
 pub use params::{
     Integrator, NormalDamping, ParameterError, Parameters, Separation, TangentialDamping,
     TargetModel, TargetUnreachable,
 };
 pub use state::{ImpactRecord, Phase, State, TargetStatus};
+pub use stepper::ContactModel;

@@ -1,11 +1,13 @@
 //! The one step entry of the model, and its construction: the model (`contact`) is
-//! data; these pick the integrator (`exact`, `explicit`) and settle the start.
+//! data, held with the exact integrator's cache (`stepper`); these pick the integrator
+//! (`exact`, `explicit`) and settle the start.
 
 use super::contact::{
-    ContactModel, Event, MAX_STEPS_PER_ADVANCE, ModelError, StepError, StopAt, is_finite,
+    Contact, Event, MAX_STEPS_PER_ADVANCE, ModelError, StepError, StopAt, is_finite,
 };
 use super::params::{Integrator, Parameters, TangentialDamping};
 use super::state::{Phase, State};
+use super::stepper::ContactModel;
 
 impl ContactModel {
     /// A model at time 0 with the given position `(x1, x3)` and velocity `(v1, v3)`.
@@ -27,10 +29,12 @@ impl ContactModel {
         velocity: [f64; 2],
         suggest: bool,
     ) -> Result<Self, ModelError> {
-        let mut model = ContactModel::unsettled(params, position, velocity, suggest)?;
-        // Settle the phase at t = 0 (a start on or inside the plane begins a contact).
+        let mut model = Contact::unsettled(params, position, velocity, suggest)?;
+        // Settle the phase at t = 0 (a start on or inside the plane begins a contact):
+        // only a refused per-impact target fails (a zero-length advance handles nothing
+        // but the events at this instant).
         let settled = if model.params.integrator == Integrator::Exact {
-            model.settle(&mut |_| {})
+            super::exact::resolve_instant(&mut model, [0.0, 0.0], &mut |_| {})
         } else if model.explicit_in_contact(model.state.position[1], model.state.velocity[1]) {
             let begun = model.begin_contact(super::exact::simulated_ratio, &mut |_| {});
             model.state.phase = Phase::Stick;
@@ -42,7 +46,7 @@ impl ContactModel {
             Err(StepError::TargetUnreachable(refusal)) => {
                 Err(ModelError::UnreachableAtStart(refusal))
             }
-            _ => Ok(model),
+            _ => Ok(ContactModel::of(model)),
         }
     }
 
@@ -59,6 +63,13 @@ impl ContactModel {
         model.params = params;
         model.set_state(state);
         Ok(model)
+    }
+
+    /// Replaces the state (an FMU state restore); the `zeta_t` in it is re-applied.
+    pub fn set_state(&mut self, state: State) {
+        let zeta = self.contact.dynamics.tangential.damping_ratio;
+        self.contact.set_state(state);
+        self.refresh_cache(zeta);
     }
 
     /// Advances by `h` seconds under the external force `(F1, F3)`, held constant.
@@ -148,23 +159,21 @@ impl ContactModel {
             }
         }
         let before = self.state;
-        self.state.external_force = force;
-        let result = match self.params.integrator {
-            Integrator::Exact => super::exact::advance_until(self, h, force, stop, sink),
+        let zeta = self.contact.dynamics.tangential.damping_ratio;
+        let contact = &mut self.contact;
+        contact.state.external_force = force;
+        let result = match contact.params.integrator {
+            Integrator::Exact => super::exact::advance_until(contact, h, force, stop, sink),
             Integrator::CentralDifference => {
-                super::explicit::advance_until(self, h, force, stop, sink)
+                super::explicit::advance_until(contact, h, force, stop, sink)
             }
         }
-        .and_then(|stopped| self.check_finite().map(|()| stopped));
+        .and_then(|stopped| contact.check_finite().map(|()| stopped));
         if result.is_err() {
-            self.set_state(before);
+            contact.set_state(before);
         }
+        // A touch-down's choice of zeta_t changes the oscillator the cache was made for.
+        self.refresh_cache(zeta);
         result
-    }
-
-    /// Resolves zero-time events at the current instant: only a refused per-impact target
-    /// fails (a zero-length advance handles nothing but the events at this instant).
-    fn settle(&mut self, sink: &mut dyn FnMut(&Event)) -> Result<(), StepError> {
-        super::exact::resolve_instant(self, [0.0, 0.0], sink)
     }
 }

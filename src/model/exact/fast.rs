@@ -4,8 +4,9 @@
 //! the state unchanged otherwise (the general path then takes the step).
 
 use crate::model::cache::{CarriedProof, ForceTerms, StickPropagator};
-use crate::model::contact::{ContactModel, is_finite};
+use crate::model::contact::is_finite;
 use crate::model::state::Phase;
+use crate::model::stepper::ContactModel;
 
 /// The steps that need no event search, taken without entering the general loop:
 /// `true` when the whole step was taken.
@@ -129,24 +130,21 @@ fn amplitude(
 /// Both oscillators' maps for `h`, from the per-instance cache (computed when `h` changes).
 #[inline]
 fn cached_maps(model: &mut ContactModel, h: f64) -> ([f64; 4], [f64; 4]) {
-    if model.stick_propagator.h != h {
+    if model.exact.h != h {
         refresh_maps(model, h);
     }
-    (
-        model.stick_propagator.normal,
-        model.stick_propagator.tangential,
-    )
+    (model.exact.normal, model.exact.tangential)
 }
 
 /// Fills the cache of `cached_maps` for `h` (out of line: once per step size).
 #[cold]
 #[inline(never)]
 fn refresh_maps(model: &mut ContactModel, h: f64) {
-    let p = &mut model.stick_propagator;
+    let p = &mut model.exact;
     p.h = h;
-    p.normal = oscillator_map(&model.dynamics.normal, h);
-    p.tangential = oscillator_map(&model.dynamics.tangential, h);
-    p.normal_integrals = integrals_map(&model.dynamics.normal, &p.normal, h);
+    p.normal = oscillator_map(&model.contact.dynamics.normal, h);
+    p.tangential = oscillator_map(&model.contact.dynamics.tangential, h);
+    p.normal_integrals = integrals_map(&model.contact.dynamics.normal, &p.normal, h);
 }
 
 /// The integrals over `h` of an oscillator's deviation, `int y` and `int int y`, as linear
@@ -188,7 +186,7 @@ fn slip_cached(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     if !slip_allowed(model) {
         return false;
     }
-    let (p, s) = (&model.stick_propagator, &model.state);
+    let (p, s) = (&model.exact, &model.state);
     let start = [
         s.position[1],
         s.velocity[1],
@@ -243,7 +241,7 @@ fn slip_step_proving(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool 
         s.velocity[0],
         s.slip_direction * h,
     ];
-    let proof = model.stick_propagator.slip_proof;
+    let proof = model.exact.slip_proof;
     let Some(remaining) = proof.carry_or_prove(start, || prove_slip(model, h, [y0, v0])) else {
         return false;
     };
@@ -255,7 +253,7 @@ fn slip_step_proving(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool 
 /// left for `remaining` more steps.
 #[inline(always)]
 fn slip_advance(model: &mut ContactModel, h: f64, force: [f64; 2], remaining: u32) -> bool {
-    let (p, s) = (&model.stick_propagator, &model.state);
+    let (p, s) = (&model.exact, &model.state);
     let terms = &p.force;
     let x3_eq = terms.normal_equilibrium;
     let (y0, v0) = (s.position[1] - x3_eq, s.velocity[1]);
@@ -280,7 +278,7 @@ fn slip_advance(model: &mut ContactModel, h: f64, force: [f64; 2], remaining: u3
     if !commit(model, h, [x1, x3], [v1, v_h], spring, work) {
         return false;
     }
-    model.stick_propagator.slip_proof = CarriedProof {
+    model.exact.slip_proof = CarriedProof {
         remaining,
         from: [x3, v_h, v1, sign * h],
     };
@@ -300,7 +298,7 @@ fn slip_advance(model: &mut ContactModel, h: f64, force: [f64; 2], remaining: u3
 fn prove_slip(model: &ContactModel, h: f64, [y0, v0]: [f64; 2]) -> Option<bool> {
     // The cache is fresh (`cached_force_terms`); read there, the caller's copy of the
     // terms needs no place in memory.
-    let terms = &model.stick_propagator.force;
+    let terms = &model.exact.force;
     let d = &model.dynamics;
     let s = &model.state;
     let n = &d.normal;
@@ -379,30 +377,30 @@ pub fn oscillator_map(osc: &crate::model::formulas::Oscillator, h: f64) -> [f64;
 
 /// The proof of stick the next fast step may reuse (for tests and diagnostics).
 pub fn stick_proof(model: &ContactModel) -> CarriedProof {
-    model.stick_propagator.proof
+    model.exact.proof
 }
 
 /// The proof of slip the next fast step may reuse (for tests and diagnostics).
 pub fn slip_proof(model: &ContactModel) -> CarriedProof {
-    model.stick_propagator.slip_proof
+    model.exact.slip_proof
 }
 
 /// The force's terms, from the per-instance cache (computed when the force changes);
 /// `None` for a non-finite force (never cached, so a cached force is a finite one).
 #[inline]
 fn cached_force_terms(model: &mut ContactModel, force: [f64; 2]) -> Option<ForceTerms> {
-    let cached = model.stick_propagator.force.force;
+    let cached = model.exact.force.force;
     if cached[0] != force[0] || cached[1] != force[1] {
         if !(is_finite(force[0]) && is_finite(force[1])) {
             return None;
         }
         // The proofs were made under the old force.
-        model.stick_propagator.proof.remaining = 0;
-        model.stick_propagator.slip_proof.remaining = 0;
+        model.exact.proof.remaining = 0;
+        model.exact.slip_proof.remaining = 0;
         let d = &model.dynamics;
         let a = d.acceleration(force);
         let (n, t) = (&d.normal, &d.tangential);
-        model.stick_propagator.force = ForceTerms {
+        model.exact.force = ForceTerms {
             force,
             acceleration: a,
             normal_equilibrium: a[1] / (n.natural_frequency * n.natural_frequency),
@@ -412,7 +410,7 @@ fn cached_force_terms(model: &mut ContactModel, force: [f64; 2]) -> Option<Force
             inverse_damped_frequency: [1.0 / n.damped_frequency, 1.0 / t.damped_frequency],
         };
     }
-    Some(model.stick_propagator.force)
+    Some(model.exact.force)
 }
 
 /// A sticking step that no event can interrupt, proved from the closed form: each
@@ -438,7 +436,7 @@ fn stick_cached(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     if model.state.phase != Phase::Stick {
         return false;
     }
-    let (p, s) = (&model.stick_propagator, &model.state);
+    let (p, s) = (&model.exact, &model.state);
     let start = [
         s.position[1],
         s.velocity[1],
@@ -467,7 +465,7 @@ fn stick_step_proving(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool
         s.spring_elongation - terms.spring_equilibrium,
         s.velocity[0],
     );
-    let proof = model.stick_propagator.proof;
+    let proof = model.exact.proof;
     let start = [
         s.position[1],
         s.velocity[1],
@@ -486,7 +484,7 @@ fn stick_step_proving(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool
 /// proof left for `remaining` more steps.
 #[inline(always)]
 fn stick_advance(model: &mut ContactModel, h: f64, force: [f64; 2], remaining: u32) -> bool {
-    let (p, s) = (&model.stick_propagator, &model.state);
+    let (p, s) = (&model.exact, &model.state);
     let (x3_eq, s_eq) = (p.force.normal_equilibrium, p.force.spring_equilibrium);
     let (y, vy) = (s.position[1] - x3_eq, s.velocity[1]);
     let (u, vu) = (s.spring_elongation - s_eq, s.velocity[0]);
@@ -502,7 +500,7 @@ fn stick_advance(model: &mut ContactModel, h: f64, force: [f64; 2], remaining: u
     if !commit(model, h, [x1, x3], [v1, v3], spring, work) {
         return false;
     }
-    model.stick_propagator.proof = CarriedProof {
+    model.exact.proof = CarriedProof {
         remaining,
         from: [x3, v3, spring, v1],
     };
@@ -515,7 +513,7 @@ fn stick_advance(model: &mut ContactModel, h: f64, force: [f64; 2], remaining: u
 #[inline]
 fn prove_stick(model: &ContactModel, h: f64, [y, vy, u, vu]: [f64; 4]) -> Option<bool> {
     // As in `prove_slip`: the terms from the fresh cache.
-    let terms = &model.stick_propagator.force;
+    let terms = &model.exact.force;
     let d = &model.dynamics;
     let (n, t) = (&d.normal, &d.tangential);
     let (x3_eq, s_eq) = (terms.normal_equilibrium, terms.spring_equilibrium);
@@ -574,7 +572,7 @@ fn free_flight_cached(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool
         return false;
     }
     let [x3, v3] = [model.state.position[1], model.state.velocity[1]];
-    let cached = &model.stick_propagator.force;
+    let cached = &model.exact.force;
     if (cached.force[0] == force[0]) & (cached.force[1] == force[1]) {
         let a = cached.acceleration;
         let dx = flight_displacement(&model.state, a, h);
@@ -664,7 +662,7 @@ fn at_rest(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
 #[inline(always)]
 fn at_rest_cached(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     let v = model.state.velocity;
-    let terms = &model.stick_propagator.force;
+    let terms = &model.exact.force;
     if model.state.phase != Phase::Stick
         || v[0] != 0.0
         || v[1] != 0.0
@@ -673,8 +671,8 @@ fn at_rest_cached(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     {
         return false;
     }
-    let d = &model.dynamics;
-    let s = &mut model.state;
+    let d = &model.contact.dynamics;
+    let s = &mut model.contact.state;
     let resting = s.position[1] == terms.normal_equilibrium
         && s.spring_elongation == terms.spring_equilibrium;
     // Pressed into the plane and strictly under the friction cap (as the event functions

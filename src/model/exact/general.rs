@@ -3,8 +3,7 @@
 
 use super::fast::ratio;
 use crate::model::contact::{
-    CAP_HORIZON, ContactModel, Event, MAX_PERIODS_PER_STEP, MAX_SEARCH_WORK_PER_STEP, StepError,
-    StopAt,
+    CAP_HORIZON, Contact, Event, MAX_PERIODS_PER_STEP, MAX_SEARCH_WORK_PER_STEP, StepError, StopAt,
 };
 use crate::model::motion::{EventKind, PhaseMotion};
 use crate::model::state::Phase;
@@ -36,7 +35,7 @@ fn kind_index(kind: EventKind) -> usize {
 
 /// Advances `model` by `h >= 0` (0: only the events due at this instant).
 pub fn advance(
-    model: &mut ContactModel,
+    model: &mut Contact,
     h: f64,
     force: [f64; 2],
     sink: &mut dyn FnMut(&Event),
@@ -50,7 +49,7 @@ pub fn advance(
 // touch of the cap, the event, the bounds); its parts are first_event and Counts.
 #[inline(never)]
 pub fn advance_until(
-    model: &mut ContactModel,
+    model: &mut Contact,
     h: f64,
     force: [f64; 2],
     stop: StopAt,
@@ -150,7 +149,7 @@ struct Counts {
 }
 
 impl Counts {
-    fn check_events(&self, model: &ContactModel) -> Result<(), StepError> {
+    fn check_events(&self, model: &Contact) -> Result<(), StepError> {
         if self.events + self.touches > MAX_EVENTS_PER_STEP {
             return Err(StepError::EventStorm {
                 time: model.state.time,
@@ -160,7 +159,7 @@ impl Counts {
         Ok(())
     }
 
-    fn check(&self, model: &ContactModel) -> Result<(), StepError> {
+    fn check(&self, model: &Contact) -> Result<(), StepError> {
         if self.refusals > MAX_REFUSED_EVENTS {
             return Err(StepError::Unresolved {
                 time: model.state.time,
@@ -182,7 +181,7 @@ impl Counts {
 /// undamped spring) would keep the host busy for ever. The search goes that far at most;
 /// a contact with no event within it while more of the step remains is refused (the
 /// caller keeps the state).
-fn search_bound(model: &ContactModel, remaining: f64) -> f64 {
+fn search_bound(model: &Contact, remaining: f64) -> f64 {
     if model.state.phase == Phase::Flight {
         remaining
     } else {
@@ -196,7 +195,7 @@ fn search_bound(model: &ContactModel, remaining: f64) -> f64 {
 /// (time 0: an event function already heading out), the search's work added to `work`.
 /// A refused event is looked for again only from the next representable time on.
 fn first_event(
-    model: &ContactModel,
+    model: &Contact,
     pm: &PhaseMotion,
     refused: &[bool; KINDS],
     search: f64,
@@ -247,7 +246,7 @@ fn first_event(
 /// that within a step are rounding noise of a state at the edge of the floating-point
 /// range, and are handled as the events they look like (refused or taken), so that the
 /// step's refusal and event bounds keep its work finite.
-fn touches_allowed(model: &ContactModel, elapsed: f64) -> usize {
+fn touches_allowed(model: &Contact, elapsed: f64) -> usize {
     let d = &model.dynamics;
     let fastest = d.normal.damped_frequency.max(d.tangential.damped_frequency);
     let periods = elapsed * fastest / std::f64::consts::TAU;
@@ -279,7 +278,7 @@ fn grazes_cap(pm: &PhaseMotion, kind: EventKind, t: f64) -> bool {
 /// on a copy with `zeta_t` fixed (friction cap, gravity and the external force of the
 /// last step included); `None` if the contact does not end within `CAP_HORIZON`
 /// contact times or the copy's step fails.
-pub fn simulated_ratio(model: &ContactModel, zeta: f64) -> Option<f64> {
+pub fn simulated_ratio(model: &Contact, zeta: f64) -> Option<f64> {
     let mut copy = model.with_fixed_zeta(zeta);
     let force = model.state.external_force;
     let count = copy.state.impact_count;
@@ -304,7 +303,7 @@ pub fn simulated_ratio(model: &ContactModel, zeta: f64) -> Option<f64> {
 
 /// Handles only the events due at the current instant.
 pub fn resolve_instant(
-    model: &mut ContactModel,
+    model: &mut Contact,
     force: [f64; 2],
     sink: &mut dyn FnMut(&Event),
 ) -> Result<(), StepError> {
@@ -312,7 +311,7 @@ pub fn resolve_instant(
 }
 
 /// Moves the state along the phase's closed form by `t` (0 leaves it untouched).
-fn apply(model: &mut ContactModel, pm: &PhaseMotion, t: f64, force: [f64; 2]) {
+fn apply(model: &mut Contact, pm: &PhaseMotion, t: f64, force: [f64; 2]) {
     if t == 0.0 {
         return;
     }
@@ -339,7 +338,7 @@ fn apply(model: &mut ContactModel, pm: &PhaseMotion, t: f64, force: [f64; 2]) {
 /// phase would not hold: a grazing touch), leaving the model unchanged; an error when a
 /// touch-down's per-impact target is refused.
 fn handle(
-    model: &mut ContactModel,
+    model: &mut Contact,
     kind: EventKind,
     force: [f64; 2],
     sink: &mut dyn FnMut(&Event),
@@ -417,7 +416,7 @@ fn handle(
     })
 }
 
-fn report_phase(model: &ContactModel, sink: &mut dyn FnMut(&Event)) {
+fn report_phase(model: &Contact, sink: &mut dyn FnMut(&Event)) {
     let time = model.state.time;
     match model.state.phase {
         Phase::Slip => sink(&Event::StickToSlip {
