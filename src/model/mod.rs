@@ -4,10 +4,11 @@
 //! `zeta_t`), `capped` (the `with_cap` search of it over simulated impacts), `signal`
 //! (closed-form time functions and their root isolation), `motion` (each phase's closed
 //! form), `exact` (`general`: the event loop; `fast`: the proven event-free steps) and
-//! `explicit`, the two integrators; `contact` (the model, data and bookkeeping, calling
-//! no integrator), `step` (its one step entry and its construction, which pick the
-//! integrator), `law` (the separation rule), `cache` (the exact integrator's
-//! per-instance cache), `params` and `state`. No module depends on itself through
+//! `explicit`, the two integrators; `contact` (the model, `Contact`: data and
+//! bookkeeping, calling no integrator), `stepper` (`ContactModel`: the model with the
+//! exact integrator's per-instance cache, `cache`, beside it), `step` (its one step entry
+//! and its construction, which pick the integrator), `law` (the separation rule),
+//! `params` and `state`. No module depends on itself through
 //! others (tests/module_graph.rs).
 
 pub mod cache;
