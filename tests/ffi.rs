@@ -1200,7 +1200,8 @@ fn quick_paths_give_what_the_full_paths_give() {
 /// separation = force, with its two ways out) reaches the master whole.
 #[test]
 fn long_messages_reach_the_master_whole() {
-    use point_mass_impact::fmi::data::{InstanceData, check_parameters};
+    use point_mass_impact::fmi::checks::check_parameters;
+    use point_mass_impact::fmi::data::InstanceData;
     use point_mass_impact::model::{NormalDamping, Parameters, Separation};
     let params = Parameters {
         normal_restitution: 0.123456789012345,

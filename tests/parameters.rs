@@ -3,7 +3,8 @@
 //! the table accepts, the model refuses in its own words, and the FMU names its variable
 //! and the table's range.
 
-use point_mass_impact::fmi::data::{InstanceData, check_parameters};
+use point_mass_impact::fmi::checks::check_parameters;
+use point_mass_impact::fmi::data::InstanceData;
 use point_mass_impact::fmi::variables::{self, Access, Causality, VARIABLES, Variable};
 use point_mass_impact::model::params::{Quantity, Violation, value_text};
 use point_mass_impact::model::*;

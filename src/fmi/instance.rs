@@ -1139,15 +1139,9 @@ impl Instance {
             i: &mut Instance,
             function: &'static str,
             h: f64,
-            valid_h: bool,
             stop: StopAt,
         ) -> Result<Option<f64>, FmiError> {
             let force = i.data.input_force;
-            // A fast step has no event within it: no event sink to build, no stop to make.
-            if valid_h && i.data.model.try_fast_step_of_valid_h(h, force) {
-                i.step_succeeded();
-                return Ok(None);
-            }
             let now = i.data.time();
             let events = EventLog {
                 logger: i.logger,
@@ -1155,10 +1149,12 @@ impl Instance {
                 name: &i.name,
                 on: i.log.events,
             };
+            // The model's one step entry: a fast step (no event, the sink unused), or the
+            // general path; a failed step leaves the model's state as it was.
             let result = i
                 .data
                 .model
-                .advance_general(h, force, stop, &mut |e| events.log(e));
+                .advance_until(h, force, stop, &mut |e| events.log(e));
             match result {
                 Ok(stopped) => {
                     i.step_succeeded();
@@ -1171,7 +1167,7 @@ impl Instance {
             }
         }
 
-        Some(uncached(self, function, h, valid_h, stop))
+        Some(uncached(self, function, h, stop))
     }
 
     /// A step's bookkeeping once the model has taken it.

@@ -6,6 +6,7 @@
 //! enum), and `ffi` / `ffi3` (the `extern "C"` shims of each version; the `fmi3` feature
 //! chooses which of them the library exports).
 
+pub mod checks;
 pub mod data;
 pub mod description;
 pub mod description3;

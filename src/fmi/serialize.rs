@@ -4,7 +4,7 @@
 //! Layout: `MAGIC` (8 bytes), version (u32), payload length (u32), payload, FNV-1a 64
 //! checksum of everything before it (u64).
 
-use super::data::{self, FsmState, InstanceData};
+use super::data::{FsmState, InstanceData};
 use crate::model::params::Quantity;
 use crate::model::{
     ContactModel, Integrator, NormalDamping, Parameters, Phase, Separation, State,
@@ -353,7 +353,7 @@ pub fn deserialize(bytes: &[u8]) -> Result<InstanceData, String> {
     if !finite || ![1.0, -1.0].contains(&state.slip_direction) {
         return Err("a state value is not finite".into());
     }
-    data::check_parameters(&data).map_err(|e| e.to_string())?;
+    super::checks::check_parameters(&data).map_err(|e| e.to_string())?;
     data.model = ContactModel::restore(model_params, state).map_err(|e| e.to_string())?;
     Ok(data)
 }

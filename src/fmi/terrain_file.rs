@@ -5,6 +5,7 @@
 //! code, written with the table's own setters; then the model's own combination checks
 //! (`Parameters::validate`) per material. Errors name the file, line, column and range.
 
+use super::checks::{InitError, check_parameters};
 use super::data::InstanceData;
 use super::variables::{Access, Range, VARIABLES, Variable};
 use crate::model::terrain::{Cell, Material, RawMaterials, Terrain, TerrainError, format};
@@ -242,15 +243,21 @@ fn read_material(
     }
     // The ranges hold one by one; the model's checks of their combinations
     // (k_t/k_n, R_en under the force-zero end) name the column of the value refused.
-    if let Err(e) = data.params.validate() {
+    // The same check as at initialization, so a material is refused in the FMU's words.
+    if let Err(InitError::Parameter {
+        variable,
+        value,
+        range,
+    }) = check_parameters(&data)
+    {
         let at = columns
             .iter()
-            .position(|c| c.is_some_and(|(v, _)| v.name == e.name))
+            .position(|c| c.is_some_and(|(v, _)| v.name == variable))
             .map_or(&row[materials.name_column], |i| &row[i]);
         return Err(TerrainError::at(
             at,
-            e.name,
-            format!("{} is out of range; allowed {}", e.value, e.range),
+            variable,
+            format!("{value} is out of range; allowed {range}"),
         ));
     }
     Ok(Material::from_parameters(

@@ -1,6 +1,7 @@
 //! The contact model: parameters, derived constants and the state, with the bookkeeping
 //! that both integrators share (touch-down, stick/slip choice, separation records).
 
+use super::capped::{CappedImpact, capped_choice};
 use super::damping::{self, PerImpactChoice, UnreachableTarget};
 use super::formulas::{self, NormalContact, Oscillator};
 use super::motion::Dynamics;
@@ -92,6 +93,9 @@ pub enum StepError {
     /// More events inside one step than `MAX_EVENTS_PER_STEP`, or a run of
     /// zero-length events (a degenerate contact the model cannot resolve).
     EventStorm { time: f64, events: usize },
+    /// More root-search work in one step than `exact::MAX_SEARCH_WORK_PER_STEP`
+    /// (evaluations of the event functions): a step that would keep the master waiting.
+    SearchBudget { time: f64, events: usize, work: u64 },
     /// More than `exact::MAX_REFUSED_EVENTS` events refused in one step: a grazing
     /// contact the floating-point state cannot follow.
     Unresolved { time: f64, refusals: usize },
@@ -181,13 +185,13 @@ impl fmt::Display for StepError {
                 } else {
                     "beyond 1e308".into()
                 },
-                super::explicit::MAX_STEPS_PER_ADVANCE
+                MAX_STEPS_PER_ADVANCE
             ),
             StepError::TooManyPeriods { periods, time } => write!(
                 f,
                 "the contact at t = {} would span {periods:e} oscillation periods in this step, more than {:e}; take shorter communication steps",
                 Readable(*time),
-                super::exact::MAX_PERIODS_PER_STEP
+                MAX_PERIODS_PER_STEP
             ),
             StepError::Overflow { time } => write!(
                 f,
@@ -199,6 +203,12 @@ impl fmt::Display for StepError {
                 "the contact at t = {time:e} s cannot be resolved: {refusals} events refused in one step (a grazing contact the floating-point state cannot follow; parameters or forces too extreme for the motion); step abandoned"
             ),
             StepError::TargetUnreachable(refusal) => write!(f, "{refusal}"),
+            StepError::SearchBudget { time, events, work } => write!(
+                f,
+                "the step's root search reached its budget ({work} evaluations of the event functions, more than {:e}) after {events} events at t = {}; step abandoned; take shorter communication steps",
+                MAX_SEARCH_WORK_PER_STEP as f64,
+                Readable(*time)
+            ),
             StepError::EventStorm { time, events } => {
                 write!(
                     f,
@@ -211,6 +221,21 @@ impl fmt::Display for StepError {
 
 impl std::error::Error for StepError {}
 
+/// The most explicit steps one `advance` takes (about half a second of work); a longer
+/// request is refused by `ContactModel::advance_general` before any step is taken.
+pub const MAX_STEPS_PER_ADVANCE: f64 = 1e7;
+
+/// The most oscillation periods of a contact one step may span on the general path
+/// (10^7: 17 hours of contact at 1000 rad/s).
+pub const MAX_PERIODS_PER_STEP: f64 = 1e7;
+/// The root-search work one step may do before it is refused (evaluations of the event
+/// functions, `Signal::first_crossing_counted`, and one a pass of the event loop): what a
+/// master can wait for, about 0.1-0.2 s at the 80 ns a unit of the former slow units
+/// (tests/slow_units.rs), which took 2.9e8 units and 11-14 s under the event bound alone.
+/// Of the tests' steps only two need more, both refused before as now (a discard either
+/// way): 5.5e6 (the 10^6-event step of tests/ffi.rs) and 1.4e7 (a fuzz input's contact
+/// refused for its periods); the next is 4.5e5, a step of the golden cases a few hundred.
+pub const MAX_SEARCH_WORK_PER_STEP: u64 = 2_000_000;
 /// The events at which `ContactModel::advance_until` ends a step early (FMI 3.0 early
 /// return): touch-downs and separations, and optionally the stick/slip changes.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -260,37 +285,28 @@ impl ContactForces {
     }
 }
 
-/// The point mass and the plane.
+/// The take-off `R_et` of the impact starting now with a given `zeta_t`, as an integrator
+/// simulates it (`exact::simulated_ratio`); passed in, so the model calls no integrator.
+pub type Simulate = fn(&Contact, f64) -> Option<f64>;
+
+/// The point mass and the plane: parameters, derived dynamics and state (data; the
+/// integrators advance it, and `ContactModel` bundles it with their caches).
 #[derive(Clone, Copy, Debug)]
-pub struct ContactModel {
-    params: Parameters,
+pub struct Contact {
+    pub(crate) params: Parameters,
     normal_zeta: f64,
-    /// The cached sticking maps of `exact::stick_step` (per instance; cleared when an
-    /// oscillator changes).
-    pub(crate) stick_propagator: super::exact::StickPropagator,
     /// Positions, speeds and elongations below this keep every energy term finite:
     /// `sqrt(f64::MAX / (8 max(m, k_n, k_t, m g, 1)))`.
     pub(crate) finite_limit: f64,
     pub(crate) dynamics: Dynamics,
-    explicit_step: f64,
+    pub(crate) explicit_step: f64,
     pub(crate) state: State,
 }
 
-impl ContactModel {
-    /// A model at time 0 with the given position `(x1, x3)` and velocity `(v1, v3)`.
-    /// Rule `TargetRet` is solved here; an unreachable target is an error.
-    pub fn new(
-        params: Parameters,
-        position: [f64; 2],
-        velocity: [f64; 2],
-    ) -> Result<Self, ModelError> {
-        Self::with_suggestion(params, position, velocity, true)
-    }
-
-    /// As `new`; a refused rule `TargetRet` names a `k_t/k_n` that reaches its target
-    /// only if `suggest` (the search costs tens of microseconds: a caller that shows no
-    /// message skips it).
-    pub fn with_suggestion(
+impl Contact {
+    /// The model of `new` before the phase at t = 0 is settled (`ContactModel::new` in
+    /// `step.rs` settles it): parameters validated, damping chosen, dynamics derived.
+    pub(crate) fn unsettled(
         params: Parameters,
         position: [f64; 2],
         velocity: [f64; 2],
@@ -308,56 +324,11 @@ impl ContactModel {
             }
         }
         let normal_zeta = normal_damping_ratio(&params)?;
-        let end = NormalContact {
-            zeta: normal_zeta,
-            separation: params.separation,
-        };
-        let ratio = params.stiffness_ratio();
-        let (zeta_t, target_status) = match params.tangential_damping {
-            TangentialDamping::Given | TangentialDamping::RigidBodyPerImpact => {
-                (params.tangential_damping_ratio, TargetStatus::NotApplicable)
-            }
-            TangentialDamping::EqualToNormal => (normal_zeta, TargetStatus::NotApplicable),
-            TangentialDamping::TargetRet => {
-                // With the cap the target is solved at each touch-down; the sticking
-                // choice is the value before the first (and the search's first guess).
-                let with_cap = params.target_model == TargetModel::WithCap;
-                let policy = if with_cap {
-                    TargetUnreachable::Nearest
-                } else {
-                    params.target_unreachable
-                };
-                let choice = damping::sticking_choice(
-                    end,
-                    ratio,
-                    params.target_tangential_ratio,
-                    params.tangential_damping_ratio,
-                    policy,
-                    suggest,
-                )
-                .map_err(ModelError::Unreachable)?;
-                if with_cap {
-                    (choice.zeta, TargetStatus::NotApplicable)
-                } else {
-                    (choice.zeta, choice.status)
-                }
-            }
-        };
-        let normal = Oscillator::new(params.mass, params.normal_stiffness, normal_zeta);
-        let (g1, g3) = params.gravity_components();
-        let dynamics = Dynamics {
-            mass: params.mass,
-            normal_stiffness: params.normal_stiffness,
-            tangential_stiffness: params.tangential_stiffness,
-            normal,
-            tangential: Oscillator::new(params.mass, params.tangential_stiffness, zeta_t),
-            friction: params.friction_coefficient(),
-            separation: params.separation,
-            gravity: [g1, g3],
-        };
+        let (zeta_t, target_status) = initial_tangential_damping(&params, normal_zeta, suggest)?;
+        let dynamics = dynamics_of(&params, normal_zeta, zeta_t);
         // The explicit default step is a fiftieth of half the damped normal period (t_c/50
         // at the overlap end), whatever the separation rule.
-        let t_c = formulas::contact_time(&normal);
+        let t_c = formulas::contact_time(&dynamics.normal);
         let explicit_step = if params.explicit_step > 0.0 {
             params.explicit_step
         } else {
@@ -372,11 +343,10 @@ impl ContactModel {
         ]
         .into_iter()
         .fold(0.0, f64::max);
-        let mut model = ContactModel {
+        let mut model = Contact {
             params,
             normal_zeta,
             finite_limit: (f64::MAX / (8.0 * scale)).sqrt(),
-            stick_propagator: super::exact::StickPropagator::default(),
             dynamics,
             explicit_step,
             state: State {
@@ -402,22 +372,7 @@ impl ContactModel {
                 energy: model.state.initial_energy,
             });
         }
-        // Settle the phase at t = 0 (a start on or inside the plane begins a contact).
-        let settled = if model.params.integrator == Integrator::Exact {
-            model.settle(&mut |_| {})
-        } else if model.explicit_in_contact(model.state.position[1], model.state.velocity[1]) {
-            let begun = model.begin_contact(&mut |_| {});
-            model.state.phase = Phase::Stick;
-            begun
-        } else {
-            Ok(())
-        };
-        match settled {
-            Err(StepError::TargetUnreachable(refusal)) => {
-                Err(ModelError::UnreachableAtStart(refusal))
-            }
-            _ => Ok(model),
-        }
+        Ok(model)
     }
 
     #[doc(hidden)]
@@ -431,21 +386,6 @@ impl ContactModel {
 
     pub fn state(&self) -> &State {
         &self.state
-    }
-
-    /// A model with these parameters in a given state (an FMU state restore): the
-    /// parameters are validated; the rules' `zeta_t` is the state's.
-    pub fn restore(params: Parameters, state: State) -> Result<Self, ModelError> {
-        // Built under rule `Given`: the state holds the rule's `zeta_t` and status, so no
-        // choice is made again (a touch-down at the restored position would make one).
-        let given = Parameters {
-            tangential_damping: TangentialDamping::Given,
-            ..params
-        };
-        let mut model = ContactModel::new(given, state.position, state.velocity)?;
-        model.params = params;
-        model.set_state(state);
-        Ok(model)
     }
 
     /// Replaces the state (an FMU state restore); the `zeta_t` in it is re-applied.
@@ -495,126 +435,13 @@ impl ContactModel {
         if self.dynamics.tangential.damping_ratio != zeta {
             self.dynamics.tangential =
                 Oscillator::new(self.params.mass, self.params.tangential_stiffness, zeta);
-            self.stick_propagator = super::exact::StickPropagator::default();
         }
-    }
-
-    /// Advances by `h` seconds under the external force `(F1, F3)`, held constant.
-    #[inline]
-    pub fn advance(
-        &mut self,
-        h: f64,
-        force: [f64; 2],
-        sink: &mut dyn FnMut(&Event),
-    ) -> Result<(), StepError> {
-        self.advance_until(h, force, StopAt::NEVER, sink)
-            .map(|_| ())
-    }
-
-    /// As `advance`, but ends the step right after the first event that `stop` names and
-    /// that happens after the step's start (an event at the start instant never ends a
-    /// step, so a master always makes progress): `Some(elapsed)` then, with the state at
-    /// that event's instant, `None` when the whole step was taken. A failed step leaves
-    /// the state as it was before the call.
-    #[inline]
-    pub fn advance_until(
-        &mut self,
-        h: f64,
-        force: [f64; 2],
-        stop: StopAt,
-        sink: &mut dyn FnMut(&Event),
-    ) -> Result<Option<f64>, StepError> {
-        if self.try_fast_step(h, force) {
-            return Ok(None);
-        }
-        self.advance_general(h, force, stop, sink)
-    }
-
-    /// The step without an event search, when it applies: `true` when the whole step of
-    /// `h` was taken (exact integrator; no event can occur within it, proved from the
-    /// closed form), `false` with the state unchanged otherwise (then `advance_general`
-    /// takes the step, or refuses a bad `h` or force). A caller that tries this first
-    /// builds its event sink only when the step needs one.
-    #[inline]
-    pub fn try_fast_step(&mut self, h: f64, force: [f64; 2]) -> bool {
-        h > 0.0 && is_finite(h) && self.try_fast_step_of_valid_h(h, force)
-    }
-
-    /// `try_fast_step_of_valid_h` for the steps that need nothing computed or proved
-    /// first (`exact::cached_fast_step`), in code that makes no call: a caller's quick
-    /// path stays a leaf function. `false` changes nothing.
-    #[inline(always)]
-    pub(crate) fn try_cached_fast_step(&mut self, h: f64, force: [f64; 2]) -> bool {
-        debug_assert!(h > 0.0 && is_finite(h));
-        if self.params.integrator == Integrator::Exact
-            && super::exact::cached_fast_step(self, h, force)
-        {
-            self.state.external_force = force;
-            return true;
-        }
-        false
-    }
-
-    /// `try_fast_step` for a caller that has already refused any `h` that is not
-    /// positive and finite (the FMI layer does, before every step).
-    #[inline]
-    pub(crate) fn try_fast_step_of_valid_h(&mut self, h: f64, force: [f64; 2]) -> bool {
-        debug_assert!(h > 0.0 && is_finite(h));
-        // A fast step changes nothing unless it is taken whole (`exact::commit`); it
-        // refuses a non-finite force itself, where the force's terms are cached.
-        if self.params.integrator == Integrator::Exact && super::exact::fast_step(self, h, force) {
-            self.state.external_force = force;
-            return true;
-        }
-        false
-    }
-
-    /// The step on the general path (root isolation, events; or the explicit scheme), as
-    /// `advance_until` after `try_fast_step` declined: out of line, so that the fast
-    /// steps' code stays small. A failed step leaves the state as it was.
-    #[inline(never)]
-    pub fn advance_general(
-        &mut self,
-        h: f64,
-        force: [f64; 2],
-        stop: StopAt,
-        sink: &mut dyn FnMut(&Event),
-    ) -> Result<Option<f64>, StepError> {
-        if !(h > 0.0 && is_finite(h)) {
-            return Err(StepError::BadStep(h));
-        }
-        if !(is_finite(force[0]) && is_finite(force[1])) {
-            return Err(StepError::BadForce(force));
-        }
-        if self.params.integrator == Integrator::CentralDifference {
-            // A tiny dt_explicit against a long step would keep the host busy for ever.
-            let steps = (h / self.explicit_step).ceil();
-            if steps > super::explicit::MAX_STEPS_PER_ADVANCE {
-                return Err(StepError::TooManyExplicitSteps {
-                    steps,
-                    dt: self.explicit_step,
-                });
-            }
-        }
-        let before = self.state;
-        self.state.external_force = force;
-        let result = match self.params.integrator {
-            Integrator::Exact => super::exact::advance_until(self, h, force, stop, sink),
-            Integrator::CentralDifference => {
-                super::explicit::advance_until(self, h, force, stop, sink)
-            }
-        }
-        .and_then(|stopped| self.check_finite().map(|()| stopped));
-        if result.is_err() {
-            self.set_state(before);
-        }
-        result
     }
 
     /// A step whose state or energy left the floating-point range (a huge force on a
     /// tiny mass, say) is refused rather than handed on as infinities.
     #[inline]
-    fn check_finite(&self) -> Result<(), StepError> {
+    pub(crate) fn check_finite(&self) -> Result<(), StepError> {
         let s = &self.state;
         // Below `finite_limit` every term of the energy is finite (six comparisons, NaN
         // failing them); only near the floating-point limits is the energy computed.
@@ -644,12 +471,6 @@ impl ContactModel {
         } else {
             Err(StepError::Overflow { time: s.time })
         }
-    }
-
-    /// Resolves zero-time events at the current instant: only a refused per-impact target
-    /// fails (a zero-length advance handles nothing but the events at this instant).
-    fn settle(&mut self, sink: &mut dyn FnMut(&Event)) -> Result<(), StepError> {
-        super::exact::resolve_instant(self, [0.0, 0.0], sink)
     }
 
     /// Mechanical energy (J): kinetic, gravity, and the springs' stored energy.
@@ -705,7 +526,11 @@ impl ContactModel {
     /// the per-impact choice of `zeta_t` made (rule `RigidBodyPerImpact`, or rule
     /// `TargetRet` under `target_model = with_cap`); a refused target is an error and
     /// leaves the model to be discarded by the caller.
-    pub(crate) fn begin_contact(&mut self, sink: &mut dyn FnMut(&Event)) -> Result<(), StepError> {
+    pub(crate) fn begin_contact(
+        &mut self,
+        simulate: Simulate,
+        sink: &mut dyn FnMut(&Event),
+    ) -> Result<(), StepError> {
         let velocity = self.state.velocity;
         self.state.spring_elongation = 0.0;
         self.state.touchdown = Touchdown {
@@ -747,7 +572,7 @@ impl ContactModel {
                 false,
             )
             .map_err(|e| (e.range.min, e.range.max)),
-            TargetModel::WithCap => self.capped_choice(target),
+            TargetModel::WithCap => self.capped_choice(target, simulate),
         };
         let choice = choice.map_err(|(min, max)| {
             StepError::TargetUnreachable(TargetRefusal {
@@ -770,44 +595,23 @@ impl ContactModel {
         Ok(())
     }
 
-    /// The take-off `R_et` of the impact starting now, simulated by the exact integrator
-    /// on a copy with `zeta_t` fixed (friction cap, gravity and the external force of the
-    /// last step included); `None` if the contact does not end within `CAP_HORIZON`
-    /// contact times or the copy's step fails.
-    fn simulated_ratio(&self, zeta: f64) -> Option<f64> {
+    /// A copy of this model for simulating the impact starting now with `zeta_t` fixed:
+    /// rule `Given`, the exact integrator.
+    pub(crate) fn with_fixed_zeta(&self, zeta: f64) -> Contact {
         let mut copy = *self;
         copy.params.tangential_damping = TangentialDamping::Given;
         copy.params.integrator = Integrator::Exact;
         copy.set_tangential_damping_ratio(zeta);
-        let force = self.state.external_force;
-        let count = copy.state.impact_count;
-        let stop = StopAt {
-            impacts: true,
-            stick_slip: false,
-        };
-        let mut left = CAP_HORIZON * self.contact_time();
-        // A touch-down found just after this instant (a rounding above the plane) ends
-        // the first call: go on until the separation or the horizon.
-        for _ in 0..4 {
-            match super::exact::advance_until(&mut copy, left, force, stop, &mut |_| {}) {
-                Ok(_) if copy.state.impact_count > count => {
-                    return Some(copy.state.last_impact.tangential_ratio);
-                }
-                Ok(Some(elapsed)) if elapsed < left => left -= elapsed,
-                _ => return None,
-            }
-        }
-        None
+        copy
     }
 
-    /// `target_model = with_cap`: the `zeta_t` in [0, 0.99] whose simulated impact takes
-    /// off with `R_et = target` (within `CAP_TOLERANCE`), the root nearest the `zeta_t`
-    /// parameter; else, under `nearest`, the `zeta_t` in [0.01, 0.99] whose `R_et` is
-    /// nearest; else `Err((min, max))`, the extremes found. First the sticking choice is
-    /// tried (one simulation: exact where the impact sticks), then `theta` (`zeta_t =
-    /// sin(theta)`) is sampled at about a third of a radian of eq. (19)'s phase, a sign
-    /// change refined by regula falsi and an extremum by golden section.
-    fn capped_choice(&self, target: f64) -> Result<PerImpactChoice, (f64, f64)> {
+    /// `target_model = with_cap`: the search of `capped::capped_choice` on this impact,
+    /// from the sticking choice, with the impact simulated by `simulate`.
+    fn capped_choice(
+        &self,
+        target: f64,
+        simulate: Simulate,
+    ) -> Result<PerImpactChoice, (f64, f64)> {
         let normal = self.normal_contact();
         let ratio = self.params.stiffness_ratio();
         let preferred = self.params.tangential_damping_ratio;
@@ -820,247 +624,14 @@ impl ContactModel {
             false,
         )
         .map_err(|e| (e.range.min, e.range.max))?;
-        let chosen = |zeta: f64, achieved: f64, status| PerImpactChoice {
-            target,
-            zeta,
-            achieved,
-            fallback: None,
-            status,
+        let impact = CappedImpact {
+            normal,
+            stiffness_ratio: ratio,
+            preferred,
+            refuse: self.params.target_unreachable == TargetUnreachable::Refuse,
+            simulated: &|zeta| simulate(self, zeta),
         };
-        let Some(first) = self.simulated_ratio(stick.zeta) else {
-            return Ok(chosen(stick.zeta, stick.achieved, TargetStatus::NoTakeoff));
-        };
-        if (first - target).abs() <= CAP_TOLERANCE {
-            return Ok(chosen(stick.zeta, first, TargetStatus::Reached));
-        }
-        let residual = |theta: f64| self.simulated_ratio(theta.sin()).map(|r| r - target);
-        // zeta_t up to 0.99: nearer critical damping the closed-form phases lose their
-        // frequency and one simulated impact costs milliseconds.
-        let last = damping::NEAREST_ZETA_CEILING.asin();
-        let a = std::f64::consts::PI * formulas::frequency_ratio_for(ratio, normal, 0.0);
-        let n = (((1.0 + a) * 3.0 * last).ceil() as usize).clamp(12, 96);
-        let theta = |i: usize| last * i as f64 / n as f64;
-        // The sign change nearest the preferred zeta_t, and the extremes.
-        let mut bracket: Option<(f64, f64, f64, f64)> = None;
-        let (floor, ceiling) = (
-            damping::NEAREST_ZETA_FLOOR.asin(),
-            damping::NEAREST_ZETA_CEILING.asin(),
-        );
-        let (mut low, mut high) = ((f64::INFINITY, 0usize), (f64::NEG_INFINITY, 0usize));
-        let mut prev: Option<(f64, f64)> = None;
-        let mut samples = [None; 97];
-        // Every sample's extremes (the refusal's range), and within [floor, ceiling].
-        let mut span = (first - target, first - target);
-        for i in 0..=n {
-            let t = theta(i);
-            let Some(r) = residual(t) else {
-                prev = None;
-                continue;
-            };
-            samples[i] = Some(r);
-            (span.0, span.1) = (span.0.min(r), span.1.max(r));
-            if r == 0.0 {
-                return Ok(chosen(t.sin(), target, TargetStatus::Reached));
-            }
-            if let Some((pt, pr)) = prev {
-                if (pr > 0.0) != (r > 0.0) {
-                    let distance = |a: f64, b: f64| (0.5 * (a.sin() + b.sin()) - preferred).abs();
-                    if bracket.is_none_or(|(a, b, _, _)| distance(pt, t) < distance(a, b)) {
-                        bracket = Some((pt, t, pr, r));
-                    }
-                }
-            }
-            if t >= floor && (t <= ceiling || i == n) {
-                if r < low.0 {
-                    low = (r, i);
-                }
-                if r > high.0 {
-                    high = (r, i);
-                }
-            }
-            prev = Some((t, r));
-        }
-        if let Some((mut lo, mut hi, mut flo, mut fhi)) = bracket {
-            // Illinois regula falsi on the simulated residual.
-            let mut side = 0;
-            for _ in 0..60 {
-                let m = (lo * fhi - hi * flo) / (fhi - flo);
-                let m = if m > lo && m < hi { m } else { 0.5 * (lo + hi) };
-                if m <= lo || m >= hi {
-                    break;
-                }
-                let Some(fm) = residual(m) else { break };
-                if fm.abs() <= 1e-15 {
-                    (lo, flo, hi, fhi) = (m, fm, m, fm);
-                    break;
-                }
-                if (fm > 0.0) == (flo > 0.0) {
-                    (lo, flo) = (m, fm);
-                    if side == -1 {
-                        fhi *= 0.5;
-                    }
-                    side = -1;
-                } else {
-                    (hi, fhi) = (m, fm);
-                    if side == 1 {
-                        flo *= 0.5;
-                    }
-                    side = 1;
-                }
-            }
-            let (t, r) = if flo.abs() <= fhi.abs() {
-                (lo, flo)
-            } else {
-                (hi, fhi)
-            };
-            let r = residual(t).unwrap_or(r);
-            if r.abs() <= CAP_TOLERANCE {
-                return Ok(chosen(t.sin(), r + target, TargetStatus::Reached));
-            }
-        }
-        // The floor itself: nearest's range starts there, between two samples.
-        const AT_FLOOR: usize = usize::MAX;
-        if let Some(r) = residual(floor) {
-            if r < low.0 {
-                low = (r, AT_FLOOR);
-            }
-            if r > high.0 {
-                high = (r, AT_FLOOR);
-            }
-        }
-        if !low.0.is_finite() {
-            // No impact with the cap ends within the horizon: the sticking choice stays.
-            return Ok(chosen(stick.zeta, stick.achieved, TargetStatus::NoTakeoff));
-        }
-        if self.params.target_unreachable == TargetUnreachable::Refuse {
-            return Err((span.0 + target, span.1 + target));
-        }
-        let (min, max) = (low.0 + target, high.0 + target);
-        // The nearest: the extreme sample on the target's side, polished by golden section
-        // over its two cells (within [floor, ceiling]). Where the extreme is a plateau (an
-        // impact that slides throughout, whatever zeta_t: the take-off R_et jumps to it
-        // where sticking ends), both its ends are polished: the extreme may be the limit
-        // at the jump, on the cell beside the plateau.
-        let (sign, i, status) = if low.0 > 0.0 {
-            (1.0, low.1, TargetStatus::NearestBelow)
-        } else {
-            (-1.0, high.1, TargetStatus::NearestAbove)
-        };
-        let objective = |t: f64| residual(t).map_or(f64::INFINITY, |r| sign * r);
-        let above_floor = (0..=n).find(|&j| theta(j) > floor).unwrap_or(n);
-        let (i, at_floor) = if i == AT_FLOOR {
-            (above_floor, true)
-        } else {
-            (i, false)
-        };
-        let level = if at_floor {
-            if sign > 0.0 { low.0 } else { high.0 }
-        } else {
-            samples[i].unwrap_or(0.0)
-        };
-        let flat = |j: usize| samples[j].is_some_and(|r| (r - level).abs() <= 1e-9);
-        let (mut first, mut last_flat) = (i, i);
-        while first > 0 && flat(first - 1) {
-            first -= 1;
-        }
-        while last_flat < n && flat(last_flat + 1) {
-            last_flat += 1;
-        }
-        let golden = |mut a: f64, mut b: f64| {
-            let g = 0.5 * (5f64.sqrt() - 1.0);
-            let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
-            let (mut fc, mut fd) = (objective(c), objective(d));
-            for _ in 0..CAP_GOLDEN_STEPS {
-                if fc < fd {
-                    (b, d, fd) = (d, c, fc);
-                    c = b - g * (b - a);
-                    fc = objective(c);
-                } else {
-                    (a, c, fc) = (c, d, fd);
-                    d = a + g * (b - a);
-                    fd = objective(d);
-                }
-            }
-            if fc < fd { (c, fc) } else { (d, fd) }
-        };
-        // The plateau's edge between a sample off it and one on it (bisected to 2^-30 of
-        // the cell); then the golden section between the off sample and the edge, where
-        // the other branch rises to its extreme and falls steeply onto the plateau.
-        let edge = |mut off: f64, mut on: f64| {
-            let outer = off;
-            for _ in 0..30 {
-                let m = 0.5 * (off + on);
-                if residual(m).is_some_and(|r| (r - level).abs() <= 1e-9) {
-                    on = m;
-                } else {
-                    off = m;
-                }
-            }
-            let (a, b) = if outer < on { (outer, on) } else { (on, outer) };
-            golden(a, b)
-        };
-        let cells = |i: usize| {
-            (
-                theta(i.saturating_sub(1)).max(floor),
-                theta((i + 1).min(n)).min(ceiling),
-            )
-        };
-        let sampled = if at_floor {
-            floor
-        } else {
-            theta(i).clamp(floor, ceiling)
-        };
-        let mut best = (sampled, objective(sampled));
-        let mut candidates = [None; 2];
-        if at_floor {
-            candidates[0] = Some(golden(floor, theta(above_floor)));
-        } else if first == last_flat {
-            let (a, b) = cells(i);
-            candidates[0] = Some(golden(a, b));
-        } else {
-            if first > 0 && theta(first - 1) >= floor {
-                candidates[0] = Some(edge(theta(first - 1), theta(first)));
-            }
-            if last_flat < n && theta(last_flat + 1) <= ceiling {
-                candidates[1] = Some(edge(theta(last_flat + 1), theta(last_flat)));
-            }
-        }
-        for candidate in candidates.into_iter().flatten() {
-            if candidate.1 < best.1 {
-                best = candidate;
-            }
-        }
-        // Every other local extreme of the samples on the target's side (a kink where
-        // sticking starts or ends can rise above the extreme sample between two samples),
-        // the first few.
-        let mut polished = 0;
-        for j in 1..n {
-            let (Some(l), Some(m), Some(r)) = (samples[j - 1], samples[j], samples[j + 1]) else {
-                continue;
-            };
-            let (l, m, r) = (sign * l, sign * m, sign * r);
-            if j == i || !(m <= l && m <= r && (m < l || m < r)) || polished == CAP_LOCAL_EXTREMES {
-                continue;
-            }
-            polished += 1;
-            let (a, b) = cells(j);
-            let candidate = golden(a, b);
-            if candidate.1 < best.1 {
-                best = candidate;
-            }
-        }
-        Ok(PerImpactChoice {
-            target,
-            zeta: best.0.sin(),
-            achieved: sign * best.1 + target,
-            fallback: Some(damping::ReachableRange {
-                min,
-                zeta_at_min: f64::NAN,
-                max,
-                zeta_at_max: f64::NAN,
-            }),
-            status,
-        })
+        capped_choice(&impact, target, stick)
     }
 
     /// Ends the contact: the impact record, the spring released.
@@ -1173,17 +744,63 @@ fn heading_strength(f: &Signal) -> f64 {
 /// contact still on after it is a mass coming to rest, not an impact.
 pub const CAP_HORIZON: f64 = 8.0;
 
-/// A simulated `R_et` within this of the target reaches it (`target_model = with_cap`):
-/// the root is refined to about 1e-15; a jump of the simulated `R_et` (a change of the
-/// event sequence) is not taken for a root.
-pub const CAP_TOLERANCE: f64 = 1e-9;
+/// The `zeta_t` and target status before the first impact, by the rule in use.
+fn initial_tangential_damping(
+    params: &Parameters,
+    normal_zeta: f64,
+    suggest: bool,
+) -> Result<(f64, TargetStatus), ModelError> {
+    let end = NormalContact {
+        zeta: normal_zeta,
+        separation: params.separation,
+    };
+    let ratio = params.stiffness_ratio();
+    Ok(match params.tangential_damping {
+        TangentialDamping::Given | TangentialDamping::RigidBodyPerImpact => {
+            (params.tangential_damping_ratio, TargetStatus::NotApplicable)
+        }
+        TangentialDamping::EqualToNormal => (normal_zeta, TargetStatus::NotApplicable),
+        TangentialDamping::TargetRet => {
+            // With the cap the target is solved at each touch-down; the sticking
+            // choice is the value before the first (and the search's first guess).
+            let with_cap = params.target_model == TargetModel::WithCap;
+            let policy = if with_cap {
+                TargetUnreachable::Nearest
+            } else {
+                params.target_unreachable
+            };
+            let choice = damping::sticking_choice(
+                end,
+                ratio,
+                params.target_tangential_ratio,
+                params.tangential_damping_ratio,
+                policy,
+                suggest,
+            )
+            .map_err(ModelError::Unreachable)?;
+            if with_cap {
+                (choice.zeta, TargetStatus::NotApplicable)
+            } else {
+                (choice.zeta, choice.status)
+            }
+        }
+    })
+}
 
-/// Golden-section steps polishing the nearest reachable `R_et` under `with_cap`
-/// (0.618^30 = 5e-7 of two sampling cells in `theta`).
-const CAP_GOLDEN_STEPS: usize = 30;
-
-/// At most this many local extremes of the samples besides the extreme one are polished.
-const CAP_LOCAL_EXTREMES: usize = 4;
+/// The phases' dynamics for these parameters and damping ratios.
+fn dynamics_of(params: &Parameters, normal_zeta: f64, zeta_t: f64) -> Dynamics {
+    let (g1, g3) = params.gravity_components();
+    Dynamics {
+        mass: params.mass,
+        normal_stiffness: params.normal_stiffness,
+        tangential_stiffness: params.tangential_stiffness,
+        normal: Oscillator::new(params.mass, params.normal_stiffness, normal_zeta),
+        tangential: Oscillator::new(params.mass, params.tangential_stiffness, zeta_t),
+        friction: params.friction_coefficient(),
+        separation: params.separation,
+        gravity: [g1, g3],
+    }
+}
 
 /// `zeta_n` from `R_en`: eq. (1)/(15), or under `separation = force` with
 /// `normal_damping = restitution` the force-zero restitution inverted, so that the impact

@@ -3,18 +3,15 @@
 //! (solved in closed form, so the scheme stays explicit and second order), contact and
 //! slip decided at step ends with an incremental tangential spring, as DEM codes do.
 
-use super::contact::{ContactModel, Event, StepError, StopAt};
+pub use super::contact::MAX_STEPS_PER_ADVANCE;
+use super::contact::{Contact, Event, StepError, StopAt};
 use super::state::Phase;
-
-/// The most explicit steps one `advance` takes (about half a second of work); a longer
-/// request is refused by `ContactModel::advance` before any step is taken.
-pub const MAX_STEPS_PER_ADVANCE: f64 = 1e7;
 
 /// Advances by `h` in steps of the model's explicit step; the last step is shortened so
 /// that the step ends exactly at `t + h`.
 #[inline(never)]
 pub fn advance(
-    model: &mut ContactModel,
+    model: &mut Contact,
     h: f64,
     force: [f64; 2],
     sink: &mut dyn FnMut(&Event),
@@ -26,7 +23,7 @@ pub fn advance(
 /// the last) in which an event that `stop` names was found: this integrator knows events
 /// only at its step ends. Fails only on a refused per-impact target.
 pub fn advance_until(
-    model: &mut ContactModel,
+    model: &mut Contact,
     h: f64,
     force: [f64; 2],
     stop: StopAt,
@@ -56,7 +53,7 @@ pub fn advance_until(
 
 /// Acceleration `(a1, a3)` of the state's phase with velocity-independent forces only,
 /// plus the dashpot rates `(c1, c3) = eta/m` to apply to the velocity.
-fn spring_acceleration(model: &ContactModel, force: [f64; 2]) -> ([f64; 2], [f64; 2]) {
+fn spring_acceleration(model: &Contact, force: [f64; 2]) -> ([f64; 2], [f64; 2]) {
     let d = &model.dynamics;
     let s = &model.state;
     let mut a = d.acceleration(force);
@@ -73,7 +70,7 @@ fn spring_acceleration(model: &ContactModel, force: [f64; 2]) -> ([f64; 2], [f64
 }
 
 fn step(
-    model: &mut ContactModel,
+    model: &mut Contact,
     dt: f64,
     force: [f64; 2],
     sink: &mut dyn FnMut(&Event),
@@ -94,7 +91,7 @@ fn step(
     let now_contact = model.explicit_in_contact(x[1], half[1]);
     if now_contact && !was_contact {
         model.state.time += dt;
-        model.begin_contact(sink)?;
+        model.begin_contact(super::exact::simulated_ratio, sink)?;
         sink(&Event::Touchdown {
             time: model.state.time,
             velocity: s.velocity,

@@ -1,24 +1,36 @@
 //! The physics core: pure, safe Rust that knows nothing of FMI.
 //!
 //! One algorithm per file: `formulas` (the paper's closed forms), `damping` (choosing
-//! `zeta_t`), `signal` (closed-form time functions and their root isolation), `motion`
-//! (each phase's closed form), `exact` and `explicit` (the two integrators), `contact`
-//! (the model and its bookkeeping), `params` and `state`.
+//! `zeta_t`), `capped` (the `with_cap` search of it over simulated impacts), `signal`
+//! (closed-form time functions and their root isolation), `motion` (each phase's closed
+//! form), `exact` (`general`: the event loop; `fast`: the proven event-free steps) and
+//! `explicit`, the two integrators; `contact` (the model, `Contact`: data and
+//! bookkeeping, calling no integrator), `stepper` (`ContactModel`: the model with the
+//! exact integrator's per-instance cache, `cache`, beside it), `step` (its one step entry
+//! and its construction, which pick the integrator), `law` (the separation rule),
+//! `params` and `state`. No module depends on itself through
+//! others (tests/module_graph.rs).
 
+pub mod cache;
+pub mod capped;
 pub mod contact;
 pub mod damping;
 pub mod exact;
 pub mod explicit;
 pub mod formulas;
+pub mod law;
 pub mod motion;
 pub mod params;
 pub mod signal;
 pub mod state;
+pub mod step;
+pub mod stepper;
 pub mod terrain;
 
-pub use contact::{ContactForces, ContactModel, Event, ModelError, StepError, StopAt};
+pub use contact::{Contact, ContactForces, Event, ModelError, StepError, StopAt};
 pub use params::{
     Integrator, NormalDamping, ParameterError, Parameters, Separation, TangentialDamping,
     TargetModel, TargetUnreachable,
 };
 pub use state::{ImpactRecord, Phase, State, TargetStatus};
+pub use stepper::ContactModel;

@@ -18,84 +18,10 @@ pub mod quadratic;
 pub mod station;
 
 pub use flight::{Crossing, Parabola, first_crossing};
-pub use format::{Cell, RawMaterials, RawTerrain, RawVertex};
+pub use format::{Cell, RawMaterials, RawTerrain, RawVertex, TerrainError};
 pub use material::Material;
 pub use profile::{Profile, ProfileError, Segment};
 pub use station::{StationCrossing, station_crossing};
-
-use std::fmt;
-
-/// What is wrong with a terrain file, and where: line and column from 1 (`None`: the
-/// file as a whole, or the whole line), `field` the column's header name.
-#[derive(Clone, Debug, PartialEq)]
-pub struct TerrainError {
-    pub line: Option<usize>,
-    pub column: Option<usize>,
-    pub field: String,
-    pub problem: String,
-}
-
-impl TerrainError {
-    pub fn at(cell: &Cell, field: &str, problem: impl Into<String>) -> TerrainError {
-        Self::at_column(cell.line, cell.column, field, problem)
-    }
-
-    pub fn at_column(
-        line: usize,
-        column: usize,
-        field: &str,
-        problem: impl Into<String>,
-    ) -> TerrainError {
-        TerrainError {
-            line: Some(line),
-            column: Some(column),
-            field: field.to_string(),
-            problem: problem.into(),
-        }
-    }
-
-    pub fn at_line(line: usize, problem: impl Into<String>) -> TerrainError {
-        TerrainError {
-            line: Some(line),
-            column: None,
-            field: String::new(),
-            problem: problem.into(),
-        }
-    }
-
-    pub fn whole_file(problem: impl Into<String>) -> TerrainError {
-        TerrainError {
-            line: None,
-            column: None,
-            field: String::new(),
-            problem: problem.into(),
-        }
-    }
-}
-
-impl fmt::Display for TerrainError {
-    /// `line 4, column 3 (R_en): problem`, leaving out what is not known.
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let mut place = Vec::new();
-        if let Some(line) = self.line {
-            place.push(format!("line {line}"));
-        }
-        if let Some(column) = self.column {
-            place.push(format!("column {column}"));
-        }
-        let mut place = place.join(", ");
-        if !self.field.is_empty() {
-            place = format!("{place} ({})", self.field);
-        }
-        if place.is_empty() {
-            write!(f, "{}", self.problem)
-        } else {
-            write!(f, "{place}: {}", self.problem)
-        }
-    }
-}
-
-impl std::error::Error for TerrainError {}
 
 /// A profile with its materials: every segment's material index is valid.
 #[derive(Clone, Debug, PartialEq)]

@@ -1,47 +1,12 @@
-//! The exact integrator: each phase in closed form, every event located inside the step
-//! by root isolation on the closed form, then handled at its instant.
-//!
-//! Termination: each loop pass either reaches the end of the step or handles an event
-//! that changes the phase. An event that would not change the phase (a grazing touch) is
-//! refused and not looked for again at that instant, and a phase is only entered when
-//! all of its event functions head inwards, so the same instant cannot ping-pong between
-//! phases except in degenerate cases, which `MAX_ZERO_LENGTH_EVENTS` catches. Bounces
-//! that shrink toward rest stop after finitely many: every contact lasts a finite time
-//! (at least the time for the linear oscillator to return to `x3 = 0`), and below a
-//! finite incoming speed the damped normal oscillation about the gravity equilibrium
-//! `-m g cos(theta)/k_n` no longer reaches `x3 = 0`, so the mass stays in contact.
+//! The exact integrator's fast steps: a step in flight, at rest, in stick or in slip
+//! that no event can interrupt, proved from the closed form (bounds of the normal and
+//! tangential deviations over the step), taken without the event loop; `false` with
+//! the state unchanged otherwise (the general path then takes the step).
 
-use super::contact::{ContactModel, Event, StepError, StopAt, is_finite};
-use super::motion::{EventKind, PhaseMotion};
-use super::state::Phase;
-
-/// Events handled inside one call before the step is abandoned (about a second of work):
-/// a step that long is far too large for the motion, and the master can retry smaller.
-pub const MAX_EVENTS_PER_STEP: usize = 1_000_000;
-
-/// The most oscillation periods of a contact one step may span on the general path
-/// (10^7: 17 hours of contact at 1000 rad/s).
-pub const MAX_PERIODS_PER_STEP: f64 = 1e7;
-/// Phase changes at one instant before the step is abandoned.
-pub const MAX_ZERO_LENGTH_EVENTS: usize = 64;
-/// Refused events (a phase that would not hold: a grazing touch) in one step before the
-/// step is abandoned. A state so far outside the floating-point range of its own motion
-/// (g = 1e300 m/s2 against a tiny friction cap, found by libFuzzer) can refuse the same
-/// event again and again, each time a few ulps later, for ever.
-pub const MAX_REFUSED_EVENTS: usize = 32;
-
-const KINDS: usize = 6;
-
-fn kind_index(kind: EventKind) -> usize {
-    match kind {
-        EventKind::Touchdown => 0,
-        EventKind::Emerge => 1,
-        EventKind::Separation => 2,
-        EventKind::SlipPositive => 3,
-        EventKind::SlipNegative => 4,
-        EventKind::Stick => 5,
-    }
-}
+use crate::model::cache::{CarriedProof, ForceTerms, StickPropagator};
+use crate::model::contact::is_finite;
+use crate::model::state::Phase;
+use crate::model::stepper::ContactModel;
 
 /// The steps that need no event search, taken without entering the general loop:
 /// `true` when the whole step was taken.
@@ -77,15 +42,17 @@ const MARGIN: f64 = 1e-9;
 /// `None` if it may end.
 #[inline]
 fn contact_held(
-    d: &super::motion::Dynamics,
+    d: &crate::model::motion::Dynamics,
     x3_eq: f64,
     n: &Excursion,
     margin: f64,
 ) -> Option<f64> {
     let depth_min = -(x3_eq + n.highest);
     let held = match d.separation {
-        super::params::Separation::Overlap => depth_min > margin * (x3_eq.abs() + n.amplitude),
-        super::params::Separation::Force => {
+        crate::model::params::Separation::Overlap => {
+            depth_min > margin * (x3_eq.abs() + n.amplitude)
+        }
+        crate::model::params::Separation::Force => {
             let push = d.normal_stiffness * depth_min;
             let pull = d.normal.damping * n.fastest;
             push - pull > margin * (d.normal_stiffness * (x3_eq.abs() + n.amplitude) + pull)
@@ -119,7 +86,7 @@ impl Excursion {
     /// The bounds for all time ahead: `R`, `-R`, `R`, `w0 R` (a few operations: tried
     /// first).
     #[inline]
-    fn ever(r: f64, o: &super::formulas::Oscillator) -> Excursion {
+    fn ever(r: f64, o: &crate::model::formulas::Oscillator) -> Excursion {
         Excursion {
             amplitude: r,
             highest: r,
@@ -131,7 +98,7 @@ impl Excursion {
 
     /// The bounds within a step of `h` (tried when those for all time fail).
     #[inline]
-    fn within(y: f64, v: f64, r: f64, o: &super::formulas::Oscillator, h: f64) -> Excursion {
+    fn within(y: f64, v: f64, r: f64, o: &crate::model::formulas::Oscillator, h: f64) -> Excursion {
         let w2r = o.natural_frequency * o.natural_frequency * r;
         let curvature = 0.5 * w2r * h * h;
         // f64::min returns the other operand for a NaN: callers refuse a non-finite R.
@@ -151,36 +118,33 @@ impl Excursion {
 fn amplitude(
     y: f64,
     v: f64,
-    o: &super::formulas::Oscillator,
+    o: &crate::model::formulas::Oscillator,
     inverse_damped_frequency: f64,
 ) -> f64 {
     let q = (v + o.decay_rate * y) * inverse_damped_frequency;
     // Not the plain sqrt(y^2 + q^2): at depths near 1e-160 m its squares underflow, R
     // comes out too small, and a step past a separation was "proved" free of events.
-    super::signal::norm(y, q)
+    crate::model::signal::norm(y, q)
 }
 
 /// Both oscillators' maps for `h`, from the per-instance cache (computed when `h` changes).
 #[inline]
 fn cached_maps(model: &mut ContactModel, h: f64) -> ([f64; 4], [f64; 4]) {
-    if model.stick_propagator.h != h {
+    if model.exact.h != h {
         refresh_maps(model, h);
     }
-    (
-        model.stick_propagator.normal,
-        model.stick_propagator.tangential,
-    )
+    (model.exact.normal, model.exact.tangential)
 }
 
 /// Fills the cache of `cached_maps` for `h` (out of line: once per step size).
 #[cold]
 #[inline(never)]
 fn refresh_maps(model: &mut ContactModel, h: f64) {
-    let p = &mut model.stick_propagator;
+    let p = &mut model.exact;
     p.h = h;
-    p.normal = oscillator_map(&model.dynamics.normal, h);
-    p.tangential = oscillator_map(&model.dynamics.tangential, h);
-    p.normal_integrals = integrals_map(&model.dynamics.normal, &p.normal, h);
+    p.normal = oscillator_map(&model.contact.dynamics.normal, h);
+    p.tangential = oscillator_map(&model.contact.dynamics.tangential, h);
+    p.normal_integrals = integrals_map(&model.contact.dynamics.normal, &p.normal, h);
 }
 
 /// The integrals over `h` of an oscillator's deviation, `int y` and `int int y`, as linear
@@ -188,7 +152,7 @@ fn refresh_maps(model: &mut ContactModel, h: f64) {
 /// d1 v0`), from its map `p` over `h` and its equation `y'' + 2 b y' + w0^2 y = 0`:
 /// `int y = -((v_h - v0) + 2 b (y_h - y0)) / w0^2`,
 /// `int int y = -((y_h - y0) - v0 h + 2 b (int y - y0 h)) / w0^2`.
-pub fn integrals_map(osc: &super::formulas::Oscillator, p: &[f64; 4], h: f64) -> [f64; 4] {
+pub fn integrals_map(osc: &crate::model::formulas::Oscillator, p: &[f64; 4], h: f64) -> [f64; 4] {
     let (b2, w2) = (
         2.0 * osc.decay_rate,
         osc.natural_frequency * osc.natural_frequency,
@@ -222,7 +186,7 @@ fn slip_cached(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     if !slip_allowed(model) {
         return false;
     }
-    let (p, s) = (&model.stick_propagator, &model.state);
+    let (p, s) = (&model.exact, &model.state);
     let start = [
         s.position[1],
         s.velocity[1],
@@ -277,7 +241,7 @@ fn slip_step_proving(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool 
         s.velocity[0],
         s.slip_direction * h,
     ];
-    let proof = model.stick_propagator.slip_proof;
+    let proof = model.exact.slip_proof;
     let Some(remaining) = proof.carry_or_prove(start, || prove_slip(model, h, [y0, v0])) else {
         return false;
     };
@@ -289,7 +253,7 @@ fn slip_step_proving(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool 
 /// left for `remaining` more steps.
 #[inline(always)]
 fn slip_advance(model: &mut ContactModel, h: f64, force: [f64; 2], remaining: u32) -> bool {
-    let (p, s) = (&model.stick_propagator, &model.state);
+    let (p, s) = (&model.exact, &model.state);
     let terms = &p.force;
     let x3_eq = terms.normal_equilibrium;
     let (y0, v0) = (s.position[1] - x3_eq, s.velocity[1]);
@@ -314,7 +278,7 @@ fn slip_advance(model: &mut ContactModel, h: f64, force: [f64; 2], remaining: u3
     if !commit(model, h, [x1, x3], [v1, v_h], spring, work) {
         return false;
     }
-    model.stick_propagator.slip_proof = CarriedProof {
+    model.exact.slip_proof = CarriedProof {
         remaining,
         from: [x3, v_h, v1, sign * h],
     };
@@ -334,7 +298,7 @@ fn slip_advance(model: &mut ContactModel, h: f64, force: [f64; 2], remaining: u3
 fn prove_slip(model: &ContactModel, h: f64, [y0, v0]: [f64; 2]) -> Option<bool> {
     // The cache is fresh (`cached_force_terms`); read there, the caller's copy of the
     // terms needs no place in memory.
-    let terms = &model.stick_propagator.force;
+    let terms = &model.exact.force;
     let d = &model.dynamics;
     let s = &model.state;
     let n = &d.normal;
@@ -403,7 +367,7 @@ fn commit(
 /// The 2x2 map of a damped oscillator's (deviation, rate) over `h`:
 /// `y(h) = e^{-bh} [y0 (cos wh + b sin(wh)/w) + v0 sin(wh)/w]`,
 /// `v(h) = e^{-bh} [-y0 w0^2 sin(wh)/w + v0 (cos wh - b sin(wh)/w)]`.
-pub fn oscillator_map(osc: &super::formulas::Oscillator, h: f64) -> [f64; 4] {
+pub fn oscillator_map(osc: &crate::model::formulas::Oscillator, h: f64) -> [f64; 4] {
     let (b, w, w0) = (osc.decay_rate, osc.damped_frequency, osc.natural_frequency);
     let e = (-b * h).exp();
     let (sin, cos) = (w * h).sin_cos();
@@ -411,131 +375,32 @@ pub fn oscillator_map(osc: &super::formulas::Oscillator, h: f64) -> [f64; 4] {
     [e * cos + b * es, es, -w0 * w0 * es, e * cos - b * es]
 }
 
-/// The maps of both oscillators for the last step size used in stick (NaN: none yet),
-/// and the terms of the last external force (NaN: none yet): the divisions a fast step
-/// would otherwise repeat every step.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct StickPropagator {
-    pub h: f64,
-    pub normal: [f64; 4],
-    pub tangential: [f64; 4],
-    /// The normal deviation's integrals over `h` (`integrals_map`), for slip.
-    pub normal_integrals: [f64; 4],
-    pub force: ForceTerms,
-    /// The proof of stick carried (`stick_step`).
-    pub proof: CarriedProof,
-    /// The proof of slip carried (`slip_step`).
-    pub slip_proof: CarriedProof,
-}
-
-/// A sticking or slipping contact proved event-free for all time ahead (see `stick_step`
-/// and `prove_slip`), carried to the next steps: the exact motion from the proved state
-/// never reaches an event, and the amplitudes only decay along it, so the proof holds for
-/// the states the steps then compute, up to their rounding. The proof is made with twice
-/// the margin a step needs, and reused for at most `REUSE` steps that start exactly from
-/// the state the previous one committed, under the same force (so no one else changed
-/// the state in between): the rounding of those steps moves the amplitudes by about
-/// `REUSE * 8 * 2^-53 * (1 + w0/w_d)` of the terms the margin is relative to, far inside
-/// the margin's other half for `w0/w_d <= 1000` (checked when the proof is made).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CarriedProof {
-    /// Steps that may still reuse the proof (0: none).
-    pub remaining: u32,
-    /// The state a step must start from to reuse it: (x3, v3, spring, v1) in stick,
-    /// (x3, v3, v1, slip direction x h) in slip.
-    pub from: [f64; 4],
-}
-
-impl CarriedProof {
-    const NONE: CarriedProof = CarriedProof {
-        remaining: 0,
-        from: [f64::NAN; 4],
-    };
-
-    /// The steps that may reuse the proof after a step from `start`: one fewer than this
-    /// proof's when the step starts where the proof was left, else (a new proof being
-    /// needed) `REUSE` when `prove` holds for all time, 0 when only for the step, `None`
-    /// when an event may occur within it.
-    #[inline(always)]
-    fn carry_or_prove(self, start: [f64; 4], prove: impl FnOnce() -> Option<bool>) -> Option<u32> {
-        if self.remaining > 0 && self.from == start {
-            Some(self.remaining - 1)
-        } else {
-            prove().map(|for_all_time| for_all_time as u32 * REUSE)
-        }
-    }
-}
-
-/// Steps that reuse one proof before it is made again.
-const REUSE: u32 = 64;
-
 /// The proof of stick the next fast step may reuse (for tests and diagnostics).
 pub fn stick_proof(model: &ContactModel) -> CarriedProof {
-    model.stick_propagator.proof
+    model.exact.proof
 }
 
 /// The proof of slip the next fast step may reuse (for tests and diagnostics).
 pub fn slip_proof(model: &ContactModel) -> CarriedProof {
-    model.stick_propagator.slip_proof
-}
-
-impl Default for StickPropagator {
-    fn default() -> Self {
-        StickPropagator {
-            h: f64::NAN,
-            normal: [0.0; 4],
-            tangential: [0.0; 4],
-            normal_integrals: [0.0; 4],
-            force: ForceTerms {
-                force: [f64::NAN; 2],
-                acceleration: [0.0; 2],
-                normal_equilibrium: 0.0,
-                spring_equilibrium: 0.0,
-                cap_ratio: 0.0,
-                cap_acceleration: 0.0,
-                inverse_damped_frequency: [0.0; 2],
-            },
-            proof: CarriedProof::NONE,
-            slip_proof: CarriedProof::NONE,
-        }
-    }
-}
-
-/// What a fast step needs of one external force, computed as the general path computes
-/// it (so bit for bit the same values).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ForceTerms {
-    pub force: [f64; 2],
-    /// `g + F / m` along (x1, x3).
-    pub acceleration: [f64; 2],
-    /// `x3_eq = a3 / w0_n^2`: the normal oscillator's equilibrium.
-    pub normal_equilibrium: f64,
-    /// `s_eq = a1 / w0_t^2`: the spring's equilibrium in stick.
-    pub spring_equilibrium: f64,
-    /// `mu k_n / k_t`: the spring elongation per unit depth at the cap.
-    pub cap_ratio: f64,
-    /// `mu k_n / m`: the friction force per unit depth and mass.
-    pub cap_acceleration: f64,
-    /// `1 / w_d` of the normal and the tangential oscillators (for the amplitude bounds).
-    pub inverse_damped_frequency: [f64; 2],
+    model.exact.slip_proof
 }
 
 /// The force's terms, from the per-instance cache (computed when the force changes);
 /// `None` for a non-finite force (never cached, so a cached force is a finite one).
 #[inline]
 fn cached_force_terms(model: &mut ContactModel, force: [f64; 2]) -> Option<ForceTerms> {
-    let cached = model.stick_propagator.force.force;
+    let cached = model.exact.force.force;
     if cached[0] != force[0] || cached[1] != force[1] {
         if !(is_finite(force[0]) && is_finite(force[1])) {
             return None;
         }
         // The proofs were made under the old force.
-        model.stick_propagator.proof.remaining = 0;
-        model.stick_propagator.slip_proof.remaining = 0;
+        model.exact.proof.remaining = 0;
+        model.exact.slip_proof.remaining = 0;
         let d = &model.dynamics;
         let a = d.acceleration(force);
         let (n, t) = (&d.normal, &d.tangential);
-        model.stick_propagator.force = ForceTerms {
+        model.exact.force = ForceTerms {
             force,
             acceleration: a,
             normal_equilibrium: a[1] / (n.natural_frequency * n.natural_frequency),
@@ -545,7 +410,7 @@ fn cached_force_terms(model: &mut ContactModel, force: [f64; 2]) -> Option<Force
             inverse_damped_frequency: [1.0 / n.damped_frequency, 1.0 / t.damped_frequency],
         };
     }
-    Some(model.stick_propagator.force)
+    Some(model.exact.force)
 }
 
 /// A sticking step that no event can interrupt, proved from the closed form: each
@@ -571,7 +436,7 @@ fn stick_cached(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     if model.state.phase != Phase::Stick {
         return false;
     }
-    let (p, s) = (&model.stick_propagator, &model.state);
+    let (p, s) = (&model.exact, &model.state);
     let start = [
         s.position[1],
         s.velocity[1],
@@ -600,7 +465,7 @@ fn stick_step_proving(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool
         s.spring_elongation - terms.spring_equilibrium,
         s.velocity[0],
     );
-    let proof = model.stick_propagator.proof;
+    let proof = model.exact.proof;
     let start = [
         s.position[1],
         s.velocity[1],
@@ -619,7 +484,7 @@ fn stick_step_proving(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool
 /// proof left for `remaining` more steps.
 #[inline(always)]
 fn stick_advance(model: &mut ContactModel, h: f64, force: [f64; 2], remaining: u32) -> bool {
-    let (p, s) = (&model.stick_propagator, &model.state);
+    let (p, s) = (&model.exact, &model.state);
     let (x3_eq, s_eq) = (p.force.normal_equilibrium, p.force.spring_equilibrium);
     let (y, vy) = (s.position[1] - x3_eq, s.velocity[1]);
     let (u, vu) = (s.spring_elongation - s_eq, s.velocity[0]);
@@ -635,7 +500,7 @@ fn stick_advance(model: &mut ContactModel, h: f64, force: [f64; 2], remaining: u
     if !commit(model, h, [x1, x3], [v1, v3], spring, work) {
         return false;
     }
-    model.stick_propagator.proof = CarriedProof {
+    model.exact.proof = CarriedProof {
         remaining,
         from: [x3, v3, spring, v1],
     };
@@ -648,7 +513,7 @@ fn stick_advance(model: &mut ContactModel, h: f64, force: [f64; 2], remaining: u
 #[inline]
 fn prove_stick(model: &ContactModel, h: f64, [y, vy, u, vu]: [f64; 4]) -> Option<bool> {
     // As in `prove_slip`: the terms from the fresh cache.
-    let terms = &model.stick_propagator.force;
+    let terms = &model.exact.force;
     let d = &model.dynamics;
     let (n, t) = (&d.normal, &d.tangential);
     let (x3_eq, s_eq) = (terms.normal_equilibrium, terms.spring_equilibrium);
@@ -692,194 +557,6 @@ fn prove_stick(model: &ContactModel, h: f64, [y, vy, u, vu]: [f64; 4]) -> Option
     .then_some(false)
 }
 
-/// Advances `model` by `h >= 0` (0: only the events due at this instant).
-pub fn advance(
-    model: &mut ContactModel,
-    h: f64,
-    force: [f64; 2],
-    sink: &mut dyn FnMut(&Event),
-) -> Result<(), StepError> {
-    advance_until(model, h, force, StopAt::NEVER, sink).map(|_| ())
-}
-
-/// As `advance`, returning `Some(elapsed)` right after handling the first event that
-/// `stop` names once time has moved past the step's start.
-#[inline(never)]
-pub fn advance_until(
-    model: &mut ContactModel,
-    h: f64,
-    force: [f64; 2],
-    stop: StopAt,
-    sink: &mut dyn FnMut(&Event),
-) -> Result<Option<f64>, StepError> {
-    let start = model.state.time;
-    let mut elapsed = 0.0;
-    let mut events = 0usize;
-    let mut zero_length = 0usize;
-    let mut refused = [false; KINDS];
-    let mut refusals = 0usize;
-    let mut touches = 0usize;
-    loop {
-        let remaining = h - elapsed;
-        // Root isolation walks the oscillations: searching a contact over more than
-        // MAX_PERIODS_PER_STEP of them (say 1e300 s of an undamped spring) would keep the
-        // host busy for ever. The search goes that far at most; a contact with no event
-        // within it while more of the step remains is refused (the caller keeps the state).
-        let search = if model.state.phase == Phase::Flight {
-            remaining
-        } else {
-            let d = &model.dynamics;
-            let fastest = d.normal.damped_frequency.max(d.tangential.damped_frequency);
-            remaining.min(MAX_PERIODS_PER_STEP * std::f64::consts::TAU / fastest)
-        };
-        let pm = model.dynamics.phase_motion(&model.state, force);
-        // A refused event is looked for again only from the next representable time on.
-        let now = model.state.time;
-        let next_tick = (now.abs().next_up() - now.abs()) * 2.0;
-        // A long contact search looks in windows growing 64-fold from 64 periods, so its
-        // cost follows the time to the first event rather than the search bound: one
-        // event function with no crossing (separation, deep in the plane) no longer walks
-        // all 10^7 periods while another's crossing is near. Windows restart at 0, so the
-        // first crossing found is the first within the search.
-        let period = if model.state.phase == Phase::Flight {
-            f64::INFINITY
-        } else {
-            let d = &model.dynamics;
-            std::f64::consts::TAU / d.normal.damped_frequency.max(d.tangential.damped_frequency)
-        };
-        let mut window = (64.0 * period).min(search);
-        let mut first: Option<(f64, EventKind)> = None;
-        loop {
-            for (kind, f) in pm.events() {
-                let is_refused = refused[kind_index(*kind)];
-                if !is_refused && f.heading() < 0.0 {
-                    first = Some((0.0, *kind));
-                    break;
-                }
-                let from = if is_refused {
-                    next_tick.min(window)
-                } else {
-                    0.0
-                };
-                let horizon = first.map_or(window, |(t, _)| t);
-                if let Some(t) = f.first_crossing(from, horizon) {
-                    if first.is_none_or(|(best, _)| t < best) {
-                        first = Some((t, *kind));
-                    }
-                }
-            }
-            if first.is_some() || window >= search {
-                break;
-            }
-            window = (window * 64.0).min(search);
-        }
-        let Some((t, kind)) = first else {
-            if search < remaining {
-                let d = &model.dynamics;
-                let fastest = d.normal.damped_frequency.max(d.tangential.damped_frequency);
-                return Err(StepError::TooManyPeriods {
-                    periods: remaining * fastest / std::f64::consts::TAU,
-                    time: model.state.time,
-                });
-            }
-            apply(model, &pm, remaining, force);
-            model.state.time = start + h;
-            return Ok(None);
-        };
-        apply(model, &pm, t, force);
-        elapsed += t;
-        model.state.time = start + elapsed;
-        if model.state.time != now {
-            zero_length = 0;
-            refused = [false; KINDS];
-        }
-        if model.state.phase == Phase::Stick
-            && touches < touches_allowed(model, elapsed)
-            && grazes_cap(&pm, kind, t)
-        {
-            // A touch of the cap, not a crossing: the motion stays in stick, and the
-            // function is looked for again only past this instant. Each touch cost a
-            // search as an event does: both share the step's event bound.
-            refused[kind_index(kind)] = true;
-            touches += 1;
-            if events + touches > MAX_EVENTS_PER_STEP {
-                return Err(StepError::EventStorm {
-                    time: model.state.time,
-                    events: events + touches,
-                });
-            }
-            continue;
-        }
-        let mut hit = false;
-        let handled = if stop.is_never() {
-            handle(model, kind, force, sink)
-        } else {
-            handle(model, kind, force, &mut |e: &Event| {
-                hit |= stop.matches(e);
-                sink(e)
-            })
-        }?;
-        if handled {
-            events += 1;
-            refused = [false; KINDS];
-            // Early return after an event past the step's start and before its end.
-            if hit && elapsed > 0.0 && elapsed < h {
-                return Ok(Some(elapsed));
-            }
-        } else {
-            refused[kind_index(kind)] = true;
-            refusals += 1;
-        }
-        if model.state.time == now {
-            zero_length += 1;
-        }
-        if refusals > MAX_REFUSED_EVENTS {
-            return Err(StepError::Unresolved {
-                time: model.state.time,
-                refusals,
-            });
-        }
-        if events + touches > MAX_EVENTS_PER_STEP || zero_length > MAX_ZERO_LENGTH_EVENTS {
-            return Err(StepError::EventStorm {
-                time: model.state.time,
-                events: events + touches,
-            });
-        }
-    }
-}
-
-/// A spring touches its cap at most once a period in each direction; more touches than
-/// that within a step are rounding noise of a state at the edge of the floating-point
-/// range, and are handled as the events they look like (refused or taken), so that the
-/// step's refusal and event bounds keep its work finite.
-fn touches_allowed(model: &ContactModel, elapsed: f64) -> usize {
-    let d = &model.dynamics;
-    let fastest = d.normal.damped_frequency.max(d.tangential.damped_frequency);
-    let periods = elapsed * fastest / std::f64::consts::TAU;
-    // At most as many as the events a step may hold (each touch costs a search too).
-    (2.0 * periods + 4.0).min(MAX_EVENTS_PER_STEP as f64) as usize
-}
-
-/// Whether a stick-to-slip crossing at `t` is a graze: the spring force touching the cap
-/// without passing it. The slip function's local minimum near `t` (its quadratic model
-/// from the value, slope and curvature there) lies within rounding of zero, as when an
-/// undamped spring (`zeta_t = 0`) oscillates at rest with its peak force on the cap:
-/// rounding alone would read each touch as a slip lasting a few ulps of the period.
-fn grazes_cap(pm: &PhaseMotion, kind: EventKind, t: f64) -> bool {
-    const REL: f64 = 64.0 * f64::EPSILON;
-    if !matches!(kind, EventKind::SlipPositive | EventKind::SlipNegative) {
-        return false;
-    }
-    let Some((_, f)) = pm.events().iter().find(|(k, _)| *k == kind) else {
-        return false;
-    };
-    let jet = f.jet(t);
-    let [value, slope, curvature] = jet.value;
-    // slope * (slope / curvature): the quotient is a time, so the product scales as the
-    // value does and neither underflows nor overflows where the values themselves do not.
-    curvature > 0.0 && value - 0.5 * slope * (slope / curvature) >= -REL * jet.scale[0]
-}
-
 /// The common case of a step in flight with no touch-down in it, without building the
 /// general phase machinery: `true` when the whole step was taken.
 #[inline]
@@ -895,7 +572,7 @@ fn free_flight_cached(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool
         return false;
     }
     let [x3, v3] = [model.state.position[1], model.state.velocity[1]];
-    let cached = &model.stick_propagator.force;
+    let cached = &model.exact.force;
     if (cached.force[0] == force[0]) & (cached.force[1] == force[1]) {
         let a = cached.acceleration;
         let dx = flight_displacement(&model.state, a, h);
@@ -912,7 +589,7 @@ fn free_flight_cached(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool
 fn flight_allowed(model: &ContactModel) -> bool {
     model.state.phase == Phase::Flight
         && !(model.state.position[1] < 0.0
-            && model.dynamics.separation == super::params::Separation::Force)
+            && model.dynamics.separation == crate::model::params::Separation::Force)
 }
 
 /// `free_flight` when the force's terms are to be computed or the closed form asked
@@ -929,7 +606,7 @@ fn free_flight_checking(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bo
     let a = terms.acceleration;
     let dx = flight_displacement(&model.state, a, h);
     if !clear_of_plane(x3, v3, a, dx) {
-        let height = super::signal::Signal::quadratic(x3, v3, 0.5 * a[1]);
+        let height = crate::model::signal::Signal::quadratic(x3, v3, 0.5 * a[1]);
         if height.heading() < 0.0 || height.first_crossing(0.0, h).is_some() {
             return false;
         }
@@ -939,7 +616,7 @@ fn free_flight_checking(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bo
 
 /// The displacement over a flight step of `h` under the acceleration `a`.
 #[inline(always)]
-fn flight_displacement(s: &super::state::State, a: [f64; 2], h: f64) -> [f64; 2] {
+fn flight_displacement(s: &crate::model::state::State, a: [f64; 2], h: f64) -> [f64; 2] {
     [
         h * (s.velocity[0] + 0.5 * a[0] * h),
         h * (s.velocity[1] + 0.5 * a[1] * h),
@@ -985,7 +662,7 @@ fn at_rest(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
 #[inline(always)]
 fn at_rest_cached(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     let v = model.state.velocity;
-    let terms = &model.stick_propagator.force;
+    let terms = &model.exact.force;
     if model.state.phase != Phase::Stick
         || v[0] != 0.0
         || v[1] != 0.0
@@ -994,8 +671,8 @@ fn at_rest_cached(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     {
         return false;
     }
-    let d = &model.dynamics;
-    let s = &mut model.state;
+    let d = &model.contact.dynamics;
+    let s = &mut model.contact.state;
     let resting = s.position[1] == terms.normal_equilibrium
         && s.spring_elongation == terms.spring_equilibrium;
     // Pressed into the plane and strictly under the friction cap (as the event functions
@@ -1012,143 +689,7 @@ fn at_rest_cached(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     true
 }
 
-/// Handles only the events due at the current instant.
-pub fn resolve_instant(
-    model: &mut ContactModel,
-    force: [f64; 2],
-    sink: &mut dyn FnMut(&Event),
-) -> Result<(), StepError> {
-    advance(model, 0.0, force, sink)
-}
-
-/// Moves the state along the phase's closed form by `t` (0 leaves it untouched).
-fn apply(model: &mut ContactModel, pm: &PhaseMotion, t: f64, force: [f64; 2]) {
-    if t == 0.0 {
-        return;
-    }
-    let m = &pm.motion;
-    let s = &mut model.state;
-    let (x3, v3) = m.normal.value_and_slope(t);
-    let (tangential, rate) = m.tangential.value_and_slope(t);
-    let (x1, v1, spring) = match s.phase {
-        Phase::Stick | Phase::AtCap => (m.x1_offset + tangential, rate, tangential),
-        Phase::Slip => (
-            tangential,
-            rate,
-            -s.slip_direction * ratio(&model.dynamics) * x3,
-        ),
-        Phase::Flight => (tangential, rate, 0.0),
-    };
-    s.external_work += force[0] * (x1 - s.position[0]) + force[1] * (x3 - s.position[1]);
-    s.position = [x1, x3];
-    s.velocity = [v1, v3];
-    s.spring_elongation = spring;
-}
-
 /// `mu k_n / k_t`: the spring elongation per unit depth at the cap.
-fn ratio(d: &super::motion::Dynamics) -> f64 {
+pub(super) fn ratio(d: &crate::model::motion::Dynamics) -> f64 {
     d.friction * d.normal_stiffness / d.tangential_stiffness
-}
-
-/// Handles one event at the current instant; `Ok(false)` when it is refused (the other
-/// phase would not hold: a grazing touch), leaving the model unchanged; an error when a
-/// touch-down's per-impact target is refused.
-fn handle(
-    model: &mut ContactModel,
-    kind: EventKind,
-    force: [f64; 2],
-    sink: &mut dyn FnMut(&Event),
-) -> Result<bool, StepError> {
-    Ok(match kind {
-        EventKind::Touchdown => {
-            let mut trial = model.clone();
-            let mut pending = None;
-            // A refused target counts only for a touch-down that holds (the normal motion
-            // decides that, whatever zeta_t).
-            let begun = trial.begin_contact(&mut |e| pending = Some(*e));
-            trial.choose_contact_phase(force);
-            // Only the contact's end matters here; a degenerate stick/slip choice is no
-            // reason to let the mass pass through the plane.
-            let pm = trial.dynamics.phase_motion(&trial.state, force);
-            let stays = pm
-                .events()
-                .iter()
-                .all(|(k, f)| *k != EventKind::Separation || f.heading() >= 0.0);
-            if !stays {
-                return Ok(false);
-            }
-            begun?;
-            *model = trial;
-            if let Some(e) = pending {
-                sink(&e);
-            }
-            sink(&Event::Touchdown {
-                time: model.state.time,
-                velocity: model.state.touchdown.velocity,
-            });
-            if model.state.phase != Phase::Stick {
-                report_phase(model, sink);
-            }
-            true
-        }
-        // Below the surface and rising through it: only the event functions change.
-        EventKind::Emerge => true,
-        EventKind::Separation => {
-            let mut trial = model.state;
-            trial.phase = Phase::Flight;
-            // Put the state exactly on the boundary it reached (it is there to the precision
-            // of the event): a residue of the contact's closed form, of the order of eps
-            // times the oscillation's amplitude, must not read as an immediate touch-down
-            // in the flight that follows.
-            let d = &model.dynamics;
-            trial.position[1] = match d.separation {
-                super::params::Separation::Overlap => trial.position[1].max(0.0),
-                // Zero normal force: k_n x3 + eta_n v3 = 0.
-                super::params::Separation::Force => {
-                    (-d.normal.damping * trial.velocity[1] / d.normal_stiffness).min(0.0)
-                }
-            };
-            let pm = model.dynamics.phase_motion(&trial, force);
-            if !heads_inward(&pm) {
-                return Ok(false);
-            }
-            model.state.position[1] = trial.position[1];
-            model.end_contact(sink);
-            true
-        }
-        EventKind::SlipPositive | EventKind::SlipNegative | EventKind::Stick => {
-            let before = (model.state.phase, model.state.slip_direction);
-            let saved = model.state;
-            let after = model.choose_contact_phase(force);
-            if after == before.0
-                && (after == Phase::Stick || model.state.slip_direction == before.1)
-            {
-                model.state = saved;
-                return Ok(false);
-            }
-            report_phase(model, sink);
-            true
-        }
-    })
-}
-
-fn report_phase(model: &ContactModel, sink: &mut dyn FnMut(&Event)) {
-    let time = model.state.time;
-    match model.state.phase {
-        Phase::Slip => sink(&Event::StickToSlip {
-            time,
-            direction: model.state.slip_direction,
-        }),
-        Phase::Stick => sink(&Event::SlipToStick { time }),
-        Phase::AtCap => sink(&Event::AtCap {
-            time,
-            direction: model.state.slip_direction,
-        }),
-        Phase::Flight => {}
-    }
-}
-
-/// Whether every event function of a phase stays on its inner side from `t = 0`.
-fn heads_inward(pm: &PhaseMotion) -> bool {
-    pm.events().iter().all(|(_, f)| f.heading() >= 0.0)
 }

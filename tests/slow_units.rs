@@ -1,0 +1,65 @@
+//! No call takes long: the inputs of the FMI 2.0 call-sequence target that once made one
+//! fmi2DoStep search for 11-14 s (the grazing stick/slip regime at g = 1e300, stopped
+//! only by the 10^6-event bound) replay with every call returning within 1 s: the step's
+//! root-search budget (`exact::MAX_SEARCH_WORK_PER_STEP`) refuses such a step first.
+//! A timing, so with a wide margin: the slowest call takes milliseconds natively
+//! (see the commit). Meaningful in a release build (`cargo test --release`).
+
+#[path = "fuzz/harness.rs"]
+mod harness;
+
+const SLOW_UNITS: [&str; 3] = [
+    "slow-unit-2116bf24db55b0ecc2b0c1319dd180a080e501be",
+    "slow-unit-b5d575ecc1bc943c4d495b0cae7525c686fc73c9",
+    "slow-unit-e37d26ab688e07cba67fa8fa4a6de19cdd7b9979",
+];
+
+#[test]
+fn every_call_of_the_former_slow_units_returns_within_a_second() {
+    let dir =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fuzz/corpus/call_sequences");
+    for name in SLOW_UNITS {
+        let bytes = std::fs::read(dir.join(name)).expect("the slow unit in the corpus");
+        let run = harness::run(&bytes);
+        let slowest = run.slowest_call.as_secs_f64();
+        eprintln!("{name}: {} calls, slowest {slowest:.4} s", run.calls);
+        if cfg!(debug_assertions) {
+            continue;
+        }
+        assert!(slowest < 1.0, "{name}: a call took {slowest} s");
+    }
+}
+
+/// The model's side of the bound: an elastic ball bouncing for days in one step is
+/// refused once the step's root search has spent its budget, with the state kept.
+#[test]
+fn a_step_beyond_the_search_budget_is_refused_with_the_state_kept() {
+    use point_mass_impact::model::exact::MAX_SEARCH_WORK_PER_STEP;
+    use point_mass_impact::model::{ContactModel, Parameters, StepError};
+    let params = Parameters {
+        normal_restitution: 1.0,
+        gravity: 9.81,
+        ..Parameters::default()
+    };
+    let mut m = ContactModel::new(params, [0.0, 0.0], [0.0, -1.0]).unwrap();
+    m.advance(1.0, [0.0, 0.0], &mut |_| {}).unwrap();
+    let before = *m.state();
+    let mut events = 0usize;
+    let r = m.advance(2e5, [0.0, 0.0], &mut |_| events += 1);
+    match r {
+        Err(StepError::SearchBudget {
+            events: n, work, ..
+        }) => {
+            assert!(work > MAX_SEARCH_WORK_PER_STEP, "{work}");
+            assert!(n < 1_000_000, "refused before the event bound: {n}");
+            assert!(r.unwrap_err().to_string().contains("budget"));
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(
+        events > 1000,
+        "the events were handled until then: {events}"
+    );
+    assert_eq!(*m.state(), before, "the state of before the step");
+    m.advance(1.0, [0.0, 0.0], &mut |_| {}).unwrap();
+}
