@@ -63,3 +63,42 @@ fn a_step_beyond_the_search_budget_is_refused_with_the_state_kept() {
     assert_eq!(*m.state(), before, "the state of before the step");
     m.advance(1.0, [0.0, 0.0], &mut |_| {}).unwrap();
 }
+
+/// The `with_cap` searches of a step's touch-downs share the step's root-search budget:
+/// a worst case (k_t/k_n = 1e7: the most samples, a long scan of eq. (19) and slow
+/// simulated impacts; an elastic ball sliding and bouncing, each touch-down a search)
+/// is refused within a second with the state kept. Each simulated impact had a budget of
+/// its own before: this step took 25 s (0.23 s now, `cargo test --release`).
+#[test]
+fn a_with_cap_search_shares_the_step_budget() {
+    use point_mass_impact::model::{
+        ContactModel, Parameters, StepError, TangentialDamping, TargetModel, TargetUnreachable,
+    };
+    let params = Parameters {
+        normal_restitution: 1.0,
+        tangential_stiffness: 1e13,
+        tangential_damping: TangentialDamping::TargetRet,
+        target_model: TargetModel::WithCap,
+        target_unreachable: TargetUnreachable::Nearest,
+        target_tangential_ratio: 0.3,
+        tangential_damping_ratio: 0.01,
+        friction_angle: 0.2,
+        gravity: 9.81,
+        ..Parameters::default()
+    };
+    let mut m = ContactModel::new(params, [0.0, 1e-3], [30.0, -1.0]).unwrap();
+    let before = *m.state();
+    let started = std::time::Instant::now();
+    let r = m.advance(1000.0, [1.0, 0.0], &mut |_| {});
+    let took = started.elapsed().as_secs_f64();
+    eprintln!("with_cap worst case: {took:.4} s, {r:?}");
+    match r {
+        Err(StepError::SearchBudget { .. }) => {
+            assert_eq!(*m.state(), before, "the state of before the step")
+        }
+        other => panic!("{other:?}"),
+    }
+    if !cfg!(debug_assertions) {
+        assert!(took < 1.0, "the call took {took} s");
+    }
+}

@@ -236,6 +236,12 @@ pub const MAX_PERIODS_PER_STEP: f64 = 1e7;
 /// way): 5.5e6 (the 10^6-event step of tests/ffi.rs) and 1.4e7 (a fuzz input's contact
 /// refused for its periods); the next is 4.5e5, a step of the golden cases a few hundred.
 pub const MAX_SEARCH_WORK_PER_STEP: u64 = 2_000_000;
+/// What a unit of a `with_cap` search's simulated impacts counts against its step's
+/// budget: their evaluations cost more than a step's (a contact's many-term signals, the
+/// slow underflow of `exp` at high frequencies; 0.7 us a unit measured at k_t/k_n =
+/// 1e7, tests/slow_units.rs), so the searches of one step stay within about 0.2 s.
+pub const SIMULATED_WORK_WEIGHT: u64 = 8;
+
 /// The events at which `ContactModel::advance_until` ends a step early (FMI 3.0 early
 /// return): touch-downs and separations, and optionally the stick/slip changes.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -286,8 +292,10 @@ impl ContactForces {
 }
 
 /// The take-off `R_et` of the impact starting now with a given `zeta_t`, as an integrator
-/// simulates it (`exact::simulated_ratio`); passed in, so the model calls no integrator.
-pub type Simulate = fn(&Contact, f64) -> Option<f64>;
+/// simulates it (`exact::simulated_ratio`), its root-search work added to the third
+/// argument (`None` past `MAX_SEARCH_WORK_PER_STEP`); passed in, so the model calls no
+/// integrator.
+pub type Simulate = fn(&Contact, f64, &mut u64) -> Option<f64>;
 
 /// The point mass and the plane: parameters, derived dynamics and state (data; the
 /// integrators advance it, and `ContactModel` bundles it with their caches).
@@ -525,10 +533,13 @@ impl Contact {
     /// Starts a contact at the current instant: spring relaxed, touch-down recorded, and
     /// the per-impact choice of `zeta_t` made (rule `RigidBodyPerImpact`, or rule
     /// `TargetRet` under `target_model = with_cap`); a refused target is an error and
-    /// leaves the model to be discarded by the caller.
+    /// leaves the model to be discarded by the caller. The `with_cap` search's work is
+    /// added to `work`, the calling step's, and refused as `SearchBudget` past
+    /// `MAX_SEARCH_WORK_PER_STEP` (each simulated impact is a step's worth of search).
     pub(crate) fn begin_contact(
         &mut self,
         simulate: Simulate,
+        work: &mut u64,
         sink: &mut dyn FnMut(&Event),
     ) -> Result<(), StepError> {
         let velocity = self.state.velocity;
@@ -557,6 +568,10 @@ impl Contact {
                 incidence,
             )
         });
+        // The sticking choice's scan grows with the frequency ratio: a step's touch-downs
+        // share its budget.
+        *work +=
+            damping::sticking_choice_work(self.normal_contact(), self.params.stiffness_ratio());
         let choice = match self.params.target_model {
             // Rule 4 under the stick model takes the nearest whatever target_unreachable
             // says: eq. (19) ignores the cap, so "unreachable" there is no statement about
@@ -572,8 +587,15 @@ impl Contact {
                 false,
             )
             .map_err(|e| (e.range.min, e.range.max)),
-            TargetModel::WithCap => self.capped_choice(target, simulate),
+            TargetModel::WithCap => self.capped_choice(target, simulate, work),
         };
+        if *work > MAX_SEARCH_WORK_PER_STEP {
+            return Err(StepError::SearchBudget {
+                time: self.state.time,
+                events: 0,
+                work: *work,
+            });
+        }
         let choice = choice.map_err(|(min, max)| {
             StepError::TargetUnreachable(TargetRefusal {
                 time: self.state.time,
@@ -611,6 +633,7 @@ impl Contact {
         &self,
         target: f64,
         simulate: Simulate,
+        work: &mut u64,
     ) -> Result<PerImpactChoice, (f64, f64)> {
         let normal = self.normal_contact();
         let ratio = self.params.stiffness_ratio();
@@ -624,14 +647,28 @@ impl Contact {
             false,
         )
         .map_err(|e| (e.range.min, e.range.max))?;
+        // Past the budget every further simulation is declined at once (the search's
+        // loops are bounded), and `begin_contact` refuses the step.
+        let spent = std::cell::Cell::new(*work);
+        let simulated = |zeta| {
+            let left = MAX_SEARCH_WORK_PER_STEP.checked_sub(spent.get())?;
+            // The simulation counts its own units from where its weighted share ends.
+            let start = MAX_SEARCH_WORK_PER_STEP - left / SIMULATED_WORK_WEIGHT;
+            let mut w = start + 1;
+            let ratio = simulate(self, zeta, &mut w);
+            spent.set(spent.get() + (w - start) * SIMULATED_WORK_WEIGHT);
+            ratio
+        };
         let impact = CappedImpact {
             normal,
             stiffness_ratio: ratio,
             preferred,
             refuse: self.params.target_unreachable == TargetUnreachable::Refuse,
-            simulated: &|zeta| simulate(self, zeta),
+            simulated: &simulated,
         };
-        capped_choice(&impact, target, stick)
+        let choice = capped_choice(&impact, target, stick);
+        *work = spent.get();
+        choice
     }
 
     /// Ends the contact: the impact record, the spring released.

@@ -198,6 +198,13 @@ struct Curve {
 /// At most this many samples of the slope (`A` up to 5e4: `k_t/k_n` far beyond 1e4).
 const MAX_CELLS: usize = 200_000;
 
+/// The root-search work units (`exact::MAX_SEARCH_WORK_PER_STEP`) that a `sticking_choice`
+/// at this contact is charged in a step: its scan of the slope over [0, pi/2] costs
+/// about 250 ns a cell (three transcendental functions, two passes), 4 units of 80 ns.
+pub fn sticking_choice_work(normal: NormalContact, stiffness_ratio: f64) -> u64 {
+    4 * Curve::new(normal, stiffness_ratio).cells(0.0, FRAC_PI_2) as u64
+}
+
 impl Curve {
     fn new(normal: NormalContact, stiffness_ratio: f64) -> Curve {
         Curve {

@@ -34,9 +34,12 @@ pub fn advance_until(
     let n = (h / dt).floor();
     let full = if h - n * dt <= 1e-12 * dt { n - 1.0 } else { n };
     let mut k = 0.0;
+    // The root-search work of the call's touch-downs (`with_cap` searches), bounded as
+    // one exact step's.
+    let mut work = 0;
     while k < full {
         let mut hit = false;
-        step(model, dt, force, &mut |e: &Event| {
+        step(model, dt, force, &mut work, &mut |e: &Event| {
             hit |= stop.matches(e);
             sink(e)
         })?;
@@ -46,7 +49,7 @@ pub fn advance_until(
             return Ok(Some(k * dt));
         }
     }
-    step(model, h - full * dt, force, sink)?;
+    step(model, h - full * dt, force, &mut work, sink)?;
     model.state.time = start + h;
     Ok(None)
 }
@@ -73,6 +76,7 @@ fn step(
     model: &mut Contact,
     dt: f64,
     force: [f64; 2],
+    work: &mut u64,
     sink: &mut dyn FnMut(&Event),
 ) -> Result<(), StepError> {
     let (a, c) = spring_acceleration(model, force);
@@ -91,7 +95,7 @@ fn step(
     let now_contact = model.explicit_in_contact(x[1], half[1]);
     if now_contact && !was_contact {
         model.state.time += dt;
-        model.begin_contact(super::exact::simulated_ratio, sink)?;
+        model.begin_contact(super::exact::simulated_ratio, work, sink)?;
         sink(&Event::Touchdown {
             time: model.state.time,
             velocity: s.velocity,

@@ -36,7 +36,7 @@ impl ContactModel {
         let settled = if model.params.integrator == Integrator::Exact {
             super::exact::resolve_instant(&mut model, [0.0, 0.0], &mut |_| {})
         } else if model.explicit_in_contact(model.state.position[1], model.state.velocity[1]) {
-            let begun = model.begin_contact(super::exact::simulated_ratio, &mut |_| {});
+            let begun = model.begin_contact(super::exact::simulated_ratio, &mut 0, &mut |_| {});
             model.state.phase = Phase::Stick;
             begun
         } else {

@@ -45,15 +45,29 @@ pub fn advance(
 
 /// As `advance`, returning `Some(elapsed)` right after handling the first event that
 /// `stop` names once time has moved past the step's start.
-// 83 lines: one pass of the event loop, read top to bottom (search, budget, apply, a
-// touch of the cap, the event, the bounds); its parts are first_event and Counts.
-#[inline(never)]
+#[inline]
 pub fn advance_until(
     model: &mut Contact,
     h: f64,
     force: [f64; 2],
     stop: StopAt,
     sink: &mut dyn FnMut(&Event),
+) -> Result<Option<f64>, StepError> {
+    advance_counted(model, h, force, stop, sink, &mut 0)
+}
+
+/// As `advance_until`, the root-search work added to `work`, which the whole call (a
+/// touch-down's `with_cap` search included) keeps within `MAX_SEARCH_WORK_PER_STEP`.
+// 84 lines: one pass of the event loop, read top to bottom (search, budget, apply, a
+// touch of the cap, the event, the bounds); its parts are first_event and Counts.
+#[inline(never)]
+fn advance_counted(
+    model: &mut Contact,
+    h: f64,
+    force: [f64; 2],
+    stop: StopAt,
+    sink: &mut dyn FnMut(&Event),
+    work: &mut u64,
 ) -> Result<Option<f64>, StepError> {
     let start = model.state.time;
     let mut elapsed = 0.0;
@@ -63,14 +77,14 @@ pub fn advance_until(
         let search = search_bound(model, remaining);
         let pm = model.dynamics.phase_motion(&model.state, force);
         let now = model.state.time;
-        let first = first_event(model, &pm, &n.refused, search, &mut n.work);
+        let first = first_event(model, &pm, &n.refused, search, work);
         // One unit for the pass itself (building the phase's motion, applying it).
-        n.work += 1;
-        if n.work > MAX_SEARCH_WORK_PER_STEP {
+        *work += 1;
+        if *work > MAX_SEARCH_WORK_PER_STEP {
             return Err(StepError::SearchBudget {
                 time: model.state.time,
                 events: n.events + n.touches,
-                work: n.work,
+                work: *work,
             });
         }
         let Some((t, kind)) = first else {
@@ -107,12 +121,18 @@ pub fn advance_until(
         }
         let mut hit = false;
         let handled = if stop.is_never() {
-            handle(model, kind, force, sink)
+            handle(model, kind, force, sink, work)
         } else {
-            handle(model, kind, force, &mut |e: &Event| {
-                hit |= stop.matches(e);
-                sink(e)
-            })
+            handle(
+                model,
+                kind,
+                force,
+                &mut |e: &Event| {
+                    hit |= stop.matches(e);
+                    sink(e)
+                },
+                work,
+            )
         }?;
         if handled {
             n.events += 1;
@@ -143,9 +163,6 @@ struct Counts {
     refusals: usize,
     /// Touches of the cap (`grazes_cap`), which share the event bound.
     touches: usize,
-    /// Root-search work (`Signal::first_crossing_counted`'s evaluations, one a pass),
-    /// against `MAX_SEARCH_WORK_PER_STEP`.
-    work: u64,
 }
 
 impl Counts {
@@ -278,7 +295,7 @@ fn grazes_cap(pm: &PhaseMotion, kind: EventKind, t: f64) -> bool {
 /// on a copy with `zeta_t` fixed (friction cap, gravity and the external force of the
 /// last step included); `None` if the contact does not end within `CAP_HORIZON`
 /// contact times or the copy's step fails.
-pub fn simulated_ratio(model: &Contact, zeta: f64) -> Option<f64> {
+pub fn simulated_ratio(model: &Contact, zeta: f64, work: &mut u64) -> Option<f64> {
     let mut copy = model.with_fixed_zeta(zeta);
     let force = model.state.external_force;
     let count = copy.state.impact_count;
@@ -290,7 +307,7 @@ pub fn simulated_ratio(model: &Contact, zeta: f64) -> Option<f64> {
     // A touch-down found just after this instant (a rounding above the plane) ends
     // the first call: go on until the separation or the horizon.
     for _ in 0..4 {
-        match advance_until(&mut copy, left, force, stop, &mut |_| {}) {
+        match advance_counted(&mut copy, left, force, stop, &mut |_| {}, work) {
             Ok(_) if copy.state.impact_count > count => {
                 return Some(copy.state.last_impact.tangential_ratio);
             }
@@ -342,6 +359,7 @@ fn handle(
     kind: EventKind,
     force: [f64; 2],
     sink: &mut dyn FnMut(&Event),
+    work: &mut u64,
 ) -> Result<bool, StepError> {
     Ok(match kind {
         EventKind::Touchdown => {
@@ -349,7 +367,7 @@ fn handle(
             let mut pending = None;
             // A refused target counts only for a touch-down that holds (the normal motion
             // decides that, whatever zeta_t).
-            let begun = trial.begin_contact(simulated_ratio, &mut |e| pending = Some(*e));
+            let begun = trial.begin_contact(simulated_ratio, work, &mut |e| pending = Some(*e));
             trial.choose_contact_phase(force);
             // Only the contact's end matters here; a degenerate stick/slip choice is no
             // reason to let the mass pass through the plane.
