@@ -205,3 +205,29 @@ fn non_finite_start_values_and_steps_are_refused() {
     ));
     assert_eq!(*m.state(), before, "a refused step changes nothing");
 }
+
+/// The contact law is one value of the parameters: read, set on others, and kept by the
+/// model built from them.
+#[test]
+fn the_contact_law_reads_and_sets_as_one_value() {
+    use point_mass_impact::model::{ContactLaw, ContactModel, Parameters, Separation};
+    let rough = Parameters {
+        normal_stiffness: 3e6,
+        friction_angle: 0.4,
+        separation: Separation::Force,
+        normal_restitution: 0.6,
+        ..Parameters::default()
+    };
+    let law: ContactLaw = rough.law();
+    let base = Parameters {
+        mass: 2.0,
+        gravity: 9.81,
+        ..Parameters::default()
+    };
+    let on_rough = base.with_law(&law);
+    assert_eq!(on_rough.law(), law);
+    assert_eq!((on_rough.mass, on_rough.gravity), (2.0, 9.81));
+    assert_eq!(rough.with_law(&rough.law()), rough);
+    let model = ContactModel::new(on_rough, [0.0, 1.0], [0.0, 0.0]).unwrap();
+    assert_eq!(model.law(), law);
+}

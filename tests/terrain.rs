@@ -58,12 +58,12 @@ fn a_valid_file_reads_into_its_profile_and_materials() {
     assert_eq!(terrain.material_of(0).name, "rock");
     assert_eq!(terrain.material_of(2).name, "soil");
     let rock = terrain.material_of(0);
-    assert_eq!(rock.normal_stiffness, 1e7);
-    assert_eq!(rock.tangential_stiffness, 1e6);
-    assert_relative_eq!(rock.friction_angle, 35f64.to_radians());
+    assert_eq!(rock.law.normal_stiffness, 1e7);
+    assert_eq!(rock.law.tangential_stiffness, 1e6);
+    assert_relative_eq!(rock.law.friction_angle, 35f64.to_radians());
     let soil = terrain.material_of(1);
-    assert_eq!(soil.normal_damping, NormalDamping::Eq1);
-    assert_eq!(soil.separation, Separation::Force);
+    assert_eq!(soil.law.normal_damping, NormalDamping::Eq1);
+    assert_eq!(soil.law.separation, Separation::Force);
     assert!(profile.segments()[1].is_vertical());
     assert_eq!(profile.segments()[1].normal, [1.0, 0.0]);
 }
@@ -282,9 +282,12 @@ fn material_values_out_of_range_name_the_variable_tables_range() {
     let coded = "rock, 1e7, 1e6, 0.4, 2, 0.15, 4, 0, 90, 2";
     let terrain = terrain_file::from_text("ok.csv", &file_with_material(MATERIALS_HEADER, coded))
         .expect("valid");
-    assert_eq!(terrain.material_of(0).normal_damping, NormalDamping::Eq1);
     assert_eq!(
-        terrain.material_of(0).friction_angle,
+        terrain.material_of(0).law.normal_damping,
+        NormalDamping::Eq1
+    );
+    assert_eq!(
+        terrain.material_of(0).law.friction_angle,
         std::f64::consts::FRAC_PI_2
     );
 }
@@ -316,7 +319,7 @@ fn header_units_are_the_variable_tables() {
     let row = ROCK.replace(", 35,", ", 0.5,");
     let terrain =
         terrain_file::from_text("ok.csv", &file_with_material(&radians, &row)).expect("valid");
-    assert_eq!(terrain.material_of(0).friction_angle, 0.5);
+    assert_eq!(terrain.material_of(0).law.friction_angle, 0.5);
 }
 
 #[test]

@@ -6,7 +6,7 @@ use super::damping::{self, PerImpactChoice, UnreachableTarget};
 use super::formulas::{self, NormalContact, Oscillator};
 use super::motion::Dynamics;
 use super::params::{
-    Integrator, ParameterError, Parameters, Separation, TangentialDamping, TargetModel,
+    ContactLaw, Integrator, ParameterError, Parameters, Separation, TangentialDamping, TargetModel,
     TargetUnreachable,
 };
 use super::signal::Signal;
@@ -390,6 +390,11 @@ impl Contact {
 
     pub fn parameters(&self) -> &Parameters {
         &self.params
+    }
+
+    /// The contact law the model was built from.
+    pub fn law(&self) -> ContactLaw {
+        self.params.law()
     }
 
     pub fn state(&self) -> &State {

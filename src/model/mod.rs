@@ -7,7 +7,7 @@
 //! `explicit`, the two integrators; `contact` (the model, `Contact`: data and
 //! bookkeeping, calling no integrator), `stepper` (`ContactModel`: the model with the
 //! exact integrator's per-instance cache, `cache`, beside it), `step` (its one step entry
-//! and its construction, which pick the integrator), `law` (the separation rule),
+//! and its construction, which pick the integrator), `law` (the contact law's record, `ContactLaw`, and its rules),
 //! `params` and `state`. No module depends on itself through
 //! others (tests/module_graph.rs).
 
@@ -29,8 +29,8 @@ pub mod terrain;
 
 pub use contact::{Contact, ContactForces, Event, ModelError, StepError, StopAt};
 pub use params::{
-    Integrator, NormalDamping, ParameterError, Parameters, Separation, TangentialDamping,
-    TargetModel, TargetUnreachable,
+    ContactLaw, Integrator, NormalDamping, ParameterError, Parameters, Separation,
+    TangentialDamping, TargetModel, TargetUnreachable,
 };
 pub use state::{ImpactRecord, Phase, State, TargetStatus};
 pub use stepper::ContactModel;

@@ -1,21 +1,8 @@
 //! The model's parameters: one documented struct with `Default` and `validate()`.
 
-pub use super::law::Separation;
+pub use super::law::{ContactLaw, NormalDamping, Separation, TangentialDamping};
 use std::f64::consts::FRAC_PI_2;
 use std::fmt;
-
-/// How the tangential damping ratio `zeta_t` is chosen (MODEL.md §8, issue rules 1-4).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum TangentialDamping {
-    /// Use `Parameters::tangential_damping_ratio` as given.
-    Given = 1,
-    /// `zeta_t = zeta_n`, the usual DEM default (with `k_t = k_n` it gives `R_et = -R_en`).
-    EqualToNormal = 2,
-    /// Solve eq. (19) for `zeta_t` so that the sticking `R_et` equals the target.
-    TargetRet = 3,
-    /// At each touch-down the target is the rigid-body value of eq. (7), clamped at 0.
-    RigidBodyPerImpact = 4,
-}
 
 /// What the target rules (3 `TargetRet`, 4 `RigidBodyPerImpact`) do where no `zeta_t`
 /// gives their target.
@@ -41,17 +28,6 @@ pub enum TargetModel {
     /// The impact as the exact integrator follows it, friction cap, gravity and external
     /// force included: `zeta_t` solved at each touch-down (rules 3 and 4).
     WithCap = 2,
-}
-
-/// How the normal damping `eta_n` follows from `R_en`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum NormalDamping {
-    /// `R_en` is the restitution the impact achieves under the separation rule in use:
-    /// eq. (1) under `Overlap`, the force-zero restitution inverted under `Force`.
-    Restitution = 1,
-    /// `eta_n` from eq. (1) whatever the separation rule, as DEM codes derive it (Yade's
-    /// ViscElMat, LIGGGHTS); under `Force` the achieved restitution is then larger than `R_en`.
-    Eq1 = 2,
 }
 
 /// Which time integrator advances the state.
@@ -358,6 +334,38 @@ impl Parameters {
             ));
         }
         Ok(())
+    }
+
+    /// The contact law these parameters hold (the values a terrain's material sets).
+    pub fn law(&self) -> ContactLaw {
+        ContactLaw {
+            normal_stiffness: self.normal_stiffness,
+            normal_restitution: self.normal_restitution,
+            normal_damping: self.normal_damping,
+            tangential_stiffness: self.tangential_stiffness,
+            tangential_damping_ratio: self.tangential_damping_ratio,
+            tangential_damping: self.tangential_damping,
+            target_tangential_ratio: self.target_tangential_ratio,
+            friction_angle: self.friction_angle,
+            separation: self.separation,
+        }
+    }
+
+    /// These parameters with the contact law `law`; the rest (mass, gravity, slope, the
+    /// target rules' options, the integrator) kept.
+    pub fn with_law(&self, law: &ContactLaw) -> Parameters {
+        Parameters {
+            normal_stiffness: law.normal_stiffness,
+            normal_restitution: law.normal_restitution,
+            normal_damping: law.normal_damping,
+            tangential_stiffness: law.tangential_stiffness,
+            tangential_damping_ratio: law.tangential_damping_ratio,
+            tangential_damping: law.tangential_damping,
+            target_tangential_ratio: law.target_tangential_ratio,
+            friction_angle: law.friction_angle,
+            separation: law.separation,
+            ..*self
+        }
     }
 
     /// Whether `R_en` is to be achieved with the force-zero end of contact.
