@@ -5,7 +5,37 @@
 
 pub use super::contact::MAX_STEPS_PER_ADVANCE;
 use super::contact::{Contact, Event, StepError, StopAt};
+use super::integrate::Integrate;
 use super::state::Phase;
+
+/// The central-difference integrator as one `Integrate`: it keeps no state of its own
+/// (the incremental spring is the model's state).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct CentralDifference;
+
+impl Integrate for CentralDifference {
+    /// As `advance_until`, refused first if it would take more than
+    /// `MAX_STEPS_PER_ADVANCE` explicit steps (a tiny `dt_explicit` against a long step
+    /// would keep the host busy for ever).
+    #[inline]
+    fn advance(
+        &mut self,
+        model: &mut Contact,
+        h: f64,
+        force: [f64; 2],
+        stop: StopAt,
+        sink: &mut dyn FnMut(&Event),
+    ) -> Result<Option<f64>, StepError> {
+        let steps = (h / model.explicit_step).ceil();
+        if steps > MAX_STEPS_PER_ADVANCE {
+            return Err(StepError::TooManyExplicitSteps {
+                steps,
+                dt: model.explicit_step,
+            });
+        }
+        advance_until(model, h, force, stop, sink)
+    }
+}
 
 /// Advances by `h` in steps of the model's explicit step; the last step is shortened so
 /// that the step ends exactly at `t + h`.

@@ -3,11 +3,12 @@
 //! One algorithm per file: `formulas` (the paper's closed forms), `damping` (choosing
 //! `zeta_t`), `capped` (the `with_cap` search of it over simulated impacts), `signal`
 //! (closed-form time functions and their root isolation), `motion` (each phase's closed
-//! form), `exact` (`general`: the event loop; `fast`: the proven event-free steps) and
-//! `explicit`, the two integrators; `contact` (the model, `Contact`: data and
-//! bookkeeping, calling no integrator), `stepper` (`ContactModel`: the model with the
-//! exact integrator's per-instance cache, `cache`, beside it), `step` (its one step entry
-//! and its construction, which pick the integrator), `law` (the contact law's record, `ContactLaw`, and its rules),
+//! form), `integrate` (the integrators' one interface, `Integrate`), `exact` (`general`:
+//! the event loop; `fast`: the proven event-free steps; `scheme`: `Exact`, owning the
+//! per-instance cache, `cache`) and `explicit` (`CentralDifference`), the two
+//! integrators; `contact` (the model, `Contact`: data and bookkeeping, calling no
+//! integrator), `stepper` (`ContactModel`: the model with the integrators' state beside
+//! it), `step` (its one step entry and its construction, which pick the integrator), `law` (the contact law's record, `ContactLaw`, and its rules),
 //! `params` and `state`. No module depends on itself through
 //! others (tests/module_graph.rs).
 
@@ -18,6 +19,7 @@ pub mod damping;
 pub mod exact;
 pub mod explicit;
 pub mod formulas;
+pub mod integrate;
 pub mod law;
 pub mod motion;
 pub mod params;

@@ -1,10 +1,10 @@
 //! The one step entry of the model, and its construction: the model (`contact`) is
-//! data, held with the exact integrator's cache (`stepper`); these pick the integrator
-//! (`exact`, `explicit`) and settle the start.
+//! data, held with the integrators' state (`stepper`); these pick the integrator (an
+//! `Integrate`: `exact::Exact`, `explicit::CentralDifference`) and settle the start.
 
-use super::contact::{
-    Contact, Event, MAX_STEPS_PER_ADVANCE, ModelError, StepError, StopAt, is_finite,
-};
+use super::contact::{Contact, Event, ModelError, StepError, StopAt, is_finite};
+use super::explicit::CentralDifference;
+use super::integrate::Integrate;
 use super::params::{Integrator, Parameters, TangentialDamping};
 use super::state::{Phase, State};
 use super::stepper::ContactModel;
@@ -69,7 +69,7 @@ impl ContactModel {
     pub fn set_state(&mut self, state: State) {
         let zeta = self.contact.dynamics.tangential.damping_ratio;
         self.contact.set_state(state);
-        self.refresh_cache(zeta);
+        self.exact.refresh(&self.contact, zeta);
     }
 
     /// Advances by `h` seconds under the external force `(F1, F3)`, held constant.
@@ -131,9 +131,10 @@ impl ContactModel {
         false
     }
 
-    /// The step on the general path (root isolation, events; or the explicit scheme), as
-    /// `advance_until` after the fast steps declined: out of line, so that the fast
-    /// steps' code stays small. A failed step leaves the state as it was.
+    /// The step on the general path, as `advance_until` after the fast steps declined:
+    /// the chosen integrator's `Integrate::advance` (a match on the parameters, no `dyn`),
+    /// out of line, so that the fast steps' code stays small. A failed step leaves the
+    /// state as it was.
     #[inline(never)]
     fn advance_general(
         &mut self,
@@ -148,32 +149,22 @@ impl ContactModel {
         if !(is_finite(force[0]) && is_finite(force[1])) {
             return Err(StepError::BadForce(force));
         }
-        if self.params.integrator == Integrator::CentralDifference {
-            // A tiny dt_explicit against a long step would keep the host busy for ever.
-            let steps = (h / self.explicit_step).ceil();
-            if steps > MAX_STEPS_PER_ADVANCE {
-                return Err(StepError::TooManyExplicitSteps {
-                    steps,
-                    dt: self.explicit_step,
-                });
-            }
-        }
         let before = self.state;
-        let zeta = self.contact.dynamics.tangential.damping_ratio;
+        self.contact.state.external_force = force;
         let contact = &mut self.contact;
-        contact.state.external_force = force;
         let result = match contact.params.integrator {
-            Integrator::Exact => super::exact::advance_until(contact, h, force, stop, sink),
+            Integrator::Exact => self.exact.advance(contact, h, force, stop, sink),
             Integrator::CentralDifference => {
-                super::explicit::advance_until(contact, h, force, stop, sink)
+                CentralDifference.advance(contact, h, force, stop, sink)
             }
         }
         .and_then(|stopped| contact.check_finite().map(|()| stopped));
         if result.is_err() {
+            // The state of before, and so the oscillator the cache was made for.
+            let zeta = contact.dynamics.tangential.damping_ratio;
             contact.set_state(before);
+            self.exact.refresh(contact, zeta);
         }
-        // A touch-down's choice of zeta_t changes the oscillator the cache was made for.
-        self.refresh_cache(zeta);
         result
     }
 }

@@ -1,18 +1,20 @@
-//! What a caller holds: the model (`Contact`, data) with the exact integrator's
-//! per-instance cache beside it, not inside it. Reads go through to the model (`Deref`);
-//! the steps and the construction are in `step.rs`, the fast steps that use the cache in
-//! `exact::fast`.
+//! What a caller holds: the model (`Contact`, data) with the integrators' state beside
+//! it, not inside it. Reads go through to the model (`Deref`); the steps and the
+//! construction are in `step.rs`, the fast steps that use the exact integrator's cache
+//! in `exact::fast`.
 
-use super::cache::StickPropagator;
 use super::contact::Contact;
+use super::exact::scheme::Exact;
 
-/// The point mass and the plane, with the exact integrator's cache.
+/// The point mass and the plane, with the integrators' state: the exact integrator's
+/// (its cache; the central difference keeps none, `explicit::CentralDifference`).
 #[derive(Clone, Copy, Debug)]
 pub struct ContactModel {
     pub(crate) contact: Contact,
-    /// The cached sticking maps, force terms and carried proofs of `exact::fast`; cleared
-    /// when the tangential oscillator changes (`refresh_cache`).
-    pub(crate) exact: StickPropagator,
+    /// The exact integrator with its cache, cleared when the tangential oscillator
+    /// changes (`Exact::refresh`). Kept whatever the integrator chosen, so that the
+    /// fast steps reach their cache with no match (the FMI quick path is a leaf).
+    pub(crate) exact: Exact,
 }
 
 impl ContactModel {
@@ -20,16 +22,7 @@ impl ContactModel {
     pub(crate) fn of(contact: Contact) -> ContactModel {
         ContactModel {
             contact,
-            exact: StickPropagator::default(),
-        }
-    }
-
-    /// Clears the cache if the tangential oscillator is no longer the one of damping
-    /// ratio `zeta` (the cache holds its maps and proofs).
-    #[inline]
-    pub(crate) fn refresh_cache(&mut self, zeta: f64) {
-        if self.contact.dynamics.tangential.damping_ratio != zeta {
-            self.exact = StickPropagator::default();
+            exact: Exact::default(),
         }
     }
 }

@@ -3,6 +3,7 @@
 //! tangential deviations over the step), taken without the event loop; `false` with
 //! the state unchanged otherwise (the general path then takes the step).
 
+use super::general::ratio;
 use crate::model::cache::{CarriedProof, ForceTerms, StickPropagator};
 use crate::model::contact::is_finite;
 use crate::model::state::Phase;
@@ -130,17 +131,17 @@ fn amplitude(
 /// Both oscillators' maps for `h`, from the per-instance cache (computed when `h` changes).
 #[inline]
 fn cached_maps(model: &mut ContactModel, h: f64) -> ([f64; 4], [f64; 4]) {
-    if model.exact.h != h {
+    if model.exact.cache.h != h {
         refresh_maps(model, h);
     }
-    (model.exact.normal, model.exact.tangential)
+    (model.exact.cache.normal, model.exact.cache.tangential)
 }
 
 /// Fills the cache of `cached_maps` for `h` (out of line: once per step size).
 #[cold]
 #[inline(never)]
 fn refresh_maps(model: &mut ContactModel, h: f64) {
-    let p = &mut model.exact;
+    let p = &mut model.exact.cache;
     p.h = h;
     p.normal = oscillator_map(&model.contact.dynamics.normal, h);
     p.tangential = oscillator_map(&model.contact.dynamics.tangential, h);
@@ -186,7 +187,7 @@ fn slip_cached(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     if !slip_allowed(model) {
         return false;
     }
-    let (p, s) = (&model.exact, &model.state);
+    let (p, s) = (&model.exact.cache, &model.state);
     let start = [
         s.position[1],
         s.velocity[1],
@@ -241,7 +242,7 @@ fn slip_step_proving(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool 
         s.velocity[0],
         s.slip_direction * h,
     ];
-    let proof = model.exact.slip_proof;
+    let proof = model.exact.cache.slip_proof;
     let Some(remaining) = proof.carry_or_prove(start, || prove_slip(model, h, [y0, v0])) else {
         return false;
     };
@@ -253,7 +254,7 @@ fn slip_step_proving(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool 
 /// left for `remaining` more steps.
 #[inline(always)]
 fn slip_advance(model: &mut ContactModel, h: f64, force: [f64; 2], remaining: u32) -> bool {
-    let (p, s) = (&model.exact, &model.state);
+    let (p, s) = (&model.exact.cache, &model.state);
     let terms = &p.force;
     let x3_eq = terms.normal_equilibrium;
     let (y0, v0) = (s.position[1] - x3_eq, s.velocity[1]);
@@ -278,7 +279,7 @@ fn slip_advance(model: &mut ContactModel, h: f64, force: [f64; 2], remaining: u3
     if !commit(model, h, [x1, x3], [v1, v_h], spring, work) {
         return false;
     }
-    model.exact.slip_proof = CarriedProof {
+    model.exact.cache.slip_proof = CarriedProof {
         remaining,
         from: [x3, v_h, v1, sign * h],
     };
@@ -298,7 +299,7 @@ fn slip_advance(model: &mut ContactModel, h: f64, force: [f64; 2], remaining: u3
 fn prove_slip(model: &ContactModel, h: f64, [y0, v0]: [f64; 2]) -> Option<bool> {
     // The cache is fresh (`cached_force_terms`); read there, the caller's copy of the
     // terms needs no place in memory.
-    let terms = &model.exact.force;
+    let terms = &model.exact.cache.force;
     let d = &model.dynamics;
     let s = &model.state;
     let n = &d.normal;
@@ -377,30 +378,30 @@ pub fn oscillator_map(osc: &crate::model::formulas::Oscillator, h: f64) -> [f64;
 
 /// The proof of stick the next fast step may reuse (for tests and diagnostics).
 pub fn stick_proof(model: &ContactModel) -> CarriedProof {
-    model.exact.proof
+    model.exact.cache.proof
 }
 
 /// The proof of slip the next fast step may reuse (for tests and diagnostics).
 pub fn slip_proof(model: &ContactModel) -> CarriedProof {
-    model.exact.slip_proof
+    model.exact.cache.slip_proof
 }
 
 /// The force's terms, from the per-instance cache (computed when the force changes);
 /// `None` for a non-finite force (never cached, so a cached force is a finite one).
 #[inline]
 fn cached_force_terms(model: &mut ContactModel, force: [f64; 2]) -> Option<ForceTerms> {
-    let cached = model.exact.force.force;
+    let cached = model.exact.cache.force.force;
     if cached[0] != force[0] || cached[1] != force[1] {
         if !(is_finite(force[0]) && is_finite(force[1])) {
             return None;
         }
         // The proofs were made under the old force.
-        model.exact.proof.remaining = 0;
-        model.exact.slip_proof.remaining = 0;
+        model.exact.cache.proof.remaining = 0;
+        model.exact.cache.slip_proof.remaining = 0;
         let d = &model.dynamics;
         let a = d.acceleration(force);
         let (n, t) = (&d.normal, &d.tangential);
-        model.exact.force = ForceTerms {
+        model.exact.cache.force = ForceTerms {
             force,
             acceleration: a,
             normal_equilibrium: a[1] / (n.natural_frequency * n.natural_frequency),
@@ -410,7 +411,7 @@ fn cached_force_terms(model: &mut ContactModel, force: [f64; 2]) -> Option<Force
             inverse_damped_frequency: [1.0 / n.damped_frequency, 1.0 / t.damped_frequency],
         };
     }
-    Some(model.exact.force)
+    Some(model.exact.cache.force)
 }
 
 /// A sticking step that no event can interrupt, proved from the closed form: each
@@ -436,7 +437,7 @@ fn stick_cached(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     if model.state.phase != Phase::Stick {
         return false;
     }
-    let (p, s) = (&model.exact, &model.state);
+    let (p, s) = (&model.exact.cache, &model.state);
     let start = [
         s.position[1],
         s.velocity[1],
@@ -465,7 +466,7 @@ fn stick_step_proving(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool
         s.spring_elongation - terms.spring_equilibrium,
         s.velocity[0],
     );
-    let proof = model.exact.proof;
+    let proof = model.exact.cache.proof;
     let start = [
         s.position[1],
         s.velocity[1],
@@ -484,7 +485,7 @@ fn stick_step_proving(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool
 /// proof left for `remaining` more steps.
 #[inline(always)]
 fn stick_advance(model: &mut ContactModel, h: f64, force: [f64; 2], remaining: u32) -> bool {
-    let (p, s) = (&model.exact, &model.state);
+    let (p, s) = (&model.exact.cache, &model.state);
     let (x3_eq, s_eq) = (p.force.normal_equilibrium, p.force.spring_equilibrium);
     let (y, vy) = (s.position[1] - x3_eq, s.velocity[1]);
     let (u, vu) = (s.spring_elongation - s_eq, s.velocity[0]);
@@ -500,7 +501,7 @@ fn stick_advance(model: &mut ContactModel, h: f64, force: [f64; 2], remaining: u
     if !commit(model, h, [x1, x3], [v1, v3], spring, work) {
         return false;
     }
-    model.exact.proof = CarriedProof {
+    model.exact.cache.proof = CarriedProof {
         remaining,
         from: [x3, v3, spring, v1],
     };
@@ -513,7 +514,7 @@ fn stick_advance(model: &mut ContactModel, h: f64, force: [f64; 2], remaining: u
 #[inline]
 fn prove_stick(model: &ContactModel, h: f64, [y, vy, u, vu]: [f64; 4]) -> Option<bool> {
     // As in `prove_slip`: the terms from the fresh cache.
-    let terms = &model.exact.force;
+    let terms = &model.exact.cache.force;
     let d = &model.dynamics;
     let (n, t) = (&d.normal, &d.tangential);
     let (x3_eq, s_eq) = (terms.normal_equilibrium, terms.spring_equilibrium);
@@ -572,7 +573,7 @@ fn free_flight_cached(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool
         return false;
     }
     let [x3, v3] = [model.state.position[1], model.state.velocity[1]];
-    let cached = &model.exact.force;
+    let cached = &model.exact.cache.force;
     if (cached.force[0] == force[0]) & (cached.force[1] == force[1]) {
         let a = cached.acceleration;
         let dx = flight_displacement(&model.state, a, h);
@@ -662,7 +663,7 @@ fn at_rest(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
 #[inline(always)]
 fn at_rest_cached(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     let v = model.state.velocity;
-    let terms = &model.exact.force;
+    let terms = &model.exact.cache.force;
     if model.state.phase != Phase::Stick
         || v[0] != 0.0
         || v[1] != 0.0
@@ -687,9 +688,4 @@ fn at_rest_cached(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     }
     s.time += h;
     true
-}
-
-/// `mu k_n / k_t`: the spring elongation per unit depth at the cap.
-pub(super) fn ratio(d: &crate::model::motion::Dynamics) -> f64 {
-    d.friction * d.normal_stiffness / d.tangential_stiffness
 }

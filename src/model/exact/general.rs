@@ -1,7 +1,6 @@
 //! The exact integrator's general path: each phase in closed form, the first event
 //! located by root isolation, handled at its instant, until the step's end.
 
-use super::fast::ratio;
 use crate::model::contact::{
     CAP_HORIZON, Contact, Event, MAX_PERIODS_PER_STEP, MAX_SEARCH_WORK_PER_STEP, StepError, StopAt,
 };
@@ -453,4 +452,9 @@ fn report_phase(model: &Contact, sink: &mut dyn FnMut(&Event)) {
 /// Whether every event function of a phase stays on its inner side from `t = 0`.
 fn heads_inward(pm: &PhaseMotion) -> bool {
     pm.events().iter().all(|(_, f)| f.heading() >= 0.0)
+}
+
+/// `mu k_n / k_t`: the spring elongation per unit depth at the cap.
+pub(super) fn ratio(d: &crate::model::motion::Dynamics) -> f64 {
+    d.friction * d.normal_stiffness / d.tangential_stiffness
 }

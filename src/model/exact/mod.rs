@@ -13,10 +13,12 @@
 //!
 //! `general` is the event loop (root isolation, events); `fast` the steps that need no
 //! event search, proved event-free from the closed form, with their per-instance cache
-//! (`cache::StickPropagator`).
+//! (`cache::StickPropagator`); `scheme` the integrator as one `Integrate`, `Exact`,
+//! which owns that cache.
 
 pub(crate) mod fast;
 mod general;
+pub mod scheme;
 
 pub use super::cache::{CarriedProof, ForceTerms, StickPropagator};
 pub use super::contact::{MAX_PERIODS_PER_STEP, MAX_SEARCH_WORK_PER_STEP};
@@ -27,6 +29,7 @@ pub use general::{
     MAX_EVENTS_PER_STEP, MAX_REFUSED_EVENTS, MAX_ZERO_LENGTH_EVENTS, advance_until,
     resolve_instant, simulated_ratio,
 };
+pub use scheme::Exact;
 
 use super::contact::{Event, StepError};
 use super::stepper::ContactModel;
@@ -41,6 +44,6 @@ pub fn advance(
 ) -> Result<(), StepError> {
     let zeta = model.contact.dynamics.tangential.damping_ratio;
     let result = general::advance(&mut model.contact, h, force, sink);
-    model.refresh_cache(zeta);
+    model.exact.refresh(&model.contact, zeta);
     result
 }
