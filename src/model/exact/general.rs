@@ -57,7 +57,7 @@ pub fn advance_until(
 
 /// As `advance_until`, the root-search work added to `work`, which the whole call (a
 /// touch-down's `with_cap` search included) keeps within `MAX_SEARCH_WORK_PER_STEP`.
-// 84 lines: one pass of the event loop, read top to bottom (search, budget, apply, a
+// 89 lines: one pass of the event loop, read top to bottom (search, budget, apply, a
 // touch of the cap, the event, the bounds); its parts are first_event and Counts.
 #[inline(never)]
 fn advance_counted(
