@@ -5,7 +5,37 @@
 
 pub use super::contact::MAX_STEPS_PER_ADVANCE;
 use super::contact::{Contact, Event, StepError, StopAt};
+use super::integrate::Integrate;
 use super::state::Phase;
+
+/// The central-difference integrator as one `Integrate`: it keeps no state of its own
+/// (the incremental spring is the model's state).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct CentralDifference;
+
+impl Integrate for CentralDifference {
+    /// As `advance_until`, refused first if it would take more than
+    /// `MAX_STEPS_PER_ADVANCE` explicit steps (a tiny `dt_explicit` against a long step
+    /// would keep the host busy for ever).
+    #[inline]
+    fn advance(
+        &mut self,
+        model: &mut Contact,
+        h: f64,
+        force: [f64; 2],
+        stop: StopAt,
+        sink: &mut dyn FnMut(&Event),
+    ) -> Result<Option<f64>, StepError> {
+        let steps = (h / model.explicit_step).ceil();
+        if steps > MAX_STEPS_PER_ADVANCE {
+            return Err(StepError::TooManyExplicitSteps {
+                steps,
+                dt: model.explicit_step,
+            });
+        }
+        advance_until(model, h, force, stop, sink)
+    }
+}
 
 /// Advances by `h` in steps of the model's explicit step; the last step is shortened so
 /// that the step ends exactly at `t + h`.
@@ -34,9 +64,12 @@ pub fn advance_until(
     let n = (h / dt).floor();
     let full = if h - n * dt <= 1e-12 * dt { n - 1.0 } else { n };
     let mut k = 0.0;
+    // The root-search work of the call's touch-downs (`with_cap` searches), bounded as
+    // one exact step's.
+    let mut work = 0;
     while k < full {
         let mut hit = false;
-        step(model, dt, force, &mut |e: &Event| {
+        step(model, dt, force, &mut work, &mut |e: &Event| {
             hit |= stop.matches(e);
             sink(e)
         })?;
@@ -46,7 +79,7 @@ pub fn advance_until(
             return Ok(Some(k * dt));
         }
     }
-    step(model, h - full * dt, force, sink)?;
+    step(model, h - full * dt, force, &mut work, sink)?;
     model.state.time = start + h;
     Ok(None)
 }
@@ -73,6 +106,7 @@ fn step(
     model: &mut Contact,
     dt: f64,
     force: [f64; 2],
+    work: &mut u64,
     sink: &mut dyn FnMut(&Event),
 ) -> Result<(), StepError> {
     let (a, c) = spring_acceleration(model, force);
@@ -91,7 +125,7 @@ fn step(
     let now_contact = model.explicit_in_contact(x[1], half[1]);
     if now_contact && !was_contact {
         model.state.time += dt;
-        model.begin_contact(super::exact::simulated_ratio, sink)?;
+        model.begin_contact(super::exact::simulated_ratio, work, sink)?;
         sink(&Event::Touchdown {
             time: model.state.time,
             velocity: s.velocity,
