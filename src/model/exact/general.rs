@@ -57,8 +57,8 @@ pub fn advance_until(
 
 /// As `advance_until`, the root-search work added to `work`, which the whole call (a
 /// touch-down's `with_cap` search included) keeps within `MAX_SEARCH_WORK_PER_STEP`.
-// 89 lines: one pass of the event loop, read top to bottom (search, budget, apply, a
-// touch of the cap, the event, the bounds); its parts are first_event and Counts.
+// One pass of the event loop, read top to bottom (search, budget, apply, a touch of the
+// cap, the event, the bounds); its parts are first_event, charge_pass and Counts.
 #[inline(never)]
 fn advance_counted(
     model: &mut Contact,
@@ -77,27 +77,9 @@ fn advance_counted(
         let pm = model.dynamics.phase_motion(&model.state, force);
         let now = model.state.time;
         let first = first_event(model, &pm, &n.refused, search, work);
-        // One unit for the pass itself (building the phase's motion, applying it).
-        *work += 1;
-        if *work > MAX_SEARCH_WORK_PER_STEP {
-            return Err(StepError::SearchBudget {
-                time: model.state.time,
-                events: n.events + n.touches,
-                work: *work,
-            });
-        }
+        charge_pass(model, &n, work)?;
         let Some((t, kind)) = first else {
-            if search < remaining {
-                let d = &model.dynamics;
-                let fastest = d.normal.damped_frequency.max(d.tangential.damped_frequency);
-                return Err(StepError::TooManyPeriods {
-                    periods: remaining * fastest / std::f64::consts::TAU,
-                    time: model.state.time,
-                });
-            }
-            apply(model, &pm, remaining, force);
-            model.state.time = start + h;
-            return Ok(None);
+            return finish_without_event(model, &pm, force, search, remaining, start + h);
         };
         apply(model, &pm, t, force);
         elapsed += t;
@@ -149,6 +131,45 @@ fn advance_counted(
         }
         n.check(model)?;
     }
+}
+
+/// One unit of work for a pass of the event loop itself (building the phase's motion,
+/// applying it); past the budget the step is refused.
+#[inline]
+fn charge_pass(model: &Contact, n: &Counts, work: &mut u64) -> Result<(), StepError> {
+    *work += 1;
+    if *work > MAX_SEARCH_WORK_PER_STEP {
+        return Err(StepError::SearchBudget {
+            time: model.state.time,
+            events: n.events + n.touches,
+            work: *work,
+        });
+    }
+    Ok(())
+}
+
+/// The rest of the step when no event lies within the search: taken whole if the search
+/// covered it, else refused (the search bound stops short of a step of too many periods).
+#[inline]
+fn finish_without_event(
+    model: &mut Contact,
+    pm: &PhaseMotion,
+    force: [f64; 2],
+    search: f64,
+    remaining: f64,
+    end_time: f64,
+) -> Result<Option<f64>, StepError> {
+    if search < remaining {
+        let d = &model.dynamics;
+        let fastest = d.normal.damped_frequency.max(d.tangential.damped_frequency);
+        return Err(StepError::TooManyPeriods {
+            periods: remaining * fastest / std::f64::consts::TAU,
+            time: model.state.time,
+        });
+    }
+    apply(model, pm, remaining, force);
+    model.state.time = end_time;
+    Ok(None)
 }
 
 /// What one step of `advance_until` has done so far, against its bounds.
