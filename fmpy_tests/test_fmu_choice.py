@@ -30,11 +30,11 @@ def test_the_fmi3_fmu_is_refused_with_the_reason(tmp_path):
 def test_a_named_missing_fmu_gets_no_checkout_advice(tmp_path):
     out = study(["design-chart", "--fmu", "/nonexistent/x.fmu", "--out", str(tmp_path / "out")], tmp_path)
     assert out.returncode == 2
-    assert out.stderr.strip().endswith("/nonexistent/x.fmu is missing"), out.stderr
+    assert out.stderr.strip().endswith("--fmu /nonexistent/x.fmu: no such file"), out.stderr
     env = dict(os.environ, PMI_FMU="/nope.fmu")
     out = subprocess.run([sys.executable, "-m", "point_mass_impact.studies", "table1", "--out", str(tmp_path / "o")],
                          capture_output=True, text=True, timeout=300, cwd=tmp_path, env=env)
-    assert out.returncode == 2 and out.stderr.strip().endswith("/nope.fmu is missing"), out.stderr
+    assert out.returncode == 2 and out.stderr.strip().endswith("PMI_FMU /nope.fmu: no such file"), out.stderr
 
 
 def test_a_relative_path_to_an_unloadable_binary_is_still_found(tmp_path):

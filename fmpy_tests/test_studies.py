@@ -309,7 +309,7 @@ def test_command_line(fmu, tmp_path):
     assert bad.returncode == 2 and "unknown kind 'triangle'" in bad.stderr and "Traceback" not in bad.stderr
     missing = subprocess.run([sys.executable, "-m", "point_mass_impact.studies", "table1", "--fmu", str(tmp_path / "none.fmu")],
                              capture_output=True, text=True)
-    assert missing.returncode != 0 and "none.fmu is missing" in missing.stderr
+    assert missing.returncode != 0 and "none.fmu: no such file" in missing.stderr
 
 
 def test_each_runner_gets_its_own_messages(fmu):

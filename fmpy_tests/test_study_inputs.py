@@ -38,7 +38,7 @@ REFUSED = [
     (["design-chart", "--resolution", "1"], ["--resolution 1", "[2, 2000]"]),
     (["rockfall", "--height", "-3"], ["--height -3 m", "(0, inf) m"]),
     (["rockfall", "--R-en", "0"], ["--R-en 0", "(0, 1]"]),
-    (["rockfall", "--k-ratio", "0"], ["--k-ratio 0", "(0, inf)"]),
+    (["rockfall", "--k-ratio", "0"], ["--k-ratio 0", "[1e-9, 1e9]"]),
     (["rockfall", "--slope-deg", "95"], ["--slope-deg 95 deg", "(-90, 90) deg"]),
     (["rockfall", "--stop-time", "0"], ["--stop-time 0 s", "(0, 1000000] s"]),
     (["monte-carlo", "--cases", "0"], ["--cases 0", "[1, 100000000]"]),
@@ -92,7 +92,7 @@ def test_out_naming_a_file_is_refused(fmu, tmp_path, capsys):
 
 def test_a_missing_fmu_is_an_input_error(tmp_path, capsys):
     code, captured = run_cli(["table1", "--fmu", str(tmp_path / "none.fmu"), "--out", str(tmp_path / "o")], capsys)
-    assert code == 2 and "none.fmu is missing" in captured.err and "Traceback" not in captured.err
+    assert code == 2 and "--fmu " in captured.err and "none.fmu: no such file" in captured.err and "Traceback" not in captured.err
 
 
 def test_a_bug_shows_its_traceback_and_says_it_is_one(fmu, tmp_path, capsys, monkeypatch):
@@ -353,7 +353,7 @@ REVIEW_REFUSED = [
     (["monte-carlo", "--cases", "abc"], ["--cases 'abc' is not a number", "[1, 100000000]"]),
     (["monte-carlo", "--cases", "2.5"], ["--cases 2.5 is not a whole number", "[1, 100000000]"]),
     (["table1", "--resolution", "many"], ["--resolution 'many' is not a number", "[2, 2000]"]),
-    (["incidence", "--step-deg", "0"], ["--step-deg 0 deg is out of range", "(0, 89] deg"]),
+    (["incidence", "--step-deg", "0"], ["--step-deg 0 deg is out of range", "[0.01, 89] deg"]),
     (["incidence", "--cases", "5"], ["--cases does not apply to incidence", "--step-deg"]),
     (["table1", "--workers", "two"], ["--workers two is not a whole number", ">= 1"]),
     (["table1", "--workers", "1.5"], ["--workers 1.5 is not a whole number", ">= 1"]),

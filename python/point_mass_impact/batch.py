@@ -116,7 +116,10 @@ def encode(cases, info: ModelInfo) -> Plan:
     probe_open_ends(info)
     names, n, get = _columns(cases)
     degrees = deg_columns(info)
-    allowed = set(info.settable()) | set(degrees) | set(INCIDENCE_INPUTS) | {"duration"}
+    # Only what a case can set: a Boolean or String parameter (early_return_at_stick_slip,
+    # an FMI 3.0 matter) is not offered.
+    settable = {v for v in info.settable() if info.variables[v].type in ("Real", "Integer", "Enumeration")}
+    allowed = settable | set(degrees) | set(INCIDENCE_INPUTS) | {"duration"}
     unknown = [c for c in names if c not in allowed]
     if unknown:
         raise ValueError(f"unknown case columns {unknown}; allowed: {sorted(allowed)}")
@@ -404,6 +407,10 @@ def run_impacts(cases, fmu=None, workers=None, scheduler=None, progress=None, ou
     """
     if workers is not None and (isinstance(workers, (bool, np.bool_)) or not isinstance(workers, (int, np.integer)) or workers < 1):
         raise ValueError(f"workers = {workers!r}: give a whole number >= 1")
+    if scheduler is not None and not (scheduler == "local" or (isinstance(scheduler, str) and "://" in scheduler)
+                                      or hasattr(scheduler, "scheduler_info")):
+        raise ValueError(f"scheduler= {scheduler!r}: give None (processes), 'local' or a scheduler address such as "
+                         "tcp://host:8786 (or a dask Client)")
     table = as_table(cases)
     path = resolve_fmu(fmu)
     info = ModelInfo(path)

@@ -49,14 +49,20 @@ def default_fmu() -> pathlib.Path:
     return pathlib.Path(os.environ.get("PMI_FMU", PACKAGED_FMUS / "PointMassImpact.fmu"))
 
 
-def resolve_fmu(fmu) -> pathlib.Path:
+def resolve_fmu(fmu, label: str = "fmu=") -> pathlib.Path:
     """The FMU's absolute path (fmpy may leave the working folder elsewhere after a failed
-    load, so a relative one would not be found again); a missing or FMI 3.0 file refused."""
-    given = fmu is not None or "PMI_FMU" in os.environ
+    load, so a relative one would not be found again); an empty path (ValueError: pathlib
+    would read it as the current folder), a missing or an FMI 3.0 file refused, the message
+    naming the argument as `label` (the CLI passes --fmu)."""
+    if fmu is None and "PMI_FMU" in os.environ:
+        fmu, label = os.environ["PMI_FMU"], "PMI_FMU"
+    if fmu is not None and str(fmu).strip() == "":
+        raise ValueError(f"{label} {str(fmu)!r} is empty: give the path of PointMassImpact.fmu (FMI 2.0)")
     path = (pathlib.Path(fmu) if fmu is not None else default_fmu()).absolute()
     if not path.is_file():
-        if given:
-            raise FileNotFoundError(f"{path} is missing")
+        if fmu is not None:
+            what = "is a folder, not an FMU file" if path.is_dir() else "no such file"
+            raise FileNotFoundError(f"{label} {fmu}: {what}")
         raise FileNotFoundError(
             f"{path} is missing: in a checkout, `bash .ci/setup.sh` builds the FMUs and copies them into the package "
             "(or pass fmu=... / --fmu PATH / set PMI_FMU, e.g. target/fmu/PointMassImpact.fmu)")
@@ -191,16 +197,18 @@ class ModelInfo:
             if value not in var.items:
                 raise ValueError(f"{name} = {value!r} is not one of {', '.join(var.items)}")
             return var.items[value]
+        allowed = f" (allowed {var.range_text()})" if var.items else ""
         if isinstance(value, (bool, np.bool_)) and var.type != "Boolean":
-            raise ValueError(f"{name} = {value!r} is not an integer")
+            raise ValueError(f"{name} = {value!r} is not an integer{allowed}")
         try:
             number = float(value)
         except (TypeError, ValueError):
-            raise ValueError(f"{name} = {value!r} is not an integer") from None
+            raise ValueError(f"{name} = {value!r} is not an integer{allowed}") from None
         if not number.is_integer():
-            raise ValueError(f"{name} = {value!r} is not an integer")
+            raise ValueError(f"{name} = {value!r} is not an integer{allowed}")
         if var.items and int(number) not in var.items.values():
-            raise ValueError(f"{name} = {value!r} is out of range: allowed {var.range_text()}")
+            # A whole number read from a float column is shown as typed (7, not 7.0).
+            raise ValueError(f"{name} = {int(number)} is out of range: allowed {var.range_text()}")
         return int(number)
 
 

@@ -16,6 +16,12 @@ import pandas as pd
 from .fmu import ModelInfo, Variable, probe_open_ends
 
 
+#: The stiffness ratio k_t/k_n the FMU initializes with: the model description carries no
+#: range for a ratio of two parameters, so this is the one copy in the package of the FMU's
+#: rule (src/model/params.rs, STIFFNESS_RATIO_RANGE, checked at initialization).
+STIFFNESS_RATIO_RANGE = (1e-9, 1e9)
+
+
 class InputError(ValueError):
     """A value the user gave is outside what it may be; the message names it, the value,
     the allowed range and the unit."""
@@ -167,4 +173,4 @@ def enum_codes(info: ModelInfo, name: str, values, n: int, refuse):
     return codes
 
 
-__all__ = ["InputError", "check_value", "check_real", "enum_codes", "deg_columns", "range_of", "unit_text"]
+__all__ = ["InputError", "STIFFNESS_RATIO_RANGE", "check_value", "check_real", "enum_codes", "deg_columns", "range_of", "unit_text"]

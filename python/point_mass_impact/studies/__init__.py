@@ -16,6 +16,7 @@ import time
 import numpy as np
 
 from ..batch import run_impacts
+from ..fmu import resolve_fmu
 from ..validate import InputError
 from . import design_chart, figures, incidence, monte_carlo, rockfall, table1
 from ._common import make_context
@@ -86,8 +87,14 @@ def prepare(name, out=None, fmu=None, workers=None, scheduler=None, quiet=False,
                                       or hasattr(scheduler, "scheduler_info")):
         raise InputError(f"{labels('scheduler')} {scheduler}: give local or a scheduler address such as tcp://host:8786")
     _check_out(out, labels("out"))
+    fmu_label = labels("fmu")
     try:
-        ctx = make_context(name, out, fmu, workers, scheduler, quiet)
+        # The path checked under the argument's own name (an empty one is never the cwd).
+        path = resolve_fmu(fmu, "fmu=" if fmu_label == "fmu" else fmu_label)
+    except (FileNotFoundError, ValueError) as exc:
+        raise InputError(str(exc)) from None
+    try:
+        ctx = make_context(name, out, path, workers, scheduler, quiet)
     except FileNotFoundError as exc:
         raise InputError(str(exc)) from None
     ctx.options = check_options(ctx.info, name, module.OPTIONS, options, labels)

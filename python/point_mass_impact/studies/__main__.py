@@ -13,7 +13,7 @@ import sys
 import traceback
 
 from . import STUDIES, _check_out, prepare, run_study
-from ._options import flag
+from ._options import OPTIONS, flag
 from .monte_carlo import DEFAULT_DISTRIBUTIONS
 from ..validate import InputError
 
@@ -51,7 +51,8 @@ def parser():
                            "the FMU's ranges before anything runs; an option a study does not use is refused.")
     p.add_argument("name", choices=list(STUDIES) + ["all"], help="the study, or all of them")
     p.add_argument("--out", help="output folder (default target/study/NAME/; with all, one subfolder per study)")
-    p.add_argument("--fmu", help="PointMassImpact.fmu (default: $PMI_FMU, else target/fmu/PointMassImpact.fmu)")
+    p.add_argument("--fmu", help="PointMassImpact.fmu, FMI 2.0 (default: $PMI_FMU, else the one inside the package, "
+                                 "point_mass_impact/fmus/PointMassImpact.fmu)")
     p.add_argument("--workers", type=_workers, help="worker processes, >= 1 (default: the machine's cores)")
     p.add_argument("--scheduler", help="'local' (a local Dask cluster) or a Dask scheduler address (tcp://host:8786)")
     p.add_argument("--quiet", action="store_true", help="no summary, no progress bar")
@@ -60,8 +61,7 @@ def parser():
                    help="normal restitution in (0, 1] (incidence, design-chart, rockfall; default 0.028375, the paper's Fig. 6; "
                         "0.3 under --separation force and for rockfall)")
     s.add_argument("--k-ratio", dest="k_ratio",
-                   help="k_t/k_n > 0 where the FMU initializes (extreme ratios are refused with its reason) (incidence, rockfall; "
-                        "default 0.1)")
+                   help=f"k_t/k_n in {OPTIONS['k_ratio'].range_text(None)}, the FMU's range (incidence, rockfall; default 0.1)")
     s.add_argument("--phi-deg", dest="phi_deg", help="friction angle in deg, [0, 90] (incidence 30, rockfall 35)")
     s.add_argument("--zeta-t", dest="zeta_t", help="zeta_t of rule 'given', [0, 1) (incidence, rockfall; default 0.15)")
     s.add_argument("--target", help="R_et target of rule 'target_R_et', [-1, 1] (default 0)")
@@ -82,7 +82,7 @@ def parser():
         s.add_argument(f"--{name}", dest=f"dist_{key}",
                        help=f"monte-carlo distribution of {key}: uniform:LO:HI, normal:MEAN:SD (truncated to the range by "
                             f"resampling), loguniform:LO:HI or a number (default {DEFAULT_DISTRIBUTIONS[key]})")
-    s.add_argument("--step-deg", dest="step_deg", help="incidence: alpha_1 step in deg, (0, 89] (default 1: 1..89 deg)")
+    s.add_argument("--step-deg", dest="step_deg", help=f"incidence: alpha_1 step in deg, {OPTIONS['step_deg'].range_text(None)} (default 1: 1..89 deg)")
     s.add_argument("--slope-deg", dest="slope_deg", help="rockfall: slope in deg, (-90, 90) (default 30)")
     s.add_argument("--height", help="rockfall: release height above the slope in m, > 0 (default 5)")
     s.add_argument("--length", help="rockfall: slope length in m, > 0 (default 60)")
@@ -102,7 +102,7 @@ def main(argv=None):
     for k in [k for k in options if k.startswith("dist_")]:
         del options[k]
     names = list(STUDIES) if args.name == "all" else [args.name]
-    name = names[0]
+    name = args.name  # until a study is checked: "all" names itself
     try:
         # --out itself (with all, the parent of the subfolders): empty or the root is refused.
         _check_out(args.out, "--out")

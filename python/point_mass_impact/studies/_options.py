@@ -10,7 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..fmu import ModelInfo, probe_open_ends
-from ..validate import InputError, check_value, range_of
+from ..validate import STIFFNESS_RATIO_RANGE, InputError, check_value, range_of
 
 #: The stiffness the studies hold k_n at; k_t = K_N * k_ratio.
 K_N = 1e6
@@ -40,6 +40,7 @@ class Option:
     integer: bool = False
     unit: str = ""
     quantity: str | None = None  # for "dist": the drawn quantity's own option
+    exponent: bool = False  # bounds written as powers of ten (1e-9, 1e9), as the FMU writes them
 
     def check(self, info: ModelInfo, key: str, value, label: str | None = None):
         """The value in the unit the study uses (the option's own; enumerations as item
@@ -51,17 +52,17 @@ class Option:
             try:
                 check_value(info, self.var, number * self.factor, option=label, deg=self.deg)
             except InputError:
-                raise InputError(f"{label} {_text(number)}{_unit(self, var)} is out of range: allowed "
+                raise InputError(f"{label} {_shown(value, number)}{_unit(self, var)} is out of range: allowed "
                                  f"{self.range_text(info)}{_unit(self, var)}") from None
             return number
         if self.kind == "number":
             number = _number(value, label, self, info)
             if self.integer and not float(number).is_integer():
-                raise InputError(f"{label} {_text(number)} is not a whole number (allowed {self.range_text(info)}{_unit(self)})")
+                raise InputError(f"{label} {_shown(value, number)} is not a whole number (allowed {self.range_text(info)}{_unit(self)})")
             above = number > self.low if self.low_open else number >= self.low
             below = number < self.high if self.high_open else number <= self.high
             if not (math.isfinite(number) and above and below):
-                raise InputError(f"{label} {_text(number)}{_unit(self)} is out of range: allowed {self.range_text(info)}{_unit(self)}")
+                raise InputError(f"{label} {_shown(value, number)}{_unit(self)} is out of range: allowed {self.range_text(info)}{_unit(self)}")
             return int(number) if self.integer else number
         if self.kind in ("choice", "choices"):
             items = list(info.variables[self.var].items)
@@ -83,6 +84,8 @@ class Option:
             probe_open_ends(info)
             scale = (180 / math.pi if self.deg else 1.0) / self.factor
             return var.range_text(scale)
+        if self.exponent:
+            return f"{'(' if self.low_open else '['}{_power(self.low)}, {_power(self.high)}{')' if self.high_open else ']'}"
         return range_of(None, False, self.low, self.low_open, self.high, self.high_open)
 
     def allowed(self, info: ModelInfo, x: np.ndarray) -> np.ndarray:
@@ -124,6 +127,21 @@ def _text(x: float) -> str:
     return f"{x:g}"
 
 
+def _power(x: float) -> str:
+    """1e-09 -> 1e-9, 1e+09 -> 1e9."""
+    return f"{x:g}".replace("e+0", "e").replace("e-0", "e-").replace("e+", "e")
+
+
+def _shown(value, number: float) -> str:
+    """The value as the user gave it: the text typed (never a rounding that may look inside
+    the range, e.g. 100000001 as 1e+08, or 1e-400 as 0), else the number in full."""
+    if isinstance(value, str):
+        return value.strip()
+    if isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_)):
+        return str(int(value))
+    return repr(float(number))
+
+
 def _unit(option: Option, var=None) -> str:
     if option.deg:
         return " deg"
@@ -134,7 +152,8 @@ def _unit(option: Option, var=None) -> str:
 #: Every study option: what it is and how it is checked.
 OPTIONS = {
     "R_en": Option("var", "R_en"),
-    "k_ratio": Option("var", "k_t", factor=K_N),
+    # k_t/k_n: the FMU's own rule for the ratio (k_t alone is only bounded by > 0).
+    "k_ratio": Option("number", low=STIFFNESS_RATIO_RANGE[0], high=STIFFNESS_RATIO_RANGE[1], exponent=True),
     "phi_deg": Option("var", "phi", deg=True),
     "zeta_t": Option("var", "zeta_t"),
     "target": Option("var", "R_et_target"),
@@ -151,7 +170,8 @@ OPTIONS = {
     "resolution": Option("number", low=2, high=2000, integer=True),  # a grid needs two points an axis
     "cases": Option("number", low=1, high=1e8, integer=True),
     "seed": Option("number", low=0, high=2**63 - 1, integer=True),
-    "step_deg": Option("number", low=0.0, low_open=True, high=89.0, unit="deg"),
+    # A finer step would only multiply the cases (0.01 deg: 8,801 angles a rule; 1e-9 deg: ~9e10).
+    "step_deg": Option("number", low=0.01, high=89.0, unit="deg"),
     "table": Option("number"),  # checked by the study (a word)
     # The Monte Carlo draws: the quantity each distribution draws, checked as its option.
     "alpha_deg": Option("number", low=0.0, high=90.0, high_open=True, unit="deg"),  # 90 deg grazes: no impact

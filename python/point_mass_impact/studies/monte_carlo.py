@@ -67,7 +67,7 @@ class Distribution:
         else:
             raise InputError(f"{label}: unknown kind {kind!r}; expected uniform:LO:HI, normal:MEAN:SD, loguniform:LO:HI or a number")
         if not all(math.isfinite(x) for x in numbers):
-            raise InputError(f"{label}: the numbers must be finite")
+            raise InputError(f"{label}: the numbers must be finite (allowed {where})")
         inside = lambda x: bool(self.option.allowed(info, np.array([x]))[0])  # noqa: E731
         if self.kind == "constant":
             if not inside(self.a):
@@ -87,7 +87,9 @@ class Distribution:
             self.lo, self.hi = self._range()
             self.acceptance = _Phi((self.hi - self.a) / self.b) - _Phi((self.lo - self.a) / self.b)
             if self.acceptance < MIN_ACCEPTANCE:
-                raise InputError(f"{label}: only {self.acceptance:.2g} of this normal law lies in the allowed range {where}")
+                share = f"{self.acceptance:.3g}" if self.acceptance > 0 else "less than 1e-300"
+                raise InputError(f"{label}: only a share {share} of this normal law lies in the allowed range {where} "
+                                 f"(at least {MIN_ACCEPTANCE:g} is needed: give a MEAN inside the range or a larger SD)")
         self.rejected = 0
 
     def _range(self):
