@@ -29,9 +29,19 @@ CASES = [("Fig. 6 constants, no sliding", 0.75, 0.15, 1.0, 90.0, 30.0),
 DIVISIONS = [50, 100, 200, 500, 1000]
 
 
+def escape(text) -> str:
+    """A markdown table cell: a `|` in it (as in |Yade - exact|) would end the cell."""
+    return str(text).replace("|", "\\|")
+
+
+def header(columns) -> str:
+    """The table's header row and its rule, every cell escaped."""
+    return "| " + " | ".join(escape(c) for c in columns) + " |\n" + "|" + "---|" * len(columns)
+
+
 def markdown(table):
-    cell = lambda v: f"{v:.6f}" if isinstance(v, float) else str(v)
-    lines = ["| " + " | ".join(table.columns) + " |", "|" + "---|" * len(table.columns)]
+    cell = lambda v: f"{v:.6f}" if isinstance(v, float) else escape(v)
+    lines = [header(list(table.columns))]
     lines += ["| " + " | ".join(cell(v) for v in row) + " |" for row in table.itertuples(index=False)]
     return "\n".join(lines)
 
