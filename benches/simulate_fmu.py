@@ -16,6 +16,8 @@ where the two FMUs' totals differ.
 import argparse
 import collections
 import contextlib
+import math
+import pathlib
 import statistics
 import time
 
@@ -25,7 +27,7 @@ import fmpy.model_description
 import fmpy.simulation
 from fmpy import read_model_description, simulate_fmu
 
-from point_mass_impact.fmu import default_fmu
+from point_mass_impact.fmu import _fmi_version, resolve_fmu
 
 
 def once(**kw):
@@ -99,14 +101,47 @@ def phases(runs, runs_kw):
     return {key: {label: statistics.median(v) for label, v in d.items()} for key, d in samples.items()}
 
 
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        # One line, exit 2: a bad option is refused before anything is measured.
+        self.exit(2, f"{self.prog}: {message} (--help lists the options)\n")
+
+
+def _runs(text):
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value.is_integer() and value >= 1):
+        raise argparse.ArgumentTypeError(f"--runs {text}: allowed whole numbers >= 1")
+    return int(value)
+
+
+def check_anchor(text):
+    """The anchor as given: an existing FMI 2.0 FMU (the rows compare FMI 2.0 with FMI 2.0)."""
+    path = pathlib.Path(text)
+    if text.strip() == "":
+        raise ValueError(f"--anchor {text!r} is empty: give the path of BouncingBall.fmu (FMI 2.0)")
+    if not path.is_file():
+        raise ValueError(f"--anchor {text}: {'is a folder, not an FMU file' if path.is_dir() else 'no such file'}")
+    version = _fmi_version(path)
+    if version != "2.0":
+        raise ValueError(f"--anchor {text} is an FMI {version} FMU: the anchor is the FMI 2.0 BouncingBall")
+    return str(path.absolute())
+
+
 def main(argv=None):
-    p = argparse.ArgumentParser(prog="benches/simulate_fmu.py")
-    p.add_argument("--anchor", required=True, help="BouncingBall.fmu (FMI 2.0)")
-    p.add_argument("--fmu", default=str(default_fmu()))
-    p.add_argument("--runs", type=int, default=7)
+    p = _Parser(prog="benches/simulate_fmu.py", allow_abbrev=False)
+    p.add_argument("--anchor", required=True, help="the Reference FMUs' BouncingBall.fmu, FMI 2.0")
+    p.add_argument("--fmu", help="PointMassImpact.fmu, FMI 2.0 (default: $PMI_FMU, else the one inside the package)")
+    p.add_argument("--runs", type=_runs, default=7, help="runs per row, >= 1 (default 7); each row is their median")
     p.add_argument("--phases", action="store_true", help="also time the default experiment by part")
     args = p.parse_args(argv)
-    ours, anchor = args.fmu, args.anchor
+    try:
+        ours = str(resolve_fmu(args.fmu, "--fmu"))
+        anchor = check_anchor(args.anchor)
+    except (FileNotFoundError, ValueError) as exc:
+        p.error(str(exc))
     names = [v.name for v in read_model_description(ours).modelVariables if v.causality == "output"]
     no_string = [n for n in names if n != "phase"]
     bounce = {"g": 9.81, "R_en": 0.7, "x3": 1.0, "v1": 0.0, "v3": 0.0}

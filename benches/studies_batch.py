@@ -105,9 +105,9 @@ def main(argv=None):
     p.add_argument("--no-parallel", action="store_true", help="only the serial rows")
     args = p.parse_args(argv)
     try:
-        resolve_fmu(args.fmu)
-    except FileNotFoundError as exc:
-        p.error(f"--fmu: {exc}")
+        resolve_fmu(args.fmu, "--fmu")
+    except (FileNotFoundError, ValueError) as exc:
+        p.error(str(exc))
     info = ModelInfo(resolve_fmu(args.fmu))
     n = args.cases
     base_seconds, _ = timed(lambda: plain_loop(cases(n, sliding=False), args.fmu))
