@@ -372,13 +372,31 @@ fn stats(mut v: Vec<f64>) -> (f64, f64, f64) {
     (v[v.len() / 2], v[0], v[v.len() - 1])
 }
 
+/// A bad option: one line naming it, the value as typed and what is allowed; exit 2.
+fn refuse(message: String) -> ! {
+    eprintln!("c_abi: {message}");
+    std::process::exit(2)
+}
+
+/// A whole number >= 1 (`--runs`, `--steps`), refused as typed otherwise.
+fn count(name: &str, text: Option<String>, default: usize) -> usize {
+    match text {
+        None => default,
+        Some(t) => match t.parse::<usize>() {
+            Ok(n) if n >= 1 => n,
+            _ => refuse(format!("{name} {t}: allowed whole numbers >= 1")),
+        },
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let arg = |name: &str| {
-        args.iter()
-            .position(|a| a == name)
-            .and_then(|i| args.get(i + 1))
-            .cloned()
+        let i = args.iter().position(|a| a == name)?;
+        match args.get(i + 1) {
+            Some(v) => Some(v.clone()),
+            None => refuse(format!("{name} needs a value")),
+        }
     };
     let fmu_path = arg("--fmu").unwrap_or_else(|| {
         concat!(
@@ -387,19 +405,38 @@ fn main() {
         )
         .into()
     });
-    let runs: usize = arg("--runs").map_or(21, |v| v.parse().unwrap());
-    let steps: usize = arg("--steps").map_or(3000, |v| v.parse().unwrap());
+    let runs = count("--runs", arg("--runs"), 21);
+    let steps = count("--steps", arg("--steps"), 3000);
     // For profiling one case (e.g. under callgrind): a part of the scenario's name, and
     // the integrator ("exact" or "central").
     let only = arg("--only");
+    let integrators = [("exact", 1), ("central_difference at t_c/50", 2)];
     let only_integrator = arg("--integrator");
+    if let Some(o) = &only_integrator {
+        if !integrators.iter().any(|(label, _)| label.starts_with(o.as_str())) {
+            refuse(format!("--integrator {o}: allowed exact, central"));
+        }
+    }
     // One communication step size only (e.g. for instruction counts per H).
-    let only_h: Option<f64> = arg("--h").map(|v| v.parse().unwrap());
-    let sizes: Vec<(usize, f64)> = [1e-3, 1e-4]
+    let all_sizes = [1e-3, 1e-4];
+    let only_h: Option<f64> = arg("--h").map(|v| match v.parse::<f64>() {
+        Ok(h) if all_sizes.contains(&h) => h,
+        _ => refuse(format!("--h {v}: allowed 1e-3, 1e-4 (s)")),
+    });
+    let sizes: Vec<(usize, f64)> = all_sizes
         .into_iter()
         .enumerate()
         .filter(|&(_, h)| only_h.is_none_or(|o| o == h))
         .collect();
+    let names: Vec<&str> = scenarios(1).iter().map(|s| s.name).collect();
+    if let Some(o) = &only {
+        if !names.iter().any(|n| n.contains(o.as_str())) {
+            refuse(format!(
+                "--only {o} matches no scenario; give part of one of: {}",
+                names.join("; ")
+            ));
+        }
+    }
     let ours = load(&fmu_path);
     let anchor = arg("--anchor").map(|p| load(&p));
     println!(
@@ -423,23 +460,30 @@ fn main() {
         ints: vec![],
         outputs: [1, 3, 1, 3],
     });
+    // The anchor's row is measured once and printed as the first row of each table.
+    let mut anchor_row = String::new();
     if let (Some(bb), Some(s)) = (&anchor, &anchor_scenario) {
-        print!("| {} |", s.name);
+        anchor_row = format!("| {} |", s.name);
         for &(j, h) in &sizes {
             let (med, lo, hi) = stats((0..runs).map(|_| run(bb, s, h, steps)).collect());
             base[j] = med;
-            print!(" {med:.1} ({lo:.1}..{hi:.1}) |");
+            anchor_row += &format!(" {med:.1} ({lo:.1}..{hi:.1}) |");
         }
-        println!();
     }
-    for (label, integrator) in [("exact", 1), ("central_difference at t_c/50", 2)] {
+    for (label, integrator) in integrators {
         if only_integrator
             .as_ref()
             .is_some_and(|o| !label.starts_with(o.as_str()))
         {
             continue;
         }
-        println!("| scenario ({label}) | H = 1e-3 s | H = 1e-4 s |\n|---|---:|---:|");
+        println!();
+        let columns: String = sizes.iter().map(|&(_, h)| format!(" H = {h:e} s |")).collect();
+        let align: String = sizes.iter().map(|_| "---:|").collect();
+        println!("| scenario ({label}) |{columns}\n|---|{align}");
+        if !anchor_row.is_empty() {
+            println!("{anchor_row}");
+        }
         for s in scenarios(integrator) {
             if only.as_ref().is_some_and(|o| !s.name.contains(o.as_str())) {
                 continue;
