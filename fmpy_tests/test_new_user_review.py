@@ -5,8 +5,10 @@ or raises a ValueError naming the argument; the documents agree with the model.
 FMU messages may carry a unit after the range ("allowed [0, 1.5708] rad"): the checks
 below look for the range's text, never for the end of the line after it."""
 
+import os
 import pathlib
 import re
+import shutil
 import subprocess
 import sys
 
@@ -149,3 +151,31 @@ def test_the_documents_count_the_model_description():
 def test_the_documents_name_no_shipped_terrain_files():
     terrain = (ROOT / "docs" / "TERRAIN.md").read_text()
     assert "shipped" not in terrain
+
+
+def c_abi(*args):
+    """benches/c_abi.rs through cargo (built once in the bench profile, then reused)."""
+    if shutil.which("cargo") is None:
+        pytest.skip("cargo is not on PATH")
+    return subprocess.run(["cargo", "bench", "--locked", "--quiet", "--bench", "c_abi", "--", *args], capture_output=True, text=True,
+                          cwd=ROOT, timeout=1200)
+
+
+def test_c_abi_refuses_an_empty_selection():
+    done = c_abi("--only", "free_flight")
+    assert done.returncode == 2 and done.stdout == "", (done.stdout, done.stderr)
+    line = [ln for ln in done.stderr.splitlines() if ln.startswith("c_abi:")]
+    assert line == [line[0]] and "--only free_flight matches no scenario" in line[0] and "free flight (x3 = 100 m, falling)" in line[0]
+
+
+@pytest.mark.skipif(not os.environ.get("PMI_ANCHOR"), reason="PMI_ANCHOR (a BouncingBall.fmu, FMI 2.0, built locally) not set")
+def test_c_abi_prints_the_header_first():
+    # The anchor must be another model: the driver unpacks each FMU by its model name, so
+    # ours as the anchor would overwrite the library it has loaded.
+    done = c_abi("--anchor", os.environ["PMI_ANCHOR"], "--runs", "1", "--steps", "10", "--only", "free flight", "--integrator", "exact")
+    assert done.returncode == 0, done.stderr
+    table = [line for line in done.stdout.splitlines() if line.startswith("|")]
+    assert table[0].startswith("| scenario (exact) | H = 1e-3 s | H = 1e-4 s |"), done.stdout
+    assert table[1] == "|---|---:|---:|"
+    assert table[2].startswith("| Reference FMUs BouncingBall (anchor) |") and table[3].startswith("| free flight")
+    assert len(table) == 4, done.stdout
