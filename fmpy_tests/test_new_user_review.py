@@ -60,6 +60,8 @@ REFUSED = [
     # nits: a normal law mostly outside the range; NaN in a law
     (["monte-carlo", "--R-en-dist", "normal:5:0.1"], ["--R-en-dist normal:5:0.1", "less than 1e-300", "(0, 1]", "at least 0.001"]),
     (["monte-carlo", "--zeta-t-dist", "nan"], ["--zeta-t-dist nan", "finite", "[0, 1)"]),
+    (["monte-carlo", "--R-en-dist", "uniform:1e-400:0.5"], ["--R-en-dist uniform:1e-400:0.5: LO = 1e-400 outside", "(0, 1]"]),
+    (["monte-carlo", "--R-en-dist", "1e-400"], ["--R-en-dist 1e-400: 1e-400 is out of range", "(0, 1]"]),
     # nit: all names itself
     (["all", "--R-en", "0.5"], ["all: --R-en", "not used by every study"]),
 ]

@@ -334,13 +334,15 @@ def test_monte_carlo_says_which_side_of_the_target_a_clamped_r_et_lies(fmu, tmp_
 #: The review's command lines that ran (exit 0) or tracebacked: each exits 2 with one line.
 REVIEW_REFUSED = [
     (["monte-carlo", "--k-ratio-dist", "loguniform:1e-12:1e-6", "--cases", "200", "--rules", "given"],
-     ["--k-ratio-dist loguniform:1e-12:1e-6", "LO = 1e-12", "the FMU refuses"]),
+     ["--k-ratio-dist loguniform:1e-12:1e-6", "LO = 1e-12", "outside the allowed range [1e-9, 1e9]"]),
     (["monte-carlo", "--separation", "force", "--R-en-dist", "uniform:0.05:0.6"],
      ["--R-en-dist uniform:0.05:0.6", "LO = 0.05", "the FMU refuses", "0.135335"]),
     (["monte-carlo", "--separation", "force", "--R-en-dist", "0.1"], ["--R-en-dist 0.1", "the FMU refuses", "0.135335"]),
     (["monte-carlo", "--separation", "force", "--R-en-dist", "normal:0.3:0.05"],
      ["--R-en-dist normal:0.3:0.05", "the FMU refuses MEAN - 6 SD", "0.135335"]),
-    (["monte-carlo", "--k-ratio-dist", "normal:1e-9:1e-9"], ["--k-ratio-dist normal:1e-9:1e-9", "the FMU refuses MEAN - 6 SD"]),
+    # (normal:1e-9:1e-9 was refused by the FMU at MEAN - 6 SD; truncated to the FMU's range
+    # [1e-9, 1e9], the package now knows, it is a valid law.)
+    (["monte-carlo", "--k-ratio-dist", "normal:2e9:1"], ["--k-ratio-dist normal:2e9:1", "less than 1e-300", "[1e-9, 1e9]"]),
     (["incidence", "--rules", "given", "--target", "0.5", "--target-models", "with_cap", "--target-unreachable", "nearest"],
      ["--target, --target-models, --target-unreachable", "no effect with --rules given", "target_R_et and rigid_body_per_impact"]),
     (["monte-carlo", "--rules", "given", "--target-models", "with_cap", "--target", "0.5"],

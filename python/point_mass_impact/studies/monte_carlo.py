@@ -71,13 +71,14 @@ class Distribution:
         inside = lambda x: bool(self.option.allowed(info, np.array([x]))[0])  # noqa: E731
         if self.kind == "constant":
             if not inside(self.a):
-                raise InputError(f"{label}: {self.a:g} is out of range: allowed {where}")
+                raise InputError(f"{label}: {kind.strip()} is out of range: allowed {where}")
         elif self.kind in ("uniform", "loguniform"):
             if not self.a < self.b:
                 raise InputError(f"{label}: LO < HI is needed (a single value is written as a number)")
             if self.kind == "loguniform" and self.a <= 0:
                 raise InputError(f"{label}: loguniform needs 0 < LO (log of {self.a:g})")
-            bad = [f"{name} = {x:g}" for name, x in (("LO", self.a), ("HI", self.b)) if not inside(x)]
+            # The bounds as typed (1e-400 is not shown as 0).
+            bad = [f"{name} = {text.strip()}" for name, x, text in (("LO", self.a, args[0]), ("HI", self.b, args[1])) if not inside(x)]
             if bad:
                 raise InputError(f"{label}: {' and '.join(bad)} outside the allowed range {where} (a law is truncated, "
                                  "never clipped; give bounds inside the range)")
