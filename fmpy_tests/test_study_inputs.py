@@ -248,6 +248,8 @@ def test_monte_carlo_reports_what_was_drawn(fmu, tmp_path):
     assert draws.loc["R_en", "rejected_by_truncation"] > 0 and draws.loc["R_en", "min"] > 0
     assert r["table"].R_en.min() == draws.loc["R_en", "min"]
     assert (tmp_path / "monte_carlo_draws.csv").exists()
+    # Each quantity named as the table's column.
+    assert set(draws.index) <= set(r["table"].columns) and "alpha_1_deg" in draws.index
     assert r["summary"].refused.iloc[0] == 0 and r["summary"].simulated.iloc[0] == 400
 
 

@@ -300,7 +300,8 @@ def run(ctx):
     for key, d in dists.items():
         x = drawn[key]
         mean, sd = d.truncated_moments()
-        draws.append({"quantity": key, "spec": d.spec, "law": d.law(), "unit": d.unit, "drawn": n, "rejected_by_truncation": d.rejected,
+        # Named as the per-case table's column (alpha_deg is drawn as alpha_1_deg).
+        draws.append({"quantity": "alpha_1_deg" if key == "alpha_deg" else key, "spec": d.spec, "law": d.law(), "unit": d.unit, "drawn": n, "rejected_by_truncation": d.rejected,
                       "min": float(x.min()), "max": float(x.max()), "mean": float(x.mean()), "sd": float(x.std()),
                       "law_mean": mean, "law_sd": sd})
     draws = pd.DataFrame(draws)
