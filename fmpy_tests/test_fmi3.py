@@ -254,7 +254,8 @@ def test_bad_input_gets_a_clear_fmi3_error(fmu3):
     try:
         with pytest.raises(Exception):
             s.setFloat64([vr["R_en"]], [1.5])
-        assert messages[-1][2] == "fmi3SetFloat64: variable R_en = 1.5 is out of range: allowed (0, 1]"
+        # A unit may follow the range ("allowed [0, 1.5708] rad").
+        assert re.fullmatch(r"fmi3SetFloat64: variable R_en = 1\.5 is out of range: allowed \(0, 1\]( \S+)?", messages[-1][2]), messages[-1][2]
         assert messages[-1][0] == 3 and messages[-1][1] == "logStatusError"
     finally:
         s.freeInstance()

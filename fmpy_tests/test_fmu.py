@@ -7,6 +7,7 @@ rounding of up to 10^4 steps); R_et against eq. (19) to 1e-9.
 
 import math
 import pathlib
+import re
 import subprocess
 import sys
 
@@ -152,7 +153,8 @@ def test_low_level_error_statuses_and_messages(fmu):
         s.fmu.enterInitializationMode()
         with pytest.raises(FMICallException):
             s.fmu.setReal([s.vr["R_en"]], [1.5])
-        assert s.messages[-1][2] == "fmi2SetReal: variable R_en = 1.5 is out of range: allowed (0, 1]"
+        # A unit may follow the range ("allowed [0, 1.5708] rad").
+        assert re.fullmatch(r"fmi2SetReal: variable R_en = 1\.5 is out of range: allowed \(0, 1\]( \S+)?", s.messages[-1][2]), s.messages[-1][2]
         s.fmu.reset()
         s.fmu.enterInitializationMode()
         with pytest.raises(FMICallException):
