@@ -413,7 +413,10 @@ fn main() {
     let integrators = [("exact", 1), ("central_difference at t_c/50", 2)];
     let only_integrator = arg("--integrator");
     if let Some(o) = &only_integrator {
-        if !integrators.iter().any(|(label, _)| label.starts_with(o.as_str())) {
+        if !integrators
+            .iter()
+            .any(|(label, _)| label.starts_with(o.as_str()))
+        {
             refuse(format!("--integrator {o}: allowed exact, central"));
         }
     }
@@ -478,7 +481,10 @@ fn main() {
             continue;
         }
         println!();
-        let columns: String = sizes.iter().map(|&(_, h)| format!(" H = {h:e} s |")).collect();
+        let columns: String = sizes
+            .iter()
+            .map(|&(_, h)| format!(" H = {h:e} s |"))
+            .collect();
         let align: String = sizes.iter().map(|_| "---:|").collect();
         println!("| scenario ({label}) |{columns}\n|---|{align}");
         if !anchor_row.is_empty() {
