@@ -38,7 +38,7 @@ REFUSED = [
     (["design-chart", "--resolution", "1"], ["--resolution 1", "[2, 2000]"]),
     (["rockfall", "--height", "-3"], ["--height -3 m", "(0, inf) m"]),
     (["rockfall", "--R-en", "0"], ["--R-en 0", "(0, 1]"]),
-    (["rockfall", "--k-ratio", "0"], ["--k-ratio 0", "(0, inf)"]),
+    (["rockfall", "--k-ratio", "0"], ["--k-ratio 0", "[1e-9, 1e9]"]),
     (["rockfall", "--slope-deg", "95"], ["--slope-deg 95 deg", "(-90, 90) deg"]),
     (["rockfall", "--stop-time", "0"], ["--stop-time 0 s", "(0, 1000000] s"]),
     (["monte-carlo", "--cases", "0"], ["--cases 0", "[1, 100000000]"]),
@@ -92,7 +92,7 @@ def test_out_naming_a_file_is_refused(fmu, tmp_path, capsys):
 
 def test_a_missing_fmu_is_an_input_error(tmp_path, capsys):
     code, captured = run_cli(["table1", "--fmu", str(tmp_path / "none.fmu"), "--out", str(tmp_path / "o")], capsys)
-    assert code == 2 and "none.fmu is missing" in captured.err and "Traceback" not in captured.err
+    assert code == 2 and "--fmu " in captured.err and "none.fmu: no such file" in captured.err and "Traceback" not in captured.err
 
 
 def test_a_bug_shows_its_traceback_and_says_it_is_one(fmu, tmp_path, capsys, monkeypatch):
@@ -248,6 +248,8 @@ def test_monte_carlo_reports_what_was_drawn(fmu, tmp_path):
     assert draws.loc["R_en", "rejected_by_truncation"] > 0 and draws.loc["R_en", "min"] > 0
     assert r["table"].R_en.min() == draws.loc["R_en", "min"]
     assert (tmp_path / "monte_carlo_draws.csv").exists()
+    # Each quantity named as the table's column.
+    assert set(draws.index) <= set(r["table"].columns) and "alpha_1_deg" in draws.index
     assert r["summary"].refused.iloc[0] == 0 and r["summary"].simulated.iloc[0] == 400
 
 
@@ -334,13 +336,15 @@ def test_monte_carlo_says_which_side_of_the_target_a_clamped_r_et_lies(fmu, tmp_
 #: The review's command lines that ran (exit 0) or tracebacked: each exits 2 with one line.
 REVIEW_REFUSED = [
     (["monte-carlo", "--k-ratio-dist", "loguniform:1e-12:1e-6", "--cases", "200", "--rules", "given"],
-     ["--k-ratio-dist loguniform:1e-12:1e-6", "LO = 1e-12", "the FMU refuses"]),
+     ["--k-ratio-dist loguniform:1e-12:1e-6", "LO = 1e-12", "outside the allowed range [1e-9, 1e9]"]),
     (["monte-carlo", "--separation", "force", "--R-en-dist", "uniform:0.05:0.6"],
      ["--R-en-dist uniform:0.05:0.6", "LO = 0.05", "the FMU refuses", "0.135335"]),
     (["monte-carlo", "--separation", "force", "--R-en-dist", "0.1"], ["--R-en-dist 0.1", "the FMU refuses", "0.135335"]),
     (["monte-carlo", "--separation", "force", "--R-en-dist", "normal:0.3:0.05"],
      ["--R-en-dist normal:0.3:0.05", "the FMU refuses MEAN - 6 SD", "0.135335"]),
-    (["monte-carlo", "--k-ratio-dist", "normal:1e-9:1e-9"], ["--k-ratio-dist normal:1e-9:1e-9", "the FMU refuses MEAN - 6 SD"]),
+    # (normal:1e-9:1e-9 was refused by the FMU at MEAN - 6 SD; truncated to the FMU's range
+    # [1e-9, 1e9], the package now knows, it is a valid law.)
+    (["monte-carlo", "--k-ratio-dist", "normal:2e9:1"], ["--k-ratio-dist normal:2e9:1", "less than 1e-300", "[1e-9, 1e9]"]),
     (["incidence", "--rules", "given", "--target", "0.5", "--target-models", "with_cap", "--target-unreachable", "nearest"],
      ["--target, --target-models, --target-unreachable", "no effect with --rules given", "target_R_et and rigid_body_per_impact"]),
     (["monte-carlo", "--rules", "given", "--target-models", "with_cap", "--target", "0.5"],
@@ -353,7 +357,7 @@ REVIEW_REFUSED = [
     (["monte-carlo", "--cases", "abc"], ["--cases 'abc' is not a number", "[1, 100000000]"]),
     (["monte-carlo", "--cases", "2.5"], ["--cases 2.5 is not a whole number", "[1, 100000000]"]),
     (["table1", "--resolution", "many"], ["--resolution 'many' is not a number", "[2, 2000]"]),
-    (["incidence", "--step-deg", "0"], ["--step-deg 0 deg is out of range", "(0, 89] deg"]),
+    (["incidence", "--step-deg", "0"], ["--step-deg 0 deg is out of range", "[0.01, 89] deg"]),
     (["incidence", "--cases", "5"], ["--cases does not apply to incidence", "--step-deg"]),
     (["table1", "--workers", "two"], ["--workers two is not a whole number", ">= 1"]),
     (["table1", "--workers", "1.5"], ["--workers 1.5 is not a whole number", ">= 1"]),

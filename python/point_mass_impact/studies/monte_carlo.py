@@ -67,17 +67,18 @@ class Distribution:
         else:
             raise InputError(f"{label}: unknown kind {kind!r}; expected uniform:LO:HI, normal:MEAN:SD, loguniform:LO:HI or a number")
         if not all(math.isfinite(x) for x in numbers):
-            raise InputError(f"{label}: the numbers must be finite")
+            raise InputError(f"{label}: the numbers must be finite (allowed {where})")
         inside = lambda x: bool(self.option.allowed(info, np.array([x]))[0])  # noqa: E731
         if self.kind == "constant":
             if not inside(self.a):
-                raise InputError(f"{label}: {self.a:g} is out of range: allowed {where}")
+                raise InputError(f"{label}: {kind.strip()} is out of range: allowed {where}")
         elif self.kind in ("uniform", "loguniform"):
             if not self.a < self.b:
                 raise InputError(f"{label}: LO < HI is needed (a single value is written as a number)")
             if self.kind == "loguniform" and self.a <= 0:
                 raise InputError(f"{label}: loguniform needs 0 < LO (log of {self.a:g})")
-            bad = [f"{name} = {x:g}" for name, x in (("LO", self.a), ("HI", self.b)) if not inside(x)]
+            # The bounds as typed (1e-400 is not shown as 0).
+            bad = [f"{name} = {text.strip()}" for name, x, text in (("LO", self.a, args[0]), ("HI", self.b, args[1])) if not inside(x)]
             if bad:
                 raise InputError(f"{label}: {' and '.join(bad)} outside the allowed range {where} (a law is truncated, "
                                  "never clipped; give bounds inside the range)")
@@ -87,7 +88,9 @@ class Distribution:
             self.lo, self.hi = self._range()
             self.acceptance = _Phi((self.hi - self.a) / self.b) - _Phi((self.lo - self.a) / self.b)
             if self.acceptance < MIN_ACCEPTANCE:
-                raise InputError(f"{label}: only {self.acceptance:.2g} of this normal law lies in the allowed range {where}")
+                share = f"{self.acceptance:.3g}" if self.acceptance > 0 else "less than 1e-300"
+                raise InputError(f"{label}: only a share {share} of this normal law lies in the allowed range {where} "
+                                 f"(at least {MIN_ACCEPTANCE:g} is needed: give a MEAN inside the range or a larger SD)")
         self.rejected = 0
 
     def _range(self):
@@ -297,7 +300,8 @@ def run(ctx):
     for key, d in dists.items():
         x = drawn[key]
         mean, sd = d.truncated_moments()
-        draws.append({"quantity": key, "spec": d.spec, "law": d.law(), "unit": d.unit, "drawn": n, "rejected_by_truncation": d.rejected,
+        # Named as the per-case table's column (alpha_deg is drawn as alpha_1_deg).
+        draws.append({"quantity": "alpha_1_deg" if key == "alpha_deg" else key, "spec": d.spec, "law": d.law(), "unit": d.unit, "drawn": n, "rejected_by_truncation": d.rejected,
                       "min": float(x.min()), "max": float(x.max()), "mean": float(x.mean()), "sd": float(x.std()),
                       "law_mean": mean, "law_sd": sd})
     draws = pd.DataFrame(draws)
