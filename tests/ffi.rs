@@ -319,10 +319,13 @@ fn null_pointers_unknown_references_nan_and_ranges() {
 
     // Before initialization: NaN, infinity, out of range; nothing changes.
     for (value, expect) in [
-        (f64::NAN, "fmi2SetReal: variable R_en = NaN is not finite"),
+        (
+            f64::NAN,
+            "fmi2SetReal: variable R_en = NaN is not finite: allowed (0, 1]",
+        ),
         (
             f64::INFINITY,
-            "fmi2SetReal: variable R_en = inf is not finite",
+            "fmi2SetReal: variable R_en = inf is not finite: allowed (0, 1]",
         ),
         (
             1.5,
@@ -344,6 +347,45 @@ fn null_pointers_unknown_references_nan_and_ranges() {
         assert_eq!(last_message("range"), expect);
         // zeta_t (vr 5) came first in the call and is unchanged: validation precedes writing.
         assert_eq!(f.get(5), (OK, 0.15));
+    }
+    // The range in the variable's unit, the bounds at full precision; none for a
+    // dimensionless variable (R_en above).
+    for (vr, value, expect) in [
+        (
+            8,
+            30.0,
+            "fmi2SetReal: variable phi = 30 is out of range: allowed [0, 1.5707963267948966] rad",
+        ),
+        (
+            8,
+            f64::NAN,
+            "fmi2SetReal: variable phi = NaN is not finite: allowed [0, 1.5707963267948966] rad",
+        ),
+        (
+            1,
+            -1.0,
+            "fmi2SetReal: variable m = -1 is out of range: allowed (0, inf) kg",
+        ),
+        (
+            3,
+            f64::NEG_INFINITY,
+            "fmi2SetReal: variable k_t = -inf is not finite: allowed (0, inf) N/m",
+        ),
+        (
+            9,
+            -9.81,
+            "fmi2SetReal: variable g = -9.81 is out of range: allowed [0, inf) m/s2",
+        ),
+        (
+            10,
+            2.0,
+            "fmi2SetReal: variable theta = 2 is out of range: allowed \
+             (-1.5707963267948966, 1.5707963267948966) rad",
+        ),
+    ] {
+        let f = Fmu::new("unit");
+        assert_eq!(f.set(vr, value), ERROR);
+        assert_eq!(last_message("unit"), expect);
     }
     let f = Fmu::new("enum");
     assert_eq!(unsafe { fmi2SetInteger(f.c, &6, 1, &7) }, ERROR);

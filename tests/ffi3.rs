@@ -1439,7 +1439,33 @@ fn null_and_bad_arguments_are_refused_and_change_nothing() {
         unsafe { fmi3SetFloat64(f.c, both.as_ptr(), 2, values.as_ptr(), 2) },
         ERROR
     );
-    assert!(last_message(f.env).contains("k_n = NaN is not finite"));
+    assert_eq!(
+        last_message(f.env),
+        "fmi3SetFloat64: variable k_n = NaN is not finite: allowed (0, inf) N/m"
+    );
+    // The range in the variable's unit, the bounds at full precision.
+    let f = Fmu::new();
+    let phi = [vr("phi")];
+    assert_eq!(
+        unsafe { fmi3SetFloat64(f.c, phi.as_ptr(), 1, &30.0, 1) },
+        ERROR
+    );
+    assert_eq!(
+        last_message(f.env),
+        "fmi3SetFloat64: variable phi = 30 is out of range: allowed [0, 1.5707963267948966] rad"
+    );
+    let f = Fmu::new();
+    let dt = [vr("dt_explicit")];
+    assert_eq!(
+        unsafe { fmi3SetFloat64(f.c, dt.as_ptr(), 1, &f64::INFINITY, 1) },
+        ERROR
+    );
+    assert!(
+        last_message(f.env).starts_with("fmi3SetFloat64: variable dt_explicit = inf is not finite: allowed "),
+        "{}",
+        last_message(f.env)
+    );
+    assert!(last_message(f.env).ends_with(" s"), "{}", last_message(f.env));
     let f = Fmu::new();
     assert_eq!(
         unsafe { fmi3SetFloat64(f.c, both.as_ptr(), 2, values.as_ptr(), 1) },

@@ -29,10 +29,12 @@ pub enum FmiError {
         type_name: &'static str,
         vr: u32,
     },
+    /// A NaN or infinite value, with the variable's allowed range and unit (empty: none).
     NotFinite {
         function: &'static str,
         variable: &'static str,
         value: f64,
+        range: String,
     },
     OutOfRange {
         function: &'static str,
@@ -116,8 +118,13 @@ impl fmt::Display for FmiError {
                 function,
                 variable,
                 value,
+                range,
             } => {
-                write!(f, "{function}: variable {variable} = {value} is not finite")
+                write!(f, "{function}: variable {variable} = {value} is not finite")?;
+                if !range.is_empty() {
+                    write!(f, ": allowed {range}")?;
+                }
+                Ok(())
             }
             FmiError::OutOfRange {
                 function,

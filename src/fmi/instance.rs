@@ -619,6 +619,7 @@ impl Instance {
                 function,
                 variable: "startTime",
                 value: start,
+                range: "(-inf, inf) s".into(),
             });
         }
         if let Some(t) = tolerance {
@@ -637,7 +638,7 @@ impl Instance {
                     function,
                     variable: "stopTime",
                     value: stop.to_string(),
-                    range: format!("[startTime = {start}, inf)"),
+                    range: format!("[startTime = {start}, inf) s"),
                 });
             }
         }
@@ -929,6 +930,7 @@ impl Instance {
                     function,
                     variable: v.name,
                     value,
+                    range: v.range_text(),
                 });
             }
             match v.range {
@@ -936,7 +938,7 @@ impl Instance {
                     function,
                     variable: v.name,
                     value: value.to_string(),
-                    range: r.text(),
+                    range: v.range_text(),
                 }),
                 _ => Ok(()),
             }

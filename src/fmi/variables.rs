@@ -72,10 +72,20 @@ impl Range {
         };
         above && below
     }
-    /// The range in interval notation, for messages.
+    /// The range in interval notation, for messages, in the variable's SI unit (the
+    /// model description's `unit`; bounds at full precision, so that they can be copied).
+    /// An infinite end is written open: only finite values are ever accepted.
     pub fn text(&self) -> String {
-        let lo = if self.min_open { '(' } else { '[' };
-        let hi = if self.max_open { ')' } else { ']' };
+        let lo = if self.min_open || self.min.is_infinite() {
+            '('
+        } else {
+            '['
+        };
+        let hi = if self.max_open || self.max.is_infinite() {
+            ')'
+        } else {
+            ']'
+        };
         let num = |v: f64| {
             if v.is_infinite() {
                 if v > 0.0 { "inf".into() } else { "-inf".into() }
@@ -84,6 +94,20 @@ impl Range {
             }
         };
         format!("{lo}{}, {}{hi}", num(self.min), num(self.max))
+    }
+
+    /// The range followed by `unit` (none for a dimensionless variable: no unit, or
+    /// "1"), as the messages state an allowed range: `[0, 1.5707963267948966] rad`.
+    pub fn text_in(&self, unit: Option<&str>) -> String {
+        format!("{}{}", self.text(), unit_suffix(unit))
+    }
+}
+
+/// ` unit` for a message, after a value or a range; empty for a dimensionless one.
+pub fn unit_suffix(unit: Option<&str>) -> String {
+    match unit {
+        Some(u) if u != "1" && !u.is_empty() => format!(" {u}"),
+        _ => String::new(),
     }
 }
 
@@ -175,6 +199,12 @@ pub struct Variable {
 }
 
 impl Variable {
+    /// The allowed range with the unit, as the messages state it (empty without a range).
+    pub fn range_text(&self) -> String {
+        self.range
+            .map_or_else(String::new, |r| r.text_in(self.unit))
+    }
+
     pub const fn base_type(&self) -> BaseType {
         match self.access {
             Access::Real { .. } => BaseType::Real,
