@@ -133,15 +133,25 @@ fn the_fmu_names_the_variable_and_the_tables_range() {
             if value.is_finite() && r.contains(value) {
                 continue; // accepted, or refused in combination: the tests above and below
             }
+            let problem = if value.is_finite() {
+                "is out of range"
+            } else {
+                "is not finite"
+            };
             assert_eq!(
                 check_parameters(&d).unwrap_err().to_string(),
                 format!(
-                    "parameter {} = {} is out of range: allowed {}",
+                    "parameter {} = {} {problem}: allowed {}",
                     v.name,
                     value_text(value),
-                    r.text()
+                    v.range_text()
                 )
             );
+            // The range in the variable's unit; none for a dimensionless one.
+            match v.unit {
+                Some("1") | None => assert_eq!(v.range_text(), r.text()),
+                Some(unit) => assert_eq!(v.range_text(), format!("{} {unit}", r.text())),
+            }
         }
     }
 }
@@ -155,9 +165,25 @@ fn refused_combinations_name_the_fmu_variable() {
         edit(&mut d.params);
         check_parameters(&d).unwrap_err().to_string()
     };
+    // The ratio refused: both parameters, the ratio's value (also where the quotient
+    // overflows or underflows) and its range.
     assert_eq!(
         refusal(|p| p.normal_stiffness = 5.562684646268003e-309),
-        "parameter k_t = 1000000 is out of range: allowed k_t/k_n in [1e-9, 1e9]"
+        "parameters k_t = 1000000 N/m and k_n = 5.562684646268003e-309 N/m: \
+         k_t/k_n = 1.798e314 is out of range: allowed [1e-9, 1e9]"
+    );
+    assert_eq!(
+        refusal(|p| p.tangential_stiffness = 1e-4),
+        "parameters k_t = 0.0001 N/m and k_n = 1000000 N/m: k_t/k_n = 1e-10 is out of range: \
+         allowed [1e-9, 1e9]"
+    );
+    assert_eq!(
+        refusal(|p| {
+            p.tangential_stiffness = 1e-300;
+            p.normal_stiffness = 1e20;
+        }),
+        "parameters k_t = 1e-300 N/m and k_n = 1e20 N/m: k_t/k_n = 1.000e-320 is out of range: \
+         allowed [1e-9, 1e9]"
     );
     assert_eq!(
         refusal(|p| {
@@ -175,7 +201,7 @@ fn refused_combinations_name_the_fmu_variable() {
             p.normal_stiffness = 1e-20;
             p.tangential_stiffness = 1e-20;
         }),
-        "parameter k_n = 1e-20 is out of range: allowed (0, inf) with k/m and sqrt(m/k) normal \
+        "parameter k_n = 1e-20 is out of range: allowed (0, inf) N/m with k/m and sqrt(m/k) normal \
          floating-point numbers (about 1e-300 < k/m < 1e300)"
     );
 }

@@ -4,23 +4,36 @@
 //! the variable table reads and writes, so that neither depends on the other both ways.)
 
 use super::data::{InstanceData, derive};
-use super::variables;
+use super::variables::{self, unit_suffix};
 use crate::model::params::{
-    FORCE_ZERO_RESTITUTION_FLOOR, ParameterError, Quantity, STIFFNESS_RATIO_RANGE, Violation,
-    value_text,
+    FORCE_ZERO_RESTITUTION_FLOOR, ParameterError, Parameters, Quantity, STIFFNESS_RATIO_RANGE,
+    Violation, value_text,
 };
 use crate::model::{ContactModel, ModelError};
 use std::fmt;
 
 /// Why the parameters and start values cannot initialize, in the FMU's words: a
-/// parameter named as the model description names it, with its allowed range (the
-/// variable table's, or the combination the model refused), or the model's own reason.
+/// parameter named as the model description names it, with its allowed range and unit
+/// (the variable table's, or the combination the model refused), a ratio of two
+/// parameters outside its range, or the model's own reason.
 #[derive(Clone, Debug, PartialEq)]
 pub enum InitError {
     Parameter {
         variable: &'static str,
         value: f64,
+        /// The allowed range with the unit (`[0, 1.5707963267948966] rad`), and what
+        /// the model requires of the combination where it refused one.
         range: String,
+    },
+    /// Two parameters each in range whose ratio is not (`k_t/k_n`): both named with
+    /// their values and unit, the ratio with its value and allowed range.
+    Ratio {
+        numerator: &'static str,
+        numerator_value: f64,
+        denominator: &'static str,
+        denominator_value: f64,
+        unit: Option<&'static str>,
+        range: (f64, f64),
     },
     Model(ModelError),
 }
@@ -32,54 +45,97 @@ impl fmt::Display for InitError {
                 variable,
                 value,
                 range,
-            } => write!(
-                f,
-                "parameter {variable} = {} is out of range: allowed {range}",
-                value_text(*value)
-            ),
+            } => {
+                let problem = if value.is_finite() {
+                    "is out of range"
+                } else {
+                    "is not finite"
+                };
+                write!(
+                    f,
+                    "parameter {variable} = {} {problem}: allowed {range}",
+                    value_text(*value)
+                )
+            }
+            InitError::Ratio {
+                numerator,
+                numerator_value,
+                denominator,
+                denominator_value,
+                unit,
+                range: (lo, hi),
+            } => {
+                let unit = unit_suffix(*unit);
+                write!(
+                    f,
+                    "parameters {numerator} = {}{unit} and {denominator} = {}{unit}: \
+                     {numerator}/{denominator} = {} is out of range: allowed [{lo:e}, {hi:e}]",
+                    value_text(*numerator_value),
+                    value_text(*denominator_value),
+                    ratio_text(*numerator_value, *denominator_value),
+                )
+            }
             InitError::Model(e) => e.fmt(f),
         }
     }
 }
 
-impl From<ModelError> for InitError {
-    fn from(e: ModelError) -> Self {
-        match e {
-            ModelError::Parameter(p) => parameter_refusal(p),
-            e => InitError::Model(e),
-        }
+/// `a / b` (both positive and finite) for a message, also where the quotient overflows or
+/// underflows the floating-point range (1e6 / 5.6e-309 = 1.786e314): the quotient itself
+/// where it is a normal number, else its decimal mantissa (4 digits) and exponent from
+/// the logarithms.
+fn ratio_text(a: f64, b: f64) -> String {
+    let q = a / b;
+    if q.is_normal() || !(a > 0.0 && b > 0.0 && a.is_finite() && b.is_finite()) {
+        return value_text(q);
     }
+    let log = a.log10() - b.log10();
+    let mut exponent = log.floor();
+    let mut mantissa = 10f64.powf(log - exponent);
+    // Rounded to 4 digits, the mantissa may reach 10.
+    if (mantissa * 1e3).round() >= 1e4 {
+        mantissa /= 10.0;
+        exponent += 1.0;
+    }
+    format!("{mantissa:.3}e{exponent}")
 }
 
-/// The range text of a variable in the table.
+/// The range text of a variable in the table, with its unit.
 fn range_text(v: &variables::Variable) -> String {
-    v.range.map_or_else(String::new, |r| r.text())
+    v.range_text()
 }
 
 /// A refusal of the model's parameter check, named by the FMI variable that carries the
-/// quantity, with the allowed range in the table's and the enumerations' terms.
-fn parameter_refusal(e: ParameterError) -> InitError {
+/// quantity, with the allowed range in the table's and the enumerations' terms; a ratio
+/// refused names both parameters, their values (from `params`) and the ratio.
+fn parameter_refusal(e: ParameterError, params: &Parameters) -> InitError {
     let v = variables::of_quantity(e.quantity);
-    let name = |q| variables::of_quantity(q).name;
     let range = match e.violation {
         Violation::Range => range_text(v),
         Violation::StiffnessRatio => {
-            let (lo, hi) = STIFFNESS_RATIO_RANGE;
             let (t, n) = (
-                name(Quantity::TangentialStiffness),
-                name(Quantity::NormalStiffness),
+                variables::of_quantity(Quantity::TangentialStiffness),
+                variables::of_quantity(Quantity::NormalStiffness),
             );
-            format!("{t}/{n} in [{lo:e}, {hi:e}]")
+            return InitError::Ratio {
+                numerator: t.name,
+                numerator_value: Quantity::TangentialStiffness.get(params),
+                denominator: n.name,
+                denominator_value: Quantity::NormalStiffness.get(params),
+                unit: t.unit,
+                range: STIFFNESS_RATIO_RANGE,
+            };
         }
         Violation::Frequency => format!(
             "{} with k/m and sqrt(m/k) normal floating-point numbers (about 1e-300 < k/m < 1e300)",
             range_text(v)
         ),
         Violation::ForceZeroRestitution => format!(
-            "({FORCE_ZERO_RESTITUTION_FLOOR:.6}, {}] with separation = force and normal_damping = restitution \
+            "({FORCE_ZERO_RESTITUTION_FLOOR:.6}, {}]{} with separation = force and normal_damping = restitution \
              (a linear spring-dashpot whose contact ends at zero force restitutes at least exp(-2) while \
              zeta_n < 1); use normal_damping = eq1 or separation = overlap for a smaller {}",
             v.range.map_or(1.0, |r| r.max),
+            unit_suffix(v.unit),
             v.name
         ),
     };
@@ -87,6 +143,14 @@ fn parameter_refusal(e: ParameterError) -> InitError {
         variable: v.name,
         value: e.value,
         range,
+    }
+}
+
+/// The model's refusal in the FMU's words (a parameter's named by its variable).
+fn model_refusal(e: ModelError, params: &Parameters) -> InitError {
+    match e {
+        ModelError::Parameter(p) => parameter_refusal(p, params),
+        e => InitError::Model(e),
     }
 }
 
@@ -100,7 +164,9 @@ pub fn check_parameters(data: &InstanceData) -> Result<(), InitError> {
             range: range_text(v),
         });
     }
-    data.params.validate().map_err(parameter_refusal)
+    data.params
+        .validate()
+        .map_err(|e| parameter_refusal(e, &data.params))
 }
 
 impl InstanceData {
@@ -121,7 +187,8 @@ impl InstanceData {
             self.start_position,
             self.start_velocity,
             suggest,
-        )?;
+        )
+        .map_err(|e| model_refusal(e, &self.params))?;
         model.state.external_force = self.input_force;
         self.model = model;
         self.derived = derive(&self.model);

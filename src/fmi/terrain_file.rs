@@ -244,12 +244,27 @@ fn read_material(
     // The ranges hold one by one; the model's checks of their combinations
     // (k_t/k_n, R_en under the force-zero end) name the column of the value refused.
     // The same check as at initialization, so a material is refused in the FMU's words.
-    if let Err(InitError::Parameter {
-        variable,
-        value,
-        range,
-    }) = check_parameters(&data)
-    {
+    let refused = match check_parameters(&data) {
+        Err(InitError::Parameter {
+            variable,
+            value,
+            range,
+        }) => Some((variable, value, range)),
+        // The ratio k_t/k_n, named at the k_t column as before.
+        Err(InitError::Ratio {
+            numerator,
+            numerator_value,
+            denominator,
+            range: (lo, hi),
+            ..
+        }) => Some((
+            numerator,
+            numerator_value,
+            format!("{numerator}/{denominator} in [{lo:e}, {hi:e}]"),
+        )),
+        _ => None,
+    };
+    if let Some((variable, value, range)) = refused {
         let at = columns
             .iter()
             .position(|c| c.is_some_and(|(v, _)| v.name == variable))
