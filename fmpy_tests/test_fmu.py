@@ -157,7 +157,7 @@ def test_low_level_error_statuses_and_messages(fmu):
         s.fmu.enterInitializationMode()
         with pytest.raises(FMICallException):
             s.fmu.setReal([s.vr["m"]], [float("nan")])
-        assert s.messages[-1][2] == "fmi2SetReal: variable m = NaN is not finite"
+        assert s.messages[-1][2] == "fmi2SetReal: variable m = NaN is not finite: allowed (0, inf) kg"
         s.fmu.reset()
         s.fmu.enterInitializationMode()
         with pytest.raises(FMICallException):
