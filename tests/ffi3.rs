@@ -1461,11 +1461,16 @@ fn null_and_bad_arguments_are_refused_and_change_nothing() {
         ERROR
     );
     assert!(
-        last_message(f.env).starts_with("fmi3SetFloat64: variable dt_explicit = inf is not finite: allowed "),
+        last_message(f.env)
+            .starts_with("fmi3SetFloat64: variable dt_explicit = inf is not finite: allowed "),
         "{}",
         last_message(f.env)
     );
-    assert!(last_message(f.env).ends_with(" s"), "{}", last_message(f.env));
+    assert!(
+        last_message(f.env).ends_with(" s"),
+        "{}",
+        last_message(f.env)
+    );
     let f = Fmu::new();
     assert_eq!(
         unsafe { fmi3SetFloat64(f.c, both.as_ptr(), 2, values.as_ptr(), 1) },
