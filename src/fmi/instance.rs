@@ -937,7 +937,7 @@ impl Instance {
                 Some(r) if !r.contains(value) => Err(FmiError::OutOfRange {
                     function,
                     variable: v.name,
-                    value: value.to_string(),
+                    value: crate::model::params::value_text(value),
                     range: v.range_text(),
                 }),
                 _ => Ok(()),
