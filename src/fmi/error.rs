@@ -96,6 +96,7 @@ impl FmiError {
 }
 
 impl fmt::Display for FmiError {
+    // 82 lines: one match arm per error variant, each arm its message.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             FmiError::NullArgument { function, argument } => {
