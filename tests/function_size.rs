@@ -2,13 +2,15 @@
 //! a comment right above it gives its length and the reason (`// 83 lines: ...`), so the
 //! reason is written where the reader meets the function and stays true as it changes.
 //!
-//! A function's length runs from its `fn` line to the closing brace at the same
+//! No reason holds past `CAP` lines. A function's length runs from its `fn` line to the closing brace at the same
 //! indentation (the shape `cargo fmt` gives every item, which CI checks).
 
 use std::fs;
 use std::path::Path;
 
 const LIMIT: usize = 80;
+/// The longest a function may be even with its reason written above it.
+const CAP: usize = 120;
 
 /// One `fn` item: where it starts, its name and its length in lines.
 #[derive(Debug)]
@@ -21,29 +23,35 @@ struct Function {
 }
 
 fn is_fn_line(line: &str) -> Option<String> {
-    let t = line.trim_start();
+    let mut t = line.trim_start();
     if t.starts_with("//") {
         return None;
     }
+    // Attributes on the same line (`#[inline] fn f()`) come off first.
+    while t.starts_with("#[") {
+        let end = t.find(']')?;
+        t = t[end + 1..].trim_start();
+    }
+    // A visibility scope may hold spaces and paths: `pub(in crate::fmi)`.
+    if t.starts_with("pub(") {
+        let end = t.find(')')?;
+        t = t[end + 1..].trim_start();
+    }
     let at = t.find("fn ")?;
-    // Only qualifiers may stand before `fn`: pub, pub(crate), const, unsafe, extern "C".
+    // Only qualifiers may stand before `fn`: pub, const, unsafe, async, extern "ABI".
     let before = &t[..at];
     let qualifiers_only = before.split_whitespace().all(|w| {
-        w == "pub"
-            || w.starts_with("pub(")
-            || w == "const"
-            || w == "unsafe"
-            || w == "extern"
-            || w == "\"C\""
-            || w == "async"
+        matches!(w, "pub" | "const" | "unsafe" | "async" | "extern")
+            || (w.starts_with('"') && w.ends_with('"'))
     });
     if !qualifiers_only {
         return None;
     }
     let rest = &t[at + 3..];
+    // A function a macro generates is named by a metavariable (`fn $name(..)`).
     let name: String = rest
         .chars()
-        .take_while(|c| c.is_alphanumeric() || *c == '_')
+        .take_while(|c| c.is_alphanumeric() || *c == '_' || *c == '$')
         .collect();
     (!name.is_empty()).then_some(name)
 }
@@ -116,6 +124,10 @@ fn violations(path: &str, text: &str) -> Vec<String> {
     let mut v = Vec::new();
     for f in functions(text) {
         match f.stated {
+            Some(n) if n == f.length && n > CAP => v.push(format!(
+                "{path}:{} fn {} has {n} lines: no reason holds past {CAP}",
+                f.line, f.name
+            )),
             Some(n) if n != f.length => v.push(format!(
                 "{path}:{} fn {}: the comment above says {n} lines, it has {}",
                 f.line, f.name, f.length
@@ -170,4 +182,14 @@ fn the_check_finds_a_long_function_and_a_stale_reason() {
     assert_eq!((f[0].length, f[1].length), (3, 1));
     let declared = "    fn declared(&self) -> u32;\n";
     assert!(functions(declared).is_empty());
+    let shapes = "pub(in crate::fmi) fn scoped() {}\n#[inline] fn attributed() {}\n\
+                  pub unsafe extern \"C-unwind\" fn unwinding() {}\n    fn $name() {}\n";
+    let names: Vec<String> = functions(shapes).into_iter().map(|f| f.name).collect();
+    assert_eq!(names, ["scoped", "attributed", "unwinding", "$name"]);
+    let huge = format!(
+        "// 123 lines: a reason.\npub fn huge() {{\n{}}}\n",
+        "    let x = 1;\n".repeat(121)
+    );
+    let v = violations("synthetic.rs", &huge);
+    assert!(v[0].contains("no reason holds past 120"), "{v:?}");
 }

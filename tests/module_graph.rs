@@ -1,13 +1,17 @@
 //! No module circle in `src/`: every file under `src/` is read, the module dependency
-//! edges are collected from `use super::..`, `use crate::..`, `use self::..`, a `use` of a
-//! child module, and inline `super::x::` / `crate::x::` paths, and the test fails naming
-//! the first cycle found.
+//! edges are collected from every way of naming a module (`use super::..`, `use
+//! crate::..`, `use self::..`, `self::super::..`, a `use` of a child module, and inline
+//! paths that start with `super::`, `crate::`, `self::` or a child module's bare name),
+//! and the test fails naming the first cycle found. A visibility scope (`pub(in
+//! crate::fmi)`) is not a dependency.
 //!
 //! A node is one file's module (`src/model/exact/mod.rs` is `model::exact`); inline
 //! modules count as part of their file (`super::` inside one climbs one level fewer), and
 //! `mod tests { .. }` blocks are skipped (a file's own tests may use anything of it).
 //! `src/bin/` is left out: each binary is a crate of its own that reaches the library
-//! through its public name. Comments, strings and char literals are skipped.
+//! through its public name. Comments, strings and char literals are skipped. A path inside
+//! an exported macro (`$crate::..`) would be credited to the module that defines the
+//! macro, not the one that uses it, so `src/` may hold no exported macro (checked).
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
@@ -209,6 +213,10 @@ fn resolve(
             }
             at.truncate(at.len() - leave);
         }
+        // `self::` names the module itself; `self::super::` leaves it as `super::` does.
+        Some("self") if segs.get(1) == Some(&"super") => {
+            return resolve(&segs[1..].join("::"), here, inline, modules, is_use);
+        }
         Some("self") => k = 1,
         Some(first) if is_use => {
             let child = join(&at, first);
@@ -227,6 +235,19 @@ fn resolve(
         k += 1;
     }
     Some(at.join("::"))
+}
+
+/// The code just before position `i`, without the spaces between, up to 8 characters.
+fn code_before(c: &[char], i: usize) -> String {
+    let before: String = c[i.saturating_sub(16)..i].iter().collect();
+    let t: String = before.split_whitespace().collect();
+    t.chars()
+        .rev()
+        .take(8)
+        .collect::<Vec<_>>()
+        .into_iter()
+        .rev()
+        .collect()
 }
 
 fn join(at: &[&str], s: &str) -> String {
@@ -290,13 +311,24 @@ fn edges_of(here: &str, src: &str, modules: &BTreeSet<String>) -> BTreeSet<Strin
                 i = end + 1;
                 continue;
             }
-            if (word == "super" || word == "crate") && c.get(j) == Some(&':') {
+            // A path in code: from the crate, a parent, the module itself, or a child
+            // module named by its bare name (`terrain::Material` in `model`). A
+            // visibility `pub(in crate::fmi)` names a scope, not a dependency.
+            let child = join(&here.split("::").collect::<Vec<_>>(), &word);
+            let starts_path = matches!(word.as_str(), "super" | "crate" | "self")
+                || (inline_mods.is_empty() && !here.is_empty() && modules.contains(&child))
+                || (here.is_empty() && modules.contains(&word));
+            let visibility_scope = code_before(&c, i).ends_with("(in");
+            if starts_path && c.get(j) == Some(&':') && c.get(j + 1) == Some(&':') {
                 let mut e = j;
                 while e < c.len() && (is_ident(c[e]) || c[e] == ':') {
                     e += 1;
                 }
-                let path: String = c[i..e].iter().collect();
-                add(&path, inline_mods.len(), false);
+                if !visibility_scope {
+                    let path: String = c[i..e].iter().collect();
+                    let bare_child = !matches!(word.as_str(), "super" | "crate" | "self");
+                    add(&path, inline_mods.len(), bare_child);
+                }
                 i = e;
                 continue;
             }
@@ -475,4 +507,44 @@ fn a_cycle_is_found_and_named() {
         edges_of("", grouped, &modules),
         BTreeSet::from(["a::b".to_string(), "a::c".into(), "d".into()])
     );
+}
+
+#[test]
+fn every_way_of_naming_a_module_is_an_edge() {
+    let modules: BTreeSet<String> = ["", "a", "a::b", "a::c", "a::c::k"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    // `self::super::` climbs as `super::` does.
+    let b = "use self::super::c::Thing;";
+    assert_eq!(
+        edges_of("a::b", b, &modules),
+        BTreeSet::from(["a::c".to_string()])
+    );
+    // A parent naming its child inline by its bare name, or with `self::`.
+    let a = "fn f(m: &c::k::Item) {}\nfn g() { self::b::h() }";
+    assert_eq!(
+        edges_of("a", a, &modules),
+        BTreeSet::from(["a::b".to_string(), "a::c::k".into()])
+    );
+    // A visibility scope is not a dependency; a local name that is no module is none.
+    let c = "pub(in crate::a) fn f() {}\nfn g() { fmt::Debug; }";
+    assert!(edges_of("a::c", c, &modules).is_empty());
+}
+
+/// A `$crate::` path in an exported macro is written in one module and used in another,
+/// which this reading of the text cannot see; no such macro may exist in `src/`.
+#[test]
+fn no_exported_macro_hides_an_edge() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    collect(&root, &root, &mut files);
+    assert!(!files.is_empty());
+    for (module, text) in &files {
+        assert!(
+            !text.contains("macro_export") && !text.contains("$crate"),
+            "{}: an exported macro or a $crate path (the module graph cannot follow it)",
+            name(module)
+        );
+    }
 }
