@@ -10,6 +10,7 @@
 
 #![allow(non_snake_case)]
 
+use super::data::FsmState;
 use super::description::{COMMITTED_GUID, MODEL_NAME};
 use super::error::{FmiError, Status};
 use super::instance::{Instance, Lent, Logger, Snapshot, mask};
@@ -57,25 +58,32 @@ pub(super) fn call(
 /// `call` for a body that borrows the instance only for parts of the call (fmi3DoStep,
 /// which calls the master back between its segments): the one panic-catching boundary
 /// of every export of both versions that takes an instance, the per-step calls included.
+/// Everything is inside it, the logging of the call and the reporting of an error too;
+/// a panic while reporting a panic is caught once more (`panicked`).
 #[inline(always)]
 pub(super) fn call_lent(
     c: Component,
     function: &'static str,
     body: impl FnOnce(&mut Lent) -> Result<Status, FmiError>,
 ) -> Status_ {
-    // SAFETY: a non-NULL component is one this library returned at instantiation and
-    // that has not been freed (the master's obligation under the standard); no
-    // reference to it is alive but those this call lends out.
-    let Some(mut lent) = (unsafe { Lent::new(c) }) else {
-        return Status::Error as Status_;
-    };
-    if lent.with(|i| i.log.all) {
-        log_call(&mut lent, function);
-    }
-    match catch_unwind(AssertUnwindSafe(|| body(&mut lent))) {
-        Ok(Ok(status)) => status as Status_,
-        Ok(Err(e)) => failed(&mut lent, e),
-        Err(payload) => panicked(&mut lent, function, payload),
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: a non-NULL component is one this library returned at instantiation and
+        // that has not been freed (the master's obligation under the standard); no
+        // reference to it is alive but those this call lends out.
+        let Some(mut lent) = (unsafe { Lent::new(c) }) else {
+            return Status::Error as Status_;
+        };
+        if lent.with(|i| i.log.all) {
+            log_call(&mut lent, function);
+        }
+        match body(&mut lent) {
+            Ok(status) => status as Status_,
+            Err(e) => failed(&mut lent, e),
+        }
+    }));
+    match result {
+        Ok(status) => status,
+        Err(payload) => panicked(c, function, payload),
     }
 }
 
@@ -100,11 +108,7 @@ pub(super) fn call_quick(
     match quick {
         Ok(true) => Status::Ok as Status_,
         Ok(false) => full_path(c, function, body),
-        // SAFETY: as in `call_lent` (a panic came from an instance, so `c` is one).
-        Err(payload) => match unsafe { Lent::new(c) } {
-            Some(mut lent) => panicked(&mut lent, function, payload),
-            None => Status::Fatal as Status_,
-        },
+        Err(payload) => panicked(c, function, payload),
     }
 }
 
@@ -123,24 +127,50 @@ fn full_path(
 #[cold]
 #[inline(never)]
 fn log_call(lent: &mut Lent, function: &'static str) {
+    testing::report_hook();
     lent.with(|i| i.log(Status::Ok, c"logAll", function));
 }
 
 #[cold]
 #[inline(never)]
 fn failed(lent: &mut Lent, e: FmiError) -> Status_ {
+    testing::report_hook();
     lent.with(|i| i.fail(&e)) as Status_
 }
 
+/// Reports a panic caught at the boundary: fmi2Fatal, a log message, state fatal. Called
+/// outside the first catch, so it has its own: should the report itself panic (the
+/// message, the logger, anything), the instance is put in state fatal by a plain store
+/// and fmi2Fatal returned with nothing logged, the second payload leaked, not dropped
+/// (its drop could panic again).
 #[cold]
 #[inline(never)]
 fn panicked(
-    lent: &mut Lent,
+    c: Component,
     function: &'static str,
     payload: Box<dyn std::any::Any + Send>,
 ) -> Status_ {
-    let message = panic_text(payload.as_ref());
-    lent.with(|i| i.fail(&FmiError::Panic { function, message })) as Status_
+    let reported = catch_unwind(AssertUnwindSafe(|| {
+        testing::report_hook();
+        let message = panic_text(payload.as_ref());
+        drop(payload);
+        // SAFETY: as in `call_lent`; the lent of the call that panicked is gone.
+        match unsafe { Lent::new(c) } {
+            Some(mut lent) => lent.with(|i| i.fail(&FmiError::Panic { function, message })),
+            None => Status::Fatal,
+        }
+    }));
+    match reported {
+        Ok(status) => status as Status_,
+        Err(again) => {
+            std::mem::forget(again);
+            // SAFETY: as above.
+            if let Some(mut lent) = unsafe { Lent::new(c) } {
+                lent.with(|i| i.data.fsm = FsmState::Fatal);
+            }
+            Status::Fatal as Status_
+        }
+    }
 }
 
 /// An input array: `n = 0` gives an empty slice whatever the pointer, NULL with `n > 0`
@@ -934,6 +964,28 @@ pub mod testing {
     ) {
     }
 
+    /// Unit tests' hook into the boundary's reporting (`log_call`, `failed`,
+    /// `panicked`): each of the next `n` reports on this thread panics. Nothing outside
+    /// `cfg(test)`, so the library's reports are untouched.
+    #[cfg(test)]
+    pub(super) fn panic_in_reports(n: u32) {
+        REPORT_PANICS.set(n);
+    }
+
+    #[cfg(test)]
+    thread_local! {
+        static REPORT_PANICS: std::cell::Cell<u32> = const { std::cell::Cell::new(0) };
+    }
+
+    #[inline(always)]
+    pub(super) fn report_hook() {
+        #[cfg(test)]
+        if REPORT_PANICS.get() > 0 {
+            REPORT_PANICS.set(REPORT_PANICS.get() - 1);
+            panic!("injected into the report");
+        }
+    }
+
     /// Callbacks with `logger` as the logger and `env` as `componentEnvironment`.
     pub fn callbacks(logger: FixedLogger, env: *mut c_void) -> CallbackFunctions {
         // SAFETY: every message goes as exactly one argument after "%s", and on x86-64
@@ -1022,6 +1074,128 @@ mod tests {
         let status = call_quick(c, "fmi2Test", |_| panic!("boom"), |_| Ok(Status::Ok));
         assert_eq!(status, Status::Fatal as c_int);
         assert_eq!(unsafe { fmi2Reset(c) }, Status::Error as c_int);
+        unsafe { fmi2FreeInstance(c) };
+    }
+
+    type Log = Vec<(c_int, String)>;
+
+    /// A logger that records into the `Log` its environment points to (one per test, so
+    /// tests in parallel do not see each other's messages).
+    extern "C" fn record_into(
+        env: *mut c_void,
+        _: *const c_char,
+        status: c_int,
+        _: *const c_char,
+        _: *const c_char,
+        message: *const c_char,
+    ) {
+        let text = unsafe { CStr::from_ptr(message) }.to_string_lossy();
+        unsafe { &mut *(env as *mut Log) }.push((status, text.into_owned()));
+    }
+
+    fn instance(log: &mut Log, logging_on: c_int) -> Component {
+        let cb = testing::callbacks(record_into, log as *mut Log as *mut c_void);
+        let g = CString::new(crate::fmi::description::guid()).unwrap();
+        let c = unsafe {
+            fmi2Instantiate(
+                c"reports".as_ptr(),
+                1,
+                g.as_ptr(),
+                std::ptr::null(),
+                &cb,
+                0,
+                logging_on,
+            )
+        };
+        assert!(!c.is_null());
+        c
+    }
+
+    /// The state is fatal: every further call is refused (with fmi2Error).
+    fn assert_fatal(c: Component) {
+        assert_eq!(unsafe { fmi2Reset(c) }, Status::Error as c_int);
+        assert_eq!(unsafe { fmi2Terminate(c) }, Status::Error as c_int);
+    }
+
+    /// Reporting an error is inside the boundary: a panic there is fmi2Fatal, reported
+    /// as a panic of the function.
+    #[test]
+    fn a_panic_while_reporting_an_error_becomes_fmi2_fatal() {
+        let mut log = Log::new();
+        let c = instance(&mut log, 0);
+        testing::panic_in_reports(1);
+        let status = call(c, "fmi2Test", |_| {
+            Err(FmiError::NotProvided {
+                function: "fmi2Test",
+                capability: "none",
+            })
+        });
+        assert_eq!(status, Status::Fatal as c_int);
+        assert_eq!(
+            log.last().unwrap(),
+            &(
+                Status::Fatal as c_int,
+                "fmi2Test: internal error (panic): injected into the report".into()
+            )
+        );
+        assert_fatal(c);
+        unsafe { fmi2FreeInstance(c) };
+    }
+
+    /// A panic while reporting a panic is caught again: fmi2Fatal, state fatal, nothing
+    /// logged, on the full path and the quick path alike.
+    #[test]
+    fn a_panic_while_reporting_a_panic_still_returns_fmi2_fatal() {
+        let mut log = Log::new();
+        let c = instance(&mut log, 0);
+        testing::panic_in_reports(1);
+        assert_eq!(
+            call(c, "fmi2Test", |_| panic!("boom")),
+            Status::Fatal as c_int
+        );
+        assert!(log.is_empty(), "{log:?}");
+        assert_fatal(c);
+        unsafe { fmi2FreeInstance(c) };
+
+        let mut log = Log::new();
+        let c = instance(&mut log, 0);
+        testing::panic_in_reports(1);
+        let status = call_quick(c, "fmi2Test", |_| panic!("boom"), |_| Ok(Status::Ok));
+        assert_eq!(status, Status::Fatal as c_int);
+        assert!(log.is_empty(), "{log:?}");
+        assert_fatal(c);
+        unsafe { fmi2FreeInstance(c) };
+    }
+
+    /// Logging the call (logAll) is inside the boundary too, on both paths: a panic
+    /// there is fmi2Fatal, and the body never runs.
+    #[test]
+    fn a_panic_while_logging_the_call_becomes_fmi2_fatal() {
+        let mut log = Log::new();
+        let c = instance(&mut log, 1);
+        assert_eq!(
+            unsafe { fmi2SetDebugLogging(c, 1, 0, std::ptr::null()) },
+            Status::Ok as c_int
+        );
+        testing::panic_in_reports(1);
+        let status = call(c, "fmi2Test", |_| {
+            unreachable!("the body runs after the log")
+        });
+        assert_eq!(status, Status::Fatal as c_int);
+        assert_eq!(
+            log.last().unwrap().1,
+            "fmi2Test: internal error (panic): injected into the report"
+        );
+        assert_fatal(c);
+        unsafe { fmi2FreeInstance(c) };
+
+        let mut log = Log::new();
+        let c = instance(&mut log, 1);
+        unsafe { fmi2SetDebugLogging(c, 1, 0, std::ptr::null()) };
+        testing::panic_in_reports(2);
+        let status = call_quick(c, "fmi2Test", |_| true, |_| Ok(Status::Ok));
+        assert_eq!(status, Status::Fatal as c_int);
+        assert_fatal(c);
         unsafe { fmi2FreeInstance(c) };
     }
 }
