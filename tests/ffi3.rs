@@ -323,6 +323,53 @@ fn instantiation_checks_its_arguments() {
     );
 }
 
+/// Model Exchange and Scheduled Execution are refused inside the panic boundary: NULL,
+/// one fmi3Error message in logStatusError naming the function, whatever the arguments
+/// (NULL everywhere, no logger at all).
+#[test]
+fn the_interfaces_not_implemented_return_null_and_say_why() {
+    let env = 0xBADC0DE;
+    let me = |log: Option<_>| unsafe {
+        fmi3InstantiateModelExchange(null(), null(), null(), 1, 1, env as *mut c_void, log)
+    };
+    let se = |log: Option<_>| unsafe {
+        fmi3InstantiateScheduledExecution(
+            null(),
+            null(),
+            null(),
+            1,
+            1,
+            env as *mut c_void,
+            log,
+            null(),
+            null(),
+            null(),
+        )
+    };
+    assert!(me(Some(log_message)).is_null());
+    assert!(se(Some(log_message)).is_null());
+    assert!(me(None).is_null());
+    assert!(se(None).is_null());
+    let logged: Vec<_> = messages(env)
+        .into_iter()
+        .map(|l| (l.status, l.category, l.message))
+        .collect();
+    let refusal = |f: &str| {
+        (
+            ERROR,
+            "logStatusError".to_string(),
+            format!("{f}: this FMU supports only Co-Simulation"),
+        )
+    };
+    assert_eq!(
+        logged,
+        [
+            refusal("fmi3InstantiateModelExchange"),
+            refusal("fmi3InstantiateScheduledExecution")
+        ]
+    );
+}
+
 /// FMI 3.0 without early return steps exactly as FMI 2.0: every Float64 bit for bit.
 #[test]
 fn fmi3_steps_equal_fmi2_steps_bit_for_bit() {

@@ -67,6 +67,19 @@ fn refuse(log: Option<LogMessage3>, env: *mut c_void, message: String) -> Instan
     std::ptr::null_mut()
 }
 
+/// The refusal of an interface this FMU does not implement, inside a catch as every
+/// export's code: NULL, and the reason logged if the report itself does not fail.
+fn only_co_simulation(function: &str, log: Option<LogMessage3>, env: *mut c_void) -> Instance3 {
+    let refused = catch_unwind(AssertUnwindSafe(|| {
+        refuse(
+            log,
+            env,
+            format!("{function}: this FMU supports only Co-Simulation"),
+        )
+    }));
+    refused.unwrap_or(std::ptr::null_mut())
+}
+
 /// # Safety
 /// Arguments as in the FMI 3.0 standard.
 #[cfg_attr(feature = "fmi3", unsafe(no_mangle))]
@@ -160,10 +173,10 @@ pub unsafe extern "C" fn fmi3InstantiateModelExchange(
     instance_environment: *mut c_void,
     log_message: Option<LogMessage3>,
 ) -> Instance3 {
-    refuse(
+    only_co_simulation(
+        "fmi3InstantiateModelExchange",
         log_message,
         instance_environment,
-        "fmi3InstantiateModelExchange: this FMU supports only Co-Simulation".into(),
     )
 }
 
@@ -183,10 +196,10 @@ pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
     _lock_preemption: *const c_void,
     _unlock_preemption: *const c_void,
 ) -> Instance3 {
-    refuse(
+    only_co_simulation(
+        "fmi3InstantiateScheduledExecution",
         log_message,
         instance_environment,
-        "fmi3InstantiateScheduledExecution: this FMU supports only Co-Simulation".into(),
     )
 }
 
