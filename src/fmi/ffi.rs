@@ -1093,8 +1093,10 @@ mod tests {
         unsafe { &mut *(env as *mut Log) }.push((status, text.into_owned()));
     }
 
-    fn instance(log: &mut Log, logging_on: c_int) -> Component {
-        let cb = testing::callbacks(record_into, log as *mut Log as *mut c_void);
+    /// An instance logging into `*log` (a raw pointer: the test reads the log between
+    /// calls, the logger writes it during them).
+    fn instance(log: *mut Log, logging_on: c_int) -> Component {
+        let cb = testing::callbacks(record_into, log as *mut c_void);
         let g = CString::new(crate::fmi::description::guid()).unwrap();
         let c = unsafe {
             fmi2Instantiate(
@@ -1122,7 +1124,7 @@ mod tests {
     #[test]
     fn a_panic_while_reporting_an_error_becomes_fmi2_fatal() {
         let mut log = Log::new();
-        let c = instance(&mut log, 0);
+        let c = instance(&raw mut log, 0);
         testing::panic_in_reports(1);
         let status = call(c, "fmi2Test", |_| {
             Err(FmiError::NotProvided {
@@ -1147,7 +1149,7 @@ mod tests {
     #[test]
     fn a_panic_while_reporting_a_panic_still_returns_fmi2_fatal() {
         let mut log = Log::new();
-        let c = instance(&mut log, 0);
+        let c = instance(&raw mut log, 0);
         testing::panic_in_reports(1);
         assert_eq!(
             call(c, "fmi2Test", |_| panic!("boom")),
@@ -1158,7 +1160,7 @@ mod tests {
         unsafe { fmi2FreeInstance(c) };
 
         let mut log = Log::new();
-        let c = instance(&mut log, 0);
+        let c = instance(&raw mut log, 0);
         testing::panic_in_reports(1);
         let status = call_quick(c, "fmi2Test", |_| panic!("boom"), |_| Ok(Status::Ok));
         assert_eq!(status, Status::Fatal as c_int);
@@ -1172,7 +1174,7 @@ mod tests {
     #[test]
     fn a_panic_while_logging_the_call_becomes_fmi2_fatal() {
         let mut log = Log::new();
-        let c = instance(&mut log, 1);
+        let c = instance(&raw mut log, 1);
         assert_eq!(
             unsafe { fmi2SetDebugLogging(c, 1, 0, std::ptr::null()) },
             Status::Ok as c_int
@@ -1190,7 +1192,7 @@ mod tests {
         unsafe { fmi2FreeInstance(c) };
 
         let mut log = Log::new();
-        let c = instance(&mut log, 1);
+        let c = instance(&raw mut log, 1);
         unsafe { fmi2SetDebugLogging(c, 1, 0, std::ptr::null()) };
         testing::panic_in_reports(2);
         let status = call_quick(c, "fmi2Test", |_| true, |_| Ok(Status::Ok));
