@@ -4,8 +4,9 @@
 
 use approx::assert_relative_eq;
 use point_mass_impact::fmi::terrain_file::{self, TerrainFileError};
+use point_mass_impact::model::terrain::profile::Axis;
 use point_mass_impact::model::terrain::{
-    Parabola, Profile, Terrain, first_crossing, station_crossing,
+    Parabola, Profile, ProfileError, Terrain, first_crossing, format, station_crossing,
 };
 use point_mass_impact::model::{ContactModel, NormalDamping, Parameters, Separation};
 use std::path::{Path, PathBuf};
@@ -74,7 +75,7 @@ fn too_few_vertices_name_the_line_and_the_minimum() {
         &file_with_profile("0, 5,\n"),
         7,
         1,
-        &["(x[m])", "1 vertices", "at least 2"],
+        &["(x[m])", "the profile has 1 vertex;", "at least 2"],
     );
     assert_error_at(&file_with_profile(""), 6, 1, &["0 vertices", "at least 2"]);
 }
@@ -99,6 +100,39 @@ fn a_nan_or_infinite_coordinate_is_refused_where_it_stands() {
         2,
         &["'five' is not a number"],
     );
+}
+
+#[test]
+fn a_segment_whose_length_overflows_is_refused_where_it_stands() {
+    // Each coordinate finite, their difference not: no length, no frame (NaN tangent),
+    // and a path would fall through it.
+    assert_error_at(
+        &file_with_profile("-1e308, 1e308, rock\n1e308, -1e308,\n"),
+        8,
+        1,
+        &[
+            "(x[m])",
+            "no finite length",
+            "allowed: coordinates whose differences are finite, e.g. |x|, |z| below 1e150",
+        ],
+    );
+    assert_error_at(
+        &file_with_profile("0, 5, rock\n1, 1e308, soil\n2, -1e308,\n"),
+        9,
+        2,
+        &["(z[m])", "no finite length"],
+    );
+    assert_eq!(
+        Profile::new(vec![[-1e308, 1e308], [1e308, -1e308]], &[0]),
+        Err(ProfileError::SegmentNotFinite {
+            vertex: 1,
+            axis: Axis::X
+        })
+    );
+    // Large coordinates with finite differences are a profile, their frames finite.
+    let far = Profile::new(vec![[-1e150, 1e150], [1e150, -1e150]], &[0]).unwrap();
+    let s = far.segments()[0];
+    assert!(s.length.is_finite() && s.tangent.iter().all(|t| t.is_finite()));
 }
 
 #[test]
@@ -132,6 +166,42 @@ fn an_unknown_material_names_the_known_ones() {
             "unknown material 'granite'",
             "allowed: rock, soil",
         ],
+    );
+}
+
+#[test]
+fn a_materials_section_without_rows_is_named() {
+    let text = format!(
+        "[materials]\n{MATERIALS_HEADER}\n[profile]\nx[m], z[m], material\n0, 1, rock\n1, 0,\n"
+    );
+    let message = error_of(&text).to_string();
+    assert!(
+        message
+            .starts_with("terrain file 'bad.csv', line 2: no material is defined in [materials]"),
+        "{message:?}"
+    );
+    assert!(!message.contains("allowed: ,") && !message.ends_with("allowed: "));
+}
+
+#[test]
+fn the_public_constructors_refuse_instead_of_panicking() {
+    assert_eq!(
+        Profile::new(vec![[0.0, 1.0], [1.0, 0.0]], &[]),
+        Err(ProfileError::MaterialCount {
+            materials: 0,
+            segments: 1
+        })
+    );
+    assert!(Profile::new(vec![[0.0, 1.0], [1.0, 0.0]], &[0, 0]).is_err());
+    assert!(Profile::new(vec![], &[]).is_err());
+    let raw = format::parse(&file_with_profile("0, 5, rock\n10, 0,\n")).unwrap();
+    let error = Terrain::assemble(&raw, vec![]).unwrap_err();
+    assert_eq!(error.line, None);
+    assert!(
+        error
+            .to_string()
+            .starts_with("0 materials given for 2 rows of [materials]"),
+        "{error}"
     );
 }
 

@@ -33,8 +33,16 @@ pub struct Terrain {
 impl Terrain {
     /// The terrain of `raw`, with `materials[i]` the material of `raw.materials.rows[i]`
     /// (its values read by the caller): checks the geometry, then the material names.
+    /// A `materials` not of one material a row is refused (the caller's error, not the
+    /// file's: a whole-file error).
     pub fn assemble(raw: &RawTerrain, materials: Vec<Material>) -> Result<Terrain, TerrainError> {
-        assert_eq!(materials.len(), raw.materials.rows.len());
+        let rows = raw.materials.rows.len();
+        if materials.len() != rows {
+            return Err(TerrainError::whole_file(format!(
+                "{} materials given for {rows} rows of [materials]; allowed: one material a row",
+                materials.len()
+            )));
+        }
         let points: Vec<[f64; 2]> = raw.vertices.iter().map(|v| v.point).collect();
         profile::check_vertices(&points).map_err(|e| locate(raw, e))?;
         let last = raw.vertices.len() - 1;
@@ -78,6 +86,17 @@ fn material_index(materials: &RawMaterials, vertex: &RawVertex) -> Result<usize,
             "missing column: every vertex but the last names the material of the segment it starts",
         ));
     };
+    if materials.rows.is_empty() {
+        // The header's line: there is no row to point at.
+        let line = materials.header.first().map_or(cell.line, |c| c.line);
+        return Err(TerrainError::at_line(
+            line,
+            format!(
+                "no material is defined in [materials] (the profile names '{}'); allowed: one row a material after the header",
+                cell.text
+            ),
+        ));
+    }
     (0..materials.rows.len())
         .find(|&row| materials.name_of(row) == cell.text)
         .ok_or_else(|| {
@@ -108,11 +127,14 @@ fn locate(raw: &RawTerrain, error: ProfileError) -> TerrainError {
                 .map_or(raw.profile_header_line, |v| v.line);
             return TerrainError::at_column(line, 1, format::PROFILE_HEADER[0], problem);
         }
-        ProfileError::NotFinite { vertex, axis } => {
+        ProfileError::NotFinite { vertex, axis }
+        | ProfileError::SegmentNotFinite { vertex, axis } => {
             (vertex, if axis == profile::Axis::X { 1 } else { 2 })
         }
         ProfileError::XDecreasing { vertex } | ProfileError::ZeroLength { vertex } => (vertex, 1),
         ProfileError::FaceFoldsBack { vertex } => (vertex, 2),
+        // One material a row is assemble's own doing: not the file's.
+        ProfileError::MaterialCount { .. } => return TerrainError::whole_file(problem),
     };
     TerrainError::at_column(
         raw.vertices[vertex].line,

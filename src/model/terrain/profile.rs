@@ -52,11 +52,33 @@ impl Segment {
 /// What is wrong with a list of vertices; `vertex` is a 0-based index into it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum ProfileError {
-    TooFewVertices { count: usize },
-    NotFinite { vertex: usize, axis: Axis },
-    XDecreasing { vertex: usize },
-    ZeroLength { vertex: usize },
-    FaceFoldsBack { vertex: usize },
+    TooFewVertices {
+        count: usize,
+    },
+    NotFinite {
+        vertex: usize,
+        axis: Axis,
+    },
+    XDecreasing {
+        vertex: usize,
+    },
+    ZeroLength {
+        vertex: usize,
+    },
+    FaceFoldsBack {
+        vertex: usize,
+    },
+    /// The segment ending at `vertex` has no finite length or frame: a coordinate
+    /// difference overflows (`1e308 - -1e308`); `axis` is the coordinate that does.
+    SegmentNotFinite {
+        vertex: usize,
+        axis: Axis,
+    },
+    /// `materials` does not hold one material a segment.
+    MaterialCount {
+        materials: usize,
+        segments: usize,
+    },
 }
 
 /// Which coordinate of a vertex.
@@ -70,7 +92,8 @@ impl fmt::Display for ProfileError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             ProfileError::TooFewVertices { count } => {
-                write!(f, "the profile has {count} vertices; allowed: at least 2")
+                let vertices = if *count == 1 { "vertex" } else { "vertices" };
+                write!(f, "the profile has {count} {vertices}; allowed: at least 2")
             }
             ProfileError::NotFinite { .. } => {
                 write!(f, "not a finite number; allowed (-inf, inf)")
@@ -86,6 +109,21 @@ impl fmt::Display for ProfileError {
             ProfileError::FaceFoldsBack { .. } => write!(
                 f,
                 "the vertical face at this x turns back on itself; allowed: z running one way along a face"
+            ),
+            ProfileError::SegmentNotFinite { axis, .. } => {
+                let name = if *axis == Axis::X { "x" } else { "z" };
+                write!(
+                    f,
+                    "the segment from the previous vertex has no finite length ({name} minus the previous {name} overflows); \
+                     allowed: coordinates whose differences are finite, e.g. |x|, |z| below 1e150"
+                )
+            }
+            ProfileError::MaterialCount {
+                materials,
+                segments,
+            } => write!(
+                f,
+                "{materials} materials given for {segments} segments; allowed: one material a segment"
             ),
         }
     }
@@ -105,11 +143,13 @@ impl Profile {
     /// from vertex `i` to `i + 1` (`materials.len() == vertices.len() - 1`).
     pub fn new(vertices: Vec<[f64; 2]>, materials: &[usize]) -> Result<Profile, ProfileError> {
         check_vertices(&vertices)?;
-        assert_eq!(
-            materials.len(),
-            vertices.len() - 1,
-            "one material a segment"
-        );
+        let segments = vertices.len() - 1;
+        if materials.len() != segments {
+            return Err(ProfileError::MaterialCount {
+                materials: materials.len(),
+                segments,
+            });
+        }
         let segments = vertices
             .windows(2)
             .zip(materials)
@@ -145,7 +185,8 @@ impl Profile {
 }
 
 /// Every check of `Profile::new` on the vertices alone: at least two, finite, `x` never
-/// decreasing, no zero-length segment, no face folding back.
+/// decreasing, no zero-length segment, no face folding back, every segment's length and
+/// frame finite.
 pub fn check_vertices(vertices: &[[f64; 2]]) -> Result<(), ProfileError> {
     if vertices.len() < 2 {
         return Err(ProfileError::TooFewVertices {
@@ -177,6 +218,16 @@ fn check_step(v: &[[f64; 2]], i: usize) -> Result<(), ProfileError> {
     };
     if folds {
         return Err(ProfileError::FaceFoldsBack { vertex: i });
+    }
+    let s = Segment::between(a, b, 0);
+    let frame = [s.length, s.tangent[0], s.tangent[1], s.angle];
+    if !frame.iter().all(|v| v.is_finite()) {
+        let axis = if (b[0] - a[0]).is_finite() {
+            Axis::Z
+        } else {
+            Axis::X
+        };
+        return Err(ProfileError::SegmentNotFinite { vertex: i, axis });
     }
     Ok(())
 }
