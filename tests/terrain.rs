@@ -316,7 +316,7 @@ fn material_values_out_of_range_name_the_variable_tables_range() {
         (
             "rock, 1e7, NaN, 0.4, restitution, 0.15, given, 0, 35, overlap",
             3,
-            "(k_t): NaN is out of range",
+            "(k_t): NaN is not finite; allowed (0, inf) N/m",
         ),
         (
             "rock, 1e7, 1e6, 0.4, restitution, 0.15, sometimes, 0, 35, overlap",
@@ -337,7 +337,7 @@ fn material_values_out_of_range_name_the_variable_tables_range() {
         (
             "rock, 1e7, 1e-3, 0.4, restitution, 0.15, given, 0, 35, overlap",
             3,
-            "(k_t): 0.001 is out of range; allowed k_t/k_n in [1e-9, 1e9]",
+            "(k_t): parameters k_t = 0.001 N/m and k_n = 10000000 N/m: k_t/k_n = 1e-10 is out of range: allowed [1e-9, 1e9]",
         ),
     ];
     for (row, column, words) in cases {
@@ -359,6 +359,59 @@ fn material_values_out_of_range_name_the_variable_tables_range() {
     assert_eq!(
         terrain.material_of(0).law.friction_angle,
         std::f64::consts::FRAC_PI_2
+    );
+}
+
+#[test]
+fn extreme_values_are_written_as_the_fmu_writes_them() {
+    let row = |k_n: &str, k_t: &str| {
+        file_with_material(
+            MATERIALS_HEADER,
+            &format!("rock, {k_n}, {k_t}, 0.4, restitution, 0.15, given, 0, 35, overlap"),
+        )
+    };
+    // The ratio at the k_t column, both values and the ratio, no 300 digits.
+    let tiny = row("1e7", "1e-300");
+    assert_error_at(
+        &tiny,
+        3,
+        3,
+        &[
+            "(k_t): parameters k_t = 1e-300 N/m and k_n = 10000000 N/m: k_t/k_n = 1",
+            "e-307 is out of range: allowed [1e-9, 1e9]",
+        ],
+    );
+    assert!(error_of(&tiny).to_string().len() < 200);
+    // A quotient beyond the floating-point range still gets its value.
+    assert_error_at(
+        &row("1e-300", "1e300"),
+        3,
+        3,
+        &["k_t/k_n = 1.000e600 is out of range"],
+    );
+    // Each in (0, inf), k/m not a normal number: said so, not "out of range".
+    let subnormal = row("1e-310", "1e-310");
+    assert_error_at(
+        &subnormal,
+        3,
+        2,
+        &[
+            "(k_n): k_n = 1e-310 N/m: k_n/m = 1e-310 (with m = 1 kg, the FMU's default) is not a normal floating-point number",
+            "about 1e-300 < k_n/m < 1e300",
+        ],
+    );
+    assert!(!error_of(&subnormal).to_string().contains("out of range"));
+    assert_error_at(
+        &row("-1e300", "1e6"),
+        3,
+        2,
+        &["(k_n): -1e300 is out of range; allowed (0, inf) N/m"],
+    );
+    assert_error_at(
+        &row("1e7", "-inf"),
+        3,
+        3,
+        &["(k_t): -inf is not finite; allowed (0, inf) N/m"],
     );
 }
 

@@ -7,8 +7,10 @@
 
 use super::checks::{InitError, check_parameters};
 use super::data::InstanceData;
-use super::variables::{Access, Range, VARIABLES, Variable};
-use crate::model::terrain::{Cell, Material, RawMaterials, Terrain, TerrainError, format};
+use super::variables::{Access, Range, VARIABLES, Variable, unit_suffix};
+use crate::model::params::{Violation, value_text};
+use crate::model::terrain::format::{self, NAME_COLUMN};
+use crate::model::terrain::{Cell, Material, RawMaterials, Terrain, TerrainError};
 use std::fmt;
 use std::path::{Path, PathBuf};
 
@@ -242,43 +244,81 @@ fn read_material(
         }
     }
     // The ranges hold one by one; the model's checks of their combinations
-    // (k_t/k_n, R_en under the force-zero end) name the column of the value refused.
+    // (k_t/k_n, R_en under the force-zero end, k/m) name the column of the value refused.
     // The same check as at initialization, so a material is refused in the FMU's words.
-    let refused = match check_parameters(&data) {
-        Err(InitError::Parameter {
-            variable,
-            value,
-            range,
-        }) => Some((variable, value, range)),
-        // The ratio k_t/k_n, named at the k_t column as before.
-        Err(InitError::Ratio {
-            numerator,
-            numerator_value,
-            denominator,
-            range: (lo, hi),
-            ..
-        }) => Some((
-            numerator,
-            numerator_value,
-            format!("{numerator}/{denominator} in [{lo:e}, {hi:e}]"),
-        )),
-        _ => None,
-    };
-    if let Some((variable, value, range)) = refused {
-        let at = columns
-            .iter()
-            .position(|c| c.is_some_and(|(v, _)| v.name == variable))
-            .map_or(&row[materials.name_column], |i| &row[i]);
-        return Err(TerrainError::at(
-            at,
-            variable,
-            format!("{value} is out of range; allowed {range}"),
-        ));
+    if let Err(refusal) = check_parameters(&data) {
+        return Err(material_refusal(refusal, &data, materials, columns, row));
     }
     Ok(Material::from_parameters(
         materials.rows_name(row),
         &data.params,
     ))
+}
+
+/// The check of a material's values refused them: the refusal at the column of the value
+/// it names (`k_t` for the ratio), values written as the FMU writes them (`value_text`).
+fn material_refusal(
+    refusal: InitError,
+    data: &InstanceData,
+    materials: &RawMaterials,
+    columns: &[Column],
+    row: &[Cell],
+) -> TerrainError {
+    let cell_of = |variable: &str| {
+        columns
+            .iter()
+            .position(|c| c.is_some_and(|(v, _)| v.name == variable))
+            .map_or(&row[materials.name_column], |i| &row[i])
+    };
+    match refusal {
+        // Both values and the ratio, in the FMU's words: `parameters k_t = ... and k_n =
+        // ...: k_t/k_n = ... is out of range: allowed [1e-9, 1e9]`.
+        InitError::Ratio { numerator, .. } => {
+            TerrainError::at(cell_of(numerator), numerator, refusal.to_string())
+        }
+        InitError::Parameter {
+            variable,
+            value,
+            range,
+        } => {
+            let at = cell_of(variable);
+            // The refusal is the model's k/m check (the range text says only the table's).
+            let frequency = data.params.validate().is_err_and(|e| {
+                e.violation == Violation::Frequency && e.value.to_bits() == value.to_bits()
+            });
+            if frequency {
+                return TerrainError::at(at, variable, frequency_problem(variable, value, data));
+            }
+            let problem = if value.is_finite() {
+                "is out of range"
+            } else {
+                "is not finite"
+            };
+            let value = value_text(value);
+            TerrainError::at(at, variable, format!("{value} {problem}; allowed {range}"))
+        }
+        // No other refusal comes of the parameters alone; named at the material's name.
+        InitError::Model(e) => {
+            TerrainError::at(&row[materials.name_column], NAME_COLUMN, e.to_string())
+        }
+    }
+}
+
+/// A stiffness whose `k/m` or `sqrt(m/k)` is not a normal floating-point number: in range
+/// by itself, too small or too large for the closed forms. The mass is the FMU's default
+/// (a material is read without an instance's parameters).
+fn frequency_problem(variable: &str, k: f64, data: &InstanceData) -> String {
+    let m = data.params.mass;
+    let mass = self::variable("m");
+    format!(
+        "{variable} = {}{unit}: {variable}/m = {} (with m = {}{mass_unit}, the FMU's default) is not a normal floating-point number; \
+         allowed {variable}/m and sqrt(m/{variable}) normal floating-point numbers (about 1e-300 < {variable}/m < 1e300)",
+        value_text(k),
+        value_text(k / m),
+        value_text(m),
+        unit = unit_suffix(self::variable(variable).unit),
+        mass_unit = unit_suffix(mass.unit),
+    )
 }
 
 /// Reads `cell` as `variable`'s value, checks its range, and writes it into `data`.
@@ -303,7 +343,7 @@ fn set_value(
                 Scale::Degrees => number.to_radians(),
             };
             if !(value.is_finite() && range.contains(value)) {
-                return Err(out_of_range(cell, variable, scale, range));
+                return Err(out_of_range(cell, number, variable, scale, range));
             }
             set(data, value);
         }
@@ -328,7 +368,15 @@ fn set_value(
     Ok(())
 }
 
-fn out_of_range(cell: &Cell, variable: &Variable, scale: Scale, range: Range) -> TerrainError {
+/// `number` (as written, in the column's unit) outside `range`, or not finite, in the
+/// FMU's words (`fmi2SetReal`'s: `is not finite`, `is out of range`).
+fn out_of_range(
+    cell: &Cell,
+    number: f64,
+    variable: &Variable,
+    scale: Scale,
+    range: Range,
+) -> TerrainError {
     let (range, unit) = match scale {
         Scale::AsIs => (range, variable.unit.unwrap_or("1")),
         Scale::Degrees => (
@@ -345,12 +393,17 @@ fn out_of_range(cell: &Cell, variable: &Variable, scale: Scale, range: Range) ->
     } else {
         format!(" {unit}")
     };
+    let problem = if number.is_finite() {
+        "is out of range"
+    } else {
+        "is not finite"
+    };
     TerrainError::at(
         cell,
         variable.name,
         format!(
-            "{} is out of range; allowed {}{unit}",
-            cell.text,
+            "{} {problem}; allowed {}{unit}",
+            value_text(number),
             range.text()
         ),
     )
