@@ -1017,6 +1017,69 @@ fn a_spreadsheets_byte_order_mark_and_crlf_lines_are_read() {
 }
 
 #[test]
+fn a_spreadsheets_other_habits_get_a_hint() {
+    // A byte-order mark past the start (two files joined) is named, not shown invisibly.
+    assert_error_at(
+        &file_with_profile("0, 5, rock\n\u{feff}10, 0,\n"),
+        8,
+        1,
+        &["a byte-order mark (U+FEFF"],
+    );
+    // Decimal commas.
+    assert_error_at(
+        &file_with_profile("0, 1,5, rock\n10, 0,\n"),
+        7,
+        4,
+        &["an extra column", "a decimal comma? use '.' for decimals"],
+    );
+    assert_error_at(
+        &file_with_material(MATERIALS_HEADER, &ROCK.replace("0.4", "0,4")),
+        3,
+        11,
+        &["a decimal comma?"],
+    );
+    assert_error_at(
+        &file_with_profile("0, 5, rock, 7\n9, 0,\n"),
+        7,
+        4,
+        &["an extra column"],
+    );
+    assert!(
+        !error_of(&file_with_profile("0, 5, rock, 7\n9, 0,\n"))
+            .to_string()
+            .contains("decimal comma")
+    );
+    // Semicolons as separators.
+    let semicolons = "fields are separated by commas";
+    assert_error_at(
+        &file_with_material(&MATERIALS_HEADER.replace(',', ";"), ROCK),
+        2,
+        2,
+        &["needs a 'name' column", semicolons],
+    );
+    assert_error_at(
+        &file_with_material(MATERIALS_HEADER, &ROCK.replace(',', ";")),
+        3,
+        2,
+        &["missing column", semicolons],
+    );
+    assert_error_at(
+        &file_with_profile("0; 5; rock\n9; 0;\n"),
+        7,
+        1,
+        &["is not a number", semicolons],
+    );
+    // Section names: lower case, no blanks.
+    for section in ["[Materials]", "[ profile ]"] {
+        let message = error_of(&format!("{section}\n")).to_string();
+        assert!(
+            message.contains("allowed [materials], [profile] (lower case, no blanks"),
+            "{message:?}"
+        );
+    }
+}
+
+#[test]
 fn segment_frames_are_unit_orthogonal_and_face_the_air() {
     let mut random = Random(0xf4a3e);
     for _ in 0..1000 {

@@ -332,10 +332,11 @@ fn set_value(
     match variable.access {
         Access::Real { set: Some(set), .. } => {
             let number = cell.text.parse::<f64>().map_err(|_| {
+                let hint = format::separator_hint(std::slice::from_ref(cell));
                 TerrainError::at(
                     cell,
                     variable.name,
-                    format!("'{}' is not a number", cell.text),
+                    format!("'{}' is not a number{hint}", cell.text),
                 )
             })?;
             let value = match scale {

@@ -98,6 +98,15 @@ pub fn parse(text: &str) -> Result<RawTerrain, TerrainError> {
         if content.is_empty() {
             continue;
         }
+        if let Some(at) = content.find('\u{feff}') {
+            let column = content[..at].matches(',').count() + 1;
+            return Err(TerrainError::at_column(
+                line,
+                column,
+                "",
+                "a byte-order mark (U+FEFF, invisible) inside the file (files joined?); allowed: one at its start only",
+            ));
+        }
         if content.starts_with('[') {
             reader.start_section(content, line)?;
             continue;
@@ -110,9 +119,10 @@ pub fn parse(text: &str) -> Result<RawTerrain, TerrainError> {
                     "expected a section first: [materials] or [profile]",
                 ));
             }
-            Some(Section::Materials) => reader.materials_line(cells)?,
-            Some(Section::Profile) => reader.profile_line(cells)?,
+            Some(Section::Materials) => reader.materials_line(cells),
+            Some(Section::Profile) => reader.profile_line(cells),
         }
+        .map_err(|e| with_decimal_comma_hint(e, content))?;
     }
     reader.finish()
 }
@@ -137,7 +147,9 @@ impl Reader {
             _ => {
                 return Err(TerrainError::at_line(
                     line,
-                    format!("unknown section '{content}'; allowed [materials], [profile]"),
+                    format!(
+                        "unknown section '{content}'; allowed [materials], [profile] (lower case, no blanks inside the brackets)"
+                    ),
                 ));
             }
         };
@@ -190,10 +202,7 @@ impl Reader {
         }
         let line = cells[0].line;
         if cells.len() > PROFILE_HEADER.len() {
-            return Err(extra_column(
-                &cells[PROFILE_HEADER.len()],
-                PROFILE_HEADER.len(),
-            ));
+            return Err(extra_column(&cells, PROFILE_HEADER.len()));
         }
         let x = number(cells.first(), line, 1)?;
         let z = number(cells.get(1), line, 2)?;
@@ -260,7 +269,10 @@ fn check_materials_header(cells: &[Cell]) -> Result<(), TerrainError> {
             cells[0].line,
             after,
             NAME_COLUMN,
-            "missing column: the materials header needs a 'name' column",
+            format!(
+                "missing column: the materials header needs a 'name' column{}",
+                separator_hint(cells)
+            ),
         ));
     }
     Ok(())
@@ -286,9 +298,10 @@ fn check_profile_header(cells: &[Cell]) -> Result<(), TerrainError> {
                     c,
                     expected,
                     format!(
-                        "'{}' found; the profile header is {}",
+                        "'{}' found; the profile header is {}{}",
                         c.text,
-                        PROFILE_HEADER.join(", ")
+                        PROFILE_HEADER.join(", "),
+                        separator_hint(cells)
                     ),
                 ));
             }
@@ -296,14 +309,14 @@ fn check_profile_header(cells: &[Cell]) -> Result<(), TerrainError> {
         }
     }
     match cells.get(PROFILE_HEADER.len()) {
-        Some(extra) => Err(extra_column(extra, PROFILE_HEADER.len())),
+        Some(_) => Err(extra_column(cells, PROFILE_HEADER.len())),
         None => Ok(()),
     }
 }
 
 fn check_row_width(cells: &[Cell], header: &[Cell]) -> Result<(), TerrainError> {
     if cells.len() > header.len() {
-        return Err(extra_column(&cells[header.len()], header.len()));
+        return Err(extra_column(cells, header.len()));
     }
     if cells.len() < header.len() {
         let missing = &header[cells.len()];
@@ -311,7 +324,11 @@ fn check_row_width(cells: &[Cell], header: &[Cell]) -> Result<(), TerrainError> 
             cells[0].line,
             missing.column,
             &missing.text,
-            format!("missing column; the header has {} columns", header.len()),
+            format!(
+                "missing column; the header has {} columns{}",
+                header.len(),
+                separator_hint(cells)
+            ),
         ));
     }
     Ok(())
@@ -321,11 +338,12 @@ fn missing_value(cell: &Cell, header: &[Cell]) -> TerrainError {
     TerrainError::at(cell, &header[cell.column - 1].text, "missing value")
 }
 
-fn extra_column(cell: &Cell, allowed: usize) -> TerrainError {
+/// The column `allowed + 1` of `cells`, beyond the header's.
+fn extra_column(cells: &[Cell], allowed: usize) -> TerrainError {
     TerrainError::at(
-        cell,
+        &cells[allowed],
         "",
-        format!("an extra column; allowed {allowed} columns, as in the header"),
+        format!("{EXTRA_COLUMN}; allowed {allowed} columns, as in the header"),
     )
 }
 
@@ -341,11 +359,39 @@ fn number(cell: Option<&Cell>, line: usize, column: usize) -> Result<f64, Terrai
             "missing column",
         )),
         Some(c) if c.text.is_empty() => Err(TerrainError::at(c, field, "missing value")),
-        Some(c) => c
-            .text
-            .parse::<f64>()
-            .map_err(|_| TerrainError::at(c, field, format!("'{}' is not a number", c.text))),
+        Some(c) => c.text.parse::<f64>().map_err(|_| {
+            let hint = separator_hint(std::slice::from_ref(c));
+            TerrainError::at(c, field, format!("'{}' is not a number{hint}", c.text))
+        }),
     }
+}
+
+/// A hint where a line's fields look separated by `;` or tabs (a spreadsheet's other
+/// CSV): empty if none holds one.
+pub fn separator_hint(cells: &[Cell]) -> &'static str {
+    if cells.iter().any(|c| c.text.contains([';', '\t'])) {
+        " (fields are separated by commas, not ';' or tabs)"
+    } else {
+        ""
+    }
+}
+
+/// The start of an extra column's problem.
+const EXTRA_COLUMN: &str = "an extra column";
+
+/// `error` with a hint if it is a row too wide whose `content` looks written with decimal
+/// commas: a digit, a comma and a digit with no blank between (`1,5`).
+fn with_decimal_comma_hint(mut error: TerrainError, content: &str) -> TerrainError {
+    let tight = content
+        .as_bytes()
+        .windows(3)
+        .any(|w| w[0].is_ascii_digit() && w[1] == b',' && w[2].is_ascii_digit());
+    if tight && error.problem.starts_with(EXTRA_COLUMN) {
+        error
+            .problem
+            .push_str(" (a decimal comma? use '.' for decimals)");
+    }
+    error
 }
 
 /// What is wrong with a terrain file, and where: line and column from 1 (`None`: the
