@@ -4,8 +4,9 @@
 
 use approx::assert_relative_eq;
 use point_mass_impact::fmi::terrain_file::{self, TerrainFileError};
+use point_mass_impact::model::terrain::profile::Axis;
 use point_mass_impact::model::terrain::{
-    Parabola, Profile, Terrain, first_crossing, station_crossing,
+    Parabola, Profile, ProfileError, Terrain, first_crossing, format, station_crossing,
 };
 use point_mass_impact::model::{ContactModel, NormalDamping, Parameters, Separation};
 use std::path::{Path, PathBuf};
@@ -74,7 +75,7 @@ fn too_few_vertices_name_the_line_and_the_minimum() {
         &file_with_profile("0, 5,\n"),
         7,
         1,
-        &["(x[m])", "1 vertices", "at least 2"],
+        &["(x[m])", "the profile has 1 vertex;", "at least 2"],
     );
     assert_error_at(&file_with_profile(""), 6, 1, &["0 vertices", "at least 2"]);
 }
@@ -99,6 +100,39 @@ fn a_nan_or_infinite_coordinate_is_refused_where_it_stands() {
         2,
         &["'five' is not a number"],
     );
+}
+
+#[test]
+fn a_segment_whose_length_overflows_is_refused_where_it_stands() {
+    // Each coordinate finite, their difference not: no length, no frame (NaN tangent),
+    // and a path would fall through it.
+    assert_error_at(
+        &file_with_profile("-1e308, 1e308, rock\n1e308, -1e308,\n"),
+        8,
+        1,
+        &[
+            "(x[m])",
+            "no finite length",
+            "allowed: coordinates whose differences are finite, e.g. |x|, |z| below 1e150",
+        ],
+    );
+    assert_error_at(
+        &file_with_profile("0, 5, rock\n1, 1e308, soil\n2, -1e308,\n"),
+        9,
+        2,
+        &["(z[m])", "no finite length"],
+    );
+    assert_eq!(
+        Profile::new(vec![[-1e308, 1e308], [1e308, -1e308]], &[0]),
+        Err(ProfileError::SegmentNotFinite {
+            vertex: 1,
+            axis: Axis::X
+        })
+    );
+    // Large coordinates with finite differences are a profile, their frames finite.
+    let far = Profile::new(vec![[-1e150, 1e150], [1e150, -1e150]], &[0]).unwrap();
+    let s = far.segments()[0];
+    assert!(s.length.is_finite() && s.tangent.iter().all(|t| t.is_finite()));
 }
 
 #[test]
@@ -132,6 +166,42 @@ fn an_unknown_material_names_the_known_ones() {
             "unknown material 'granite'",
             "allowed: rock, soil",
         ],
+    );
+}
+
+#[test]
+fn a_materials_section_without_rows_is_named() {
+    let text = format!(
+        "[materials]\n{MATERIALS_HEADER}\n[profile]\nx[m], z[m], material\n0, 1, rock\n1, 0,\n"
+    );
+    let message = error_of(&text).to_string();
+    assert!(
+        message
+            .starts_with("terrain file 'bad.csv', line 2: no material is defined in [materials]"),
+        "{message:?}"
+    );
+    assert!(!message.contains("allowed: ,") && !message.ends_with("allowed: "));
+}
+
+#[test]
+fn the_public_constructors_refuse_instead_of_panicking() {
+    assert_eq!(
+        Profile::new(vec![[0.0, 1.0], [1.0, 0.0]], &[]),
+        Err(ProfileError::MaterialCount {
+            materials: 0,
+            segments: 1
+        })
+    );
+    assert!(Profile::new(vec![[0.0, 1.0], [1.0, 0.0]], &[0, 0]).is_err());
+    assert!(Profile::new(vec![], &[]).is_err());
+    let raw = format::parse(&file_with_profile("0, 5, rock\n10, 0,\n")).unwrap();
+    let error = Terrain::assemble(&raw, vec![]).unwrap_err();
+    assert_eq!(error.line, None);
+    assert!(
+        error
+            .to_string()
+            .starts_with("0 materials given for 2 rows of [materials]"),
+        "{error}"
     );
 }
 
@@ -246,7 +316,7 @@ fn material_values_out_of_range_name_the_variable_tables_range() {
         (
             "rock, 1e7, NaN, 0.4, restitution, 0.15, given, 0, 35, overlap",
             3,
-            "(k_t): NaN is out of range",
+            "(k_t): NaN is not finite; allowed (0, inf) N/m",
         ),
         (
             "rock, 1e7, 1e6, 0.4, restitution, 0.15, sometimes, 0, 35, overlap",
@@ -267,7 +337,7 @@ fn material_values_out_of_range_name_the_variable_tables_range() {
         (
             "rock, 1e7, 1e-3, 0.4, restitution, 0.15, given, 0, 35, overlap",
             3,
-            "(k_t): 0.001 is out of range; allowed k_t/k_n in [1e-9, 1e9]",
+            "(k_t): parameters k_t = 0.001 N/m and k_n = 10000000 N/m: k_t/k_n = 1e-10 is out of range: allowed [1e-9, 1e9]",
         ),
     ];
     for (row, column, words) in cases {
@@ -289,6 +359,59 @@ fn material_values_out_of_range_name_the_variable_tables_range() {
     assert_eq!(
         terrain.material_of(0).law.friction_angle,
         std::f64::consts::FRAC_PI_2
+    );
+}
+
+#[test]
+fn extreme_values_are_written_as_the_fmu_writes_them() {
+    let row = |k_n: &str, k_t: &str| {
+        file_with_material(
+            MATERIALS_HEADER,
+            &format!("rock, {k_n}, {k_t}, 0.4, restitution, 0.15, given, 0, 35, overlap"),
+        )
+    };
+    // The ratio at the k_t column, both values and the ratio, no 300 digits.
+    let tiny = row("1e7", "1e-300");
+    assert_error_at(
+        &tiny,
+        3,
+        3,
+        &[
+            "(k_t): parameters k_t = 1e-300 N/m and k_n = 10000000 N/m: k_t/k_n = 1",
+            "e-307 is out of range: allowed [1e-9, 1e9]",
+        ],
+    );
+    assert!(error_of(&tiny).to_string().len() < 200);
+    // A quotient beyond the floating-point range still gets its value.
+    assert_error_at(
+        &row("1e-300", "1e300"),
+        3,
+        3,
+        &["k_t/k_n = 1.000e600 is out of range"],
+    );
+    // Each in (0, inf), k/m not a normal number: said so, not "out of range".
+    let subnormal = row("1e-310", "1e-310");
+    assert_error_at(
+        &subnormal,
+        3,
+        2,
+        &[
+            "(k_n): k_n = 1e-310 N/m: k_n/m = 1e-310 (with m = 1 kg, the FMU's default) is not a normal floating-point number",
+            "about 1e-300 < k_n/m < 1e300",
+        ],
+    );
+    assert!(!error_of(&subnormal).to_string().contains("out of range"));
+    assert_error_at(
+        &row("-1e300", "1e6"),
+        3,
+        2,
+        &["(k_n): -1e300 is out of range; allowed (0, inf) N/m"],
+    );
+    assert_error_at(
+        &row("1e7", "-inf"),
+        3,
+        3,
+        &["(k_t): -inf is not finite; allowed (0, inf) N/m"],
     );
 }
 
@@ -891,6 +1014,69 @@ fn a_spreadsheets_byte_order_mark_and_crlf_lines_are_read() {
         2,
         &["'x' is not a number"],
     );
+}
+
+#[test]
+fn a_spreadsheets_other_habits_get_a_hint() {
+    // A byte-order mark past the start (two files joined) is named, not shown invisibly.
+    assert_error_at(
+        &file_with_profile("0, 5, rock\n\u{feff}10, 0,\n"),
+        8,
+        1,
+        &["a byte-order mark (U+FEFF"],
+    );
+    // Decimal commas.
+    assert_error_at(
+        &file_with_profile("0, 1,5, rock\n10, 0,\n"),
+        7,
+        4,
+        &["an extra column", "a decimal comma? use '.' for decimals"],
+    );
+    assert_error_at(
+        &file_with_material(MATERIALS_HEADER, &ROCK.replace("0.4", "0,4")),
+        3,
+        11,
+        &["a decimal comma?"],
+    );
+    assert_error_at(
+        &file_with_profile("0, 5, rock, 7\n9, 0,\n"),
+        7,
+        4,
+        &["an extra column"],
+    );
+    assert!(
+        !error_of(&file_with_profile("0, 5, rock, 7\n9, 0,\n"))
+            .to_string()
+            .contains("decimal comma")
+    );
+    // Semicolons as separators.
+    let semicolons = "fields are separated by commas";
+    assert_error_at(
+        &file_with_material(&MATERIALS_HEADER.replace(',', ";"), ROCK),
+        2,
+        2,
+        &["needs a 'name' column", semicolons],
+    );
+    assert_error_at(
+        &file_with_material(MATERIALS_HEADER, &ROCK.replace(',', ";")),
+        3,
+        2,
+        &["missing column", semicolons],
+    );
+    assert_error_at(
+        &file_with_profile("0; 5; rock\n9; 0;\n"),
+        7,
+        1,
+        &["is not a number", semicolons],
+    );
+    // Section names: lower case, no blanks.
+    for section in ["[Materials]", "[ profile ]"] {
+        let message = error_of(&format!("{section}\n")).to_string();
+        assert!(
+            message.contains("allowed [materials], [profile] (lower case, no blanks"),
+            "{message:?}"
+        );
+    }
 }
 
 #[test]
