@@ -201,8 +201,14 @@ fn refused_combinations_name_the_fmu_variable() {
             p.normal_stiffness = 1e-20;
             p.tangential_stiffness = 1e-20;
         }),
-        "parameter k_n = 1e-20 is out of range: allowed (0, inf) N/m with k/m and sqrt(m/k) normal \
+        "parameters k_n = 1e-20 N/m and m = 1e300 kg: k_n/m = 1.000e-320 is outside the normal \
          floating-point numbers (about 1e-300 < k/m < 1e300)"
+    );
+    // A tiny mass is named with the stiffness (each in its range), not blamed on k_n.
+    assert_eq!(
+        refusal(|p| p.mass = 1e-320),
+        "parameters k_n = 1000000 N/m and m = 1e-320 kg: k_n/m = 1.000e326 is outside the \
+         normal floating-point numbers (about 1e-300 < k/m < 1e300)"
     );
 }
 

@@ -25,15 +25,19 @@ pub enum InitError {
         /// the model requires of the combination where it refused one.
         range: String,
     },
-    /// Two parameters each in range whose ratio is not (`k_t/k_n`): both named with
-    /// their values and unit, the ratio with its value and allowed range.
+    /// Two parameters each in range whose ratio is not (`k_t/k_n`; `k_n/m`, `k_t/m`):
+    /// both named with their values and units, the ratio with its value and allowed
+    /// range; `normal`: the range is that of the normal floating-point numbers (the ratio
+    /// of a stiffness and the mass, whose closed forms leave the floating-point range).
     Ratio {
         numerator: &'static str,
         numerator_value: f64,
         denominator: &'static str,
         denominator_value: f64,
         unit: Option<&'static str>,
+        denominator_unit: Option<&'static str>,
         range: (f64, f64),
+        normal: bool,
     },
     Model(ModelError),
 }
@@ -63,15 +67,24 @@ impl fmt::Display for InitError {
                 denominator,
                 denominator_value,
                 unit,
+                denominator_unit,
                 range: (lo, hi),
+                normal,
             } => {
-                let unit = unit_suffix(*unit);
+                let allowed = if *normal {
+                    "is outside the normal floating-point numbers (about 1e-300 < k/m < 1e300)"
+                        .to_string()
+                } else {
+                    format!("is out of range: allowed [{lo:e}, {hi:e}]")
+                };
                 write!(
                     f,
-                    "parameters {numerator} = {}{unit} and {denominator} = {}{unit}: \
-                     {numerator}/{denominator} = {} is out of range: allowed [{lo:e}, {hi:e}]",
+                    "parameters {numerator} = {}{} and {denominator} = {}{}: \
+                     {numerator}/{denominator} = {} {allowed}",
                     value_text(*numerator_value),
+                    unit_suffix(*unit),
                     value_text(*denominator_value),
+                    unit_suffix(*denominator_unit),
                     ratio_text(*numerator_value, *denominator_value),
                 )
             }
@@ -123,13 +136,26 @@ fn parameter_refusal(e: ParameterError, params: &Parameters) -> InitError {
                 denominator: n.name,
                 denominator_value: Quantity::NormalStiffness.get(params),
                 unit: t.unit,
+                denominator_unit: n.unit,
                 range: STIFFNESS_RATIO_RANGE,
+                normal: false,
             };
         }
-        Violation::Frequency => format!(
-            "{} with k/m and sqrt(m/k) normal floating-point numbers (about 1e-300 < k/m < 1e300)",
-            range_text(v)
-        ),
+        Violation::Frequency => {
+            // The stiffness over the mass (the squared frequency) is not a normal number:
+            // both named, neither alone is out of range.
+            let m = variables::of_quantity(Quantity::Mass);
+            return InitError::Ratio {
+                numerator: v.name,
+                numerator_value: e.value,
+                denominator: m.name,
+                denominator_value: Quantity::Mass.get(params),
+                unit: v.unit,
+                denominator_unit: m.unit,
+                range: (f64::MIN_POSITIVE, f64::MAX),
+                normal: true,
+            };
+        }
         Violation::ForceZeroRestitution => format!(
             "({FORCE_ZERO_RESTITUTION_FLOOR:.6}, {}]{} with separation = force and normal_damping = restitution \
              (a linear spring-dashpot whose contact ends at zero force restitutes at least exp(-2) while \
