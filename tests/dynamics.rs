@@ -576,9 +576,15 @@ fn the_sticking_fast_path_equals_the_general_path() {
         for _ in 0..5 {
             let h = 10f64.powf(rng.uniform(-5.0, -2.0));
             let mut general = model;
-            point_mass_impact::model::exact::advance(&mut general, h, force, &mut |_| {}).unwrap();
+            point_mass_impact::model::exact_paths::general_step(
+                &mut general,
+                h,
+                force,
+                &mut |_| {},
+            )
+            .unwrap();
             let mut fast = model;
-            if point_mass_impact::model::exact::fast_step(&mut fast, h, force) {
+            if point_mass_impact::model::exact_paths::fast_step(&mut fast, h, force) {
                 taken += 1;
                 let (a, b, s0) = (fast.state(), general.state(), model.state());
                 // Rounding acts on the terms of the closed form (equilibrium, deviation,
@@ -649,7 +655,6 @@ fn the_sticking_fast_path_equals_the_general_path() {
 /// with forces), and is declined where the slide may stop or the contact end.
 #[test]
 fn the_slipping_fast_path_equals_the_general_path() {
-    use point_mass_impact::model::exact;
     let mut rng = Rng(0x511d);
     let (mut taken, mut declined) = (0, 0);
     for _ in 0..1500 {
@@ -670,7 +675,13 @@ fn the_slipping_fast_path_equals_the_general_path() {
             if model.state().phase == Phase::Slip {
                 break;
             }
-            exact::advance(&mut model, 1e-4, force, &mut |_| {}).unwrap();
+            point_mass_impact::model::exact_paths::general_step(
+                &mut model,
+                1e-4,
+                force,
+                &mut |_| {},
+            )
+            .unwrap();
         }
         for _ in 0..5 {
             if model.state().phase != Phase::Slip {
@@ -678,9 +689,15 @@ fn the_slipping_fast_path_equals_the_general_path() {
             }
             let h = 10f64.powf(rng.uniform(-5.0, -2.5));
             let mut general = model;
-            exact::advance(&mut general, h, force, &mut |_| {}).unwrap();
+            point_mass_impact::model::exact_paths::general_step(
+                &mut general,
+                h,
+                force,
+                &mut |_| {},
+            )
+            .unwrap();
             let mut fast = model;
-            if exact::fast_step(&mut fast, h, force) {
+            if point_mass_impact::model::exact_paths::fast_step(&mut fast, h, force) {
                 taken += 1;
                 let (a, b, s0) = (fast.state(), general.state(), model.state());
                 let wn = model.normal_oscillator().natural_frequency;
@@ -741,11 +758,19 @@ fn the_slipping_fast_path_equals_the_general_path() {
         if model.state().phase == Phase::Slip {
             break;
         }
-        exact::advance(&mut model, 1e-6, [0.0; 2], &mut |_| {}).unwrap();
+        point_mass_impact::model::exact_paths::general_step(
+            &mut model,
+            1e-6,
+            [0.0; 2],
+            &mut |_| {},
+        )
+        .unwrap();
     }
     assert_eq!(model.state().phase, Phase::Slip, "the slide slips");
     let mut fast = model;
-    assert!(!exact::fast_step(&mut fast, 1e-2, [0.0; 2]));
+    assert!(!point_mass_impact::model::exact_paths::fast_step(
+        &mut fast, 1e-2, [0.0; 2]
+    ));
     model.advance(1e-2, [0.0; 2], &mut |_| {}).unwrap();
     assert_eq!(model.state().phase, Phase::Stick);
 }
@@ -825,7 +850,6 @@ fn a_failed_step_leaves_the_state_as_it_was() {
 /// the surface later in the contact (the all-time bound fails) but not within the step.
 #[test]
 fn mid_impact_fast_steps_equal_the_general_path() {
-    use point_mass_impact::model::exact;
     let mut rng = Rng(0x1d1a);
     let (mut taken, mut taken_mid_impact, mut declined) = (0, 0, 0);
     for _ in 0..400 {
@@ -845,14 +869,26 @@ fn mid_impact_fast_steps_equal_the_general_path() {
                 if s0.impact_count > 0 {
                     break;
                 }
-                exact::advance(&mut model, h, force, &mut |_| {}).unwrap();
+                point_mass_impact::model::exact_paths::general_step(
+                    &mut model,
+                    h,
+                    force,
+                    &mut |_| {},
+                )
+                .unwrap();
                 continue;
             }
             let mut general = model;
             let mut events = 0;
-            exact::advance(&mut general, h, force, &mut |_| events += 1).unwrap();
+            point_mass_impact::model::exact_paths::general_step(
+                &mut general,
+                h,
+                force,
+                &mut |_| events += 1,
+            )
+            .unwrap();
             let mut fast = model;
-            if exact::fast_step(&mut fast, h, force) {
+            if point_mass_impact::model::exact_paths::fast_step(&mut fast, h, force) {
                 assert_eq!(events, 0, "a fast step over an event at t = {}", s0.time);
                 taken += 1;
                 // The all-time bound: the normal amplitude about the equilibrium.
@@ -993,7 +1029,6 @@ fn run_carried(
     new_force: &mut dyn FnMut(&mut Rng) -> f64,
     counts: &mut CarriedCounts,
 ) {
-    use point_mass_impact::model::exact;
     for step in 0..2000 {
         if step % 97 == 96 {
             let mut s = *model.state();
@@ -1008,14 +1043,17 @@ fn run_carried(
         let s0 = *model.state();
         let mut general = model;
         let mut events = 0;
-        exact::advance(&mut general, h, force, &mut |_| events += 1).unwrap();
+        point_mass_impact::model::exact_paths::general_step(&mut general, h, force, &mut |_| {
+            events += 1
+        })
+        .unwrap();
         let before = (kind.proof)(&model);
         let in_phase = s0.phase == kind.phase;
         let carrying =
             in_phase && !renewed && before.remaining > 0 && before.from == (kind.from)(&s0, h);
         counts.in_phase += usize::from(in_phase);
         let mut fast = model;
-        if exact::fast_step(&mut fast, h, force) {
+        if point_mass_impact::model::exact_paths::fast_step(&mut fast, h, force) {
             assert_eq!(events, 0, "a fast step over an event at t = {}", s0.time);
             if carrying {
                 counts.carried += 1;
@@ -1256,4 +1294,33 @@ fn the_motion_does_not_depend_on_the_scale() {
         }
     }
     assert!(impacts > 1500, "{impacts}");
+}
+
+/// The exact integrator's paths apart (`model::exact_paths`, for the tests above) refuse
+/// what the one step entry refuses: a step that is not finite or negative, a force that
+/// is not finite, the state unchanged.
+#[test]
+fn the_exact_paths_apart_refuse_what_the_step_entry_refuses() {
+    use point_mass_impact::model::exact_paths::{fast_step, general_step};
+    let mut m = ContactModel::new(Parameters::default(), [0.0, 0.0], [1.0, 0.0]).unwrap();
+    let before = *m.state();
+    for (h, force) in [
+        (f64::NAN, [0.0, 0.0]),
+        (-1.0, [0.0, 0.0]),
+        (f64::INFINITY, [0.0, 0.0]),
+        (1e-3, [f64::NAN, 0.0]),
+    ] {
+        let r = general_step(&mut m, h, force, &mut |_| {});
+        assert!(
+            matches!(r, Err(StepError::BadStep(_) | StepError::BadForce(_))),
+            "{h} {force:?}: {r:?}"
+        );
+        assert!(!fast_step(&mut m, h, force), "{h} {force:?}");
+        assert_eq!(*m.state(), before);
+        let r = m.advance(h, force, &mut |_| {});
+        assert!(matches!(
+            r,
+            Err(StepError::BadStep(_) | StepError::BadForce(_))
+        ));
+    }
 }

@@ -38,21 +38,12 @@ impl Integrate for CentralDifference {
 }
 
 /// Advances by `h` in steps of the model's explicit step; the last step is shortened so
-/// that the step ends exactly at `t + h`.
-#[inline(never)]
-pub fn advance(
-    model: &mut Contact,
-    h: f64,
-    force: [f64; 2],
-    sink: &mut dyn FnMut(&Event),
-) -> Result<(), StepError> {
-    advance_until(model, h, force, StopAt::NEVER, sink).map(|_| ())
-}
-
-/// As `advance`, returning `Some(elapsed)` at the end of the first explicit step (before
-/// the last) in which an event that `stop` names was found: this integrator knows events
-/// only at its step ends. Fails only on a refused per-impact target.
-pub fn advance_until(
+/// that the step ends exactly at `t + h`. `Some(elapsed)` at the end of the first
+/// explicit step (before the last) in which an event that `stop` names was found: this
+/// integrator knows events only at its step ends. Fails only on a refused per-impact
+/// target. Unchecked (h, force, the step count): reached only through
+/// `CentralDifference`'s `Integrate::advance`, from `ContactModel::advance_until`.
+pub(crate) fn advance_until(
     model: &mut Contact,
     h: f64,
     force: [f64; 2],

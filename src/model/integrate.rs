@@ -4,7 +4,7 @@
 use super::contact::{Contact, Event, StepError, StopAt};
 
 /// A time integrator of the model: its state (caches) is `self`, the model's is `model`.
-pub trait Integrate {
+pub(crate) trait Integrate {
     /// Advances `model` by `h >= 0` (0: only the events due at this instant) under the
     /// external force, held constant; `Some(elapsed)` right after the first event that
     /// `stop` names once time has moved past the step's start, `None` when the whole

@@ -9,7 +9,8 @@
 //! integrators; `contact` (the model, `Contact`: data and bookkeeping, calling no
 //! integrator), `stepper` (`ContactModel`: the model with the integrators' state beside
 //! it), `step` (its one step entry and its construction, which pick the integrator), `law` (the contact law's record, `ContactLaw`, and its rules),
-//! `params` and `state`. No module depends on itself through
+//! `params` and `state`; `exact_paths` (hidden, not an API) the exact integrator's two paths
+//! apart, for the tests that compare them. No module depends on itself through
 //! others (tests/module_graph.rs).
 
 pub mod cache;
@@ -17,6 +18,8 @@ pub mod capped;
 pub mod contact;
 pub mod damping;
 pub mod exact;
+#[doc(hidden)]
+pub mod exact_paths;
 pub mod explicit;
 pub mod formulas;
 pub mod integrate;

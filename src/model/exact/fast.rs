@@ -12,7 +12,7 @@ use crate::model::stepper::ContactModel;
 /// The steps that need no event search, taken without entering the general loop:
 /// `true` when the whole step was taken.
 #[inline]
-pub fn fast_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
+pub(crate) fn fast_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     match model.state.phase {
         Phase::Flight => free_flight(model, h, force),
         Phase::Stick => at_rest(model, h, force) || stick_step(model, h, force),
@@ -26,7 +26,7 @@ pub fn fast_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
 /// same steps `fast_step` takes then, in code that makes no call. `false` changes
 /// nothing (`fast_step` may still take the step).
 #[inline(always)]
-pub fn cached_fast_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
+pub(crate) fn cached_fast_step(model: &mut ContactModel, h: f64, force: [f64; 2]) -> bool {
     match model.state.phase {
         Phase::Flight => free_flight_cached(model, h, force),
         Phase::Stick => at_rest_cached(model, h, force) || stick_cached(model, h, force),

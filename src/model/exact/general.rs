@@ -33,7 +33,7 @@ fn kind_index(kind: EventKind) -> usize {
 }
 
 /// Advances `model` by `h >= 0` (0: only the events due at this instant).
-pub fn advance(
+pub(crate) fn advance(
     model: &mut Contact,
     h: f64,
     force: [f64; 2],
@@ -45,7 +45,7 @@ pub fn advance(
 /// As `advance`, returning `Some(elapsed)` right after handling the first event that
 /// `stop` names once time has moved past the step's start.
 #[inline]
-pub fn advance_until(
+pub(crate) fn advance_until(
     model: &mut Contact,
     h: f64,
     force: [f64; 2],
@@ -339,7 +339,7 @@ pub fn simulated_ratio(model: &Contact, zeta: f64, work: &mut u64) -> Option<f64
 }
 
 /// Handles only the events due at the current instant.
-pub fn resolve_instant(
+pub(crate) fn resolve_instant(
     model: &mut Contact,
     force: [f64; 2],
     sink: &mut dyn FnMut(&Event),

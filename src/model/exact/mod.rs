@@ -22,28 +22,10 @@ pub mod scheme;
 
 pub use super::cache::{CarriedProof, ForceTerms, StickPropagator};
 pub use super::contact::{MAX_PERIODS_PER_STEP, MAX_SEARCH_WORK_PER_STEP};
-pub use fast::{
-    cached_fast_step, fast_step, integrals_map, oscillator_map, slip_proof, stick_proof,
-};
+pub(crate) use fast::{cached_fast_step, fast_step};
+pub use fast::{integrals_map, oscillator_map, slip_proof, stick_proof};
 pub use general::{
-    MAX_EVENTS_PER_STEP, MAX_REFUSED_EVENTS, MAX_ZERO_LENGTH_EVENTS, advance_until,
-    resolve_instant, simulated_ratio,
+    MAX_EVENTS_PER_STEP, MAX_REFUSED_EVENTS, MAX_ZERO_LENGTH_EVENTS, simulated_ratio,
 };
+pub(crate) use general::{advance, resolve_instant};
 pub use scheme::Exact;
-
-use super::contact::{Event, StepError};
-use super::stepper::ContactModel;
-
-/// Advances `model` by `h >= 0` on the general path alone, no fast step (0: only the
-/// events due at this instant); the cache is cleared if a touch-down changed `zeta_t`.
-pub fn advance(
-    model: &mut ContactModel,
-    h: f64,
-    force: [f64; 2],
-    sink: &mut dyn FnMut(&Event),
-) -> Result<(), StepError> {
-    let zeta = model.contact.dynamics.tangential.damping_ratio;
-    let result = general::advance(&mut model.contact, h, force, sink);
-    model.exact.refresh(&model.contact, zeta);
-    result
-}
