@@ -93,12 +93,63 @@ fn a_with_cap_search_shares_the_step_budget() {
     let took = started.elapsed().as_secs_f64();
     eprintln!("with_cap worst case: {took:.4} s, {r:?}");
     match r {
-        Err(StepError::SearchBudget { .. }) => {
+        Err(StepError::SearchBudget { events, .. }) => {
+            // The touch-downs before the one whose search tripped the budget are counted.
+            assert!(events > 0, "{r:?}");
+            let text = r.unwrap_err().to_string();
+            eprintln!("{text}");
+            assert!(
+                text.contains("root search") && text.contains(&format!("after {events} events")),
+                "{text}"
+            );
             assert_eq!(*m.state(), before, "the state of before the step")
         }
         other => panic!("{other:?}"),
     }
     if !cfg!(debug_assertions) {
         assert!(took < 1.0, "the call took {took} s");
+    }
+}
+
+/// The same worst case under the central difference: its budget counts only its
+/// touch-downs' `with_cap` searches (it has no root search of its own), and says so,
+/// with the events of the step before the refusal.
+#[test]
+fn the_explicit_budget_names_the_with_cap_searches() {
+    use point_mass_impact::model::{
+        ContactModel, Integrator, Parameters, StepError, TangentialDamping, TargetModel,
+        TargetUnreachable,
+    };
+    let params = Parameters {
+        normal_restitution: 1.0,
+        tangential_stiffness: 1e13,
+        tangential_damping: TangentialDamping::TargetRet,
+        target_model: TargetModel::WithCap,
+        target_unreachable: TargetUnreachable::Nearest,
+        target_tangential_ratio: 0.3,
+        tangential_damping_ratio: 0.01,
+        friction_angle: 0.2,
+        gravity: 9.81,
+        integrator: Integrator::CentralDifference,
+        explicit_step: 1e-6,
+        ..Parameters::default()
+    };
+    let mut m = ContactModel::new(params, [0.0, 1e-3], [30.0, -1.0]).unwrap();
+    let before = *m.state();
+    let r = m.advance(5.0, [1.0, 0.0], &mut |_| {});
+    match r {
+        Err(StepError::SearchBudget { events, .. }) => {
+            assert!(events > 0, "{r:?}");
+            let text = r.unwrap_err().to_string();
+            eprintln!("{text}");
+            assert!(
+                text.contains("with_cap searches of the step's touch-downs")
+                    && !text.contains("root search")
+                    && text.contains(&format!("after {events} events")),
+                "{text}"
+            );
+            assert_eq!(*m.state(), before, "the state of before the step")
+        }
+        other => panic!("{other:?}"),
     }
 }

@@ -95,7 +95,14 @@ pub enum StepError {
     EventStorm { time: f64, events: usize },
     /// More root-search work in one step than `exact::MAX_SEARCH_WORK_PER_STEP`
     /// (evaluations of the event functions): a step that would keep the master waiting.
-    SearchBudget { time: f64, events: usize, work: u64 },
+    /// `events`: those of the step before the refusal; under the central difference the
+    /// work is only that of its touch-downs' `with_cap` searches (simulated impacts).
+    SearchBudget {
+        time: f64,
+        events: usize,
+        work: u64,
+        integrator: Integrator,
+    },
     /// More than `exact::MAX_REFUSED_EVENTS` events refused in one step: a grazing
     /// contact the floating-point state cannot follow.
     Unresolved { time: f64, refusals: usize },
@@ -203,12 +210,12 @@ impl fmt::Display for StepError {
                 "the contact at t = {time:e} s cannot be resolved: {refusals} events refused in one step (a grazing contact the floating-point state cannot follow; parameters or forces too extreme for the motion); step abandoned"
             ),
             StepError::TargetUnreachable(refusal) => write!(f, "{refusal}"),
-            StepError::SearchBudget { time, events, work } => write!(
-                f,
-                "the step's root search reached its budget ({work} evaluations of the event functions, more than {:e}) after {events} events at t = {}; step abandoned; take shorter communication steps",
-                MAX_SEARCH_WORK_PER_STEP as f64,
-                Readable(*time)
-            ),
+            StepError::SearchBudget {
+                time,
+                events,
+                work,
+                integrator,
+            } => budget_text(f, *time, *events, *work, *integrator),
             StepError::EventStorm { time, events } => {
                 write!(
                     f,
@@ -220,6 +227,51 @@ impl fmt::Display for StepError {
 }
 
 impl std::error::Error for StepError {}
+
+impl StepError {
+    /// A `SearchBudget` refusal that counted no events (a touch-down's `with_cap`
+    /// search) with the `events` of its step before it; any other error as it is.
+    pub(crate) fn after_events(self, events: usize) -> StepError {
+        match self {
+            StepError::SearchBudget {
+                time,
+                work,
+                integrator,
+                ..
+            } => StepError::SearchBudget {
+                time,
+                events,
+                work,
+                integrator,
+            },
+            e => e,
+        }
+    }
+}
+
+/// The text of a `SearchBudget` refusal, in the integrator's terms: the exact one's root
+/// search (its touch-downs' `with_cap` searches included); the central difference has
+/// none of its own, only its touch-downs' searches, which simulate each impact.
+fn budget_text(
+    f: &mut fmt::Formatter<'_>,
+    time: f64,
+    events: usize,
+    work: u64,
+    integrator: Integrator,
+) -> fmt::Result {
+    let limit = MAX_SEARCH_WORK_PER_STEP as f64;
+    let t = Readable(time);
+    match integrator {
+        Integrator::Exact => write!(
+            f,
+            "the step's root search reached its budget ({work} evaluations of the event functions, more than {limit:e}) after {events} events at t = {t}; step abandoned; take shorter communication steps"
+        ),
+        Integrator::CentralDifference => write!(
+            f,
+            "the with_cap searches of the step's touch-downs reached their budget ({work} evaluations of the event functions in the impacts they simulate, more than {limit:e}) after {events} events at t = {t}; step abandoned; take shorter communication steps"
+        ),
+    }
+}
 
 /// The most explicit steps one `advance` takes (about half a second of work); a longer
 /// request is refused by `ContactModel::advance_general` before any step is taken.
@@ -595,10 +647,12 @@ impl Contact {
             TargetModel::WithCap => self.capped_choice(target, simulate, work),
         };
         if *work > MAX_SEARCH_WORK_PER_STEP {
+            // The caller's step knows its events so far (`StepError::after_events`).
             return Err(StepError::SearchBudget {
                 time: self.state.time,
                 events: 0,
                 work: *work,
+                integrator: self.params.integrator,
             });
         }
         let choice = choice.map_err(|(min, max)| {

@@ -58,21 +58,35 @@ pub(crate) fn advance_until(
     // The root-search work of the call's touch-downs (`with_cap` searches), bounded as
     // one exact step's.
     let mut work = 0;
+    // The call's events so far, for a refusal of the budget (`StepError::after_events`).
+    let mut events = 0;
     while k < full {
         let mut hit = false;
-        step(model, dt, force, &mut work, &mut |e: &Event| {
+        let taken = step(model, dt, force, &mut work, &mut |e: &Event| {
             hit |= stop.matches(e);
+            events += counts(e);
             sink(e)
-        })?;
+        });
+        taken.map_err(|e| e.after_events(events))?;
         k += 1.0;
         model.state.time = start + k * dt;
         if hit {
             return Ok(Some(k * dt));
         }
     }
-    step(model, h - full * dt, force, &mut work, sink)?;
+    let taken = step(model, h - full * dt, force, &mut work, &mut |e: &Event| {
+        events += counts(e);
+        sink(e)
+    });
+    taken.map_err(|e| e.after_events(events))?;
     model.state.time = start + h;
     Ok(None)
+}
+
+/// 1 for an event of the motion (a touch-down, a phase change), 0 for the record of a
+/// per-impact choice of `zeta_t`, which comes with its touch-down.
+fn counts(e: &Event) -> usize {
+    usize::from(!matches!(e, Event::DampingChoice { .. }))
 }
 
 /// Acceleration `(a1, a3)` of the state's phase with velocity-independent forces only,

@@ -114,7 +114,8 @@ fn advance_counted(
                 },
                 work,
             )
-        }?;
+        }
+        .map_err(|e| e.after_events(n.events + n.touches))?;
         if handled {
             n.events += 1;
             n.refused = [false; KINDS];
@@ -143,6 +144,7 @@ fn charge_pass(model: &Contact, n: &Counts, work: &mut u64) -> Result<(), StepEr
             time: model.state.time,
             events: n.events + n.touches,
             work: *work,
+            integrator: crate::model::params::Integrator::Exact,
         });
     }
     Ok(())
