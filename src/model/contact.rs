@@ -646,15 +646,7 @@ impl Contact {
             .map_err(|e| (e.range.min, e.range.max)),
             TargetModel::WithCap => self.capped_choice(target, simulate, work),
         };
-        if *work > MAX_SEARCH_WORK_PER_STEP {
-            // The caller's step knows its events so far (`StepError::after_events`).
-            return Err(StepError::SearchBudget {
-                time: self.state.time,
-                events: 0,
-                work: *work,
-                integrator: self.params.integrator,
-            });
-        }
+        self.within_budget(*work)?;
         let choice = choice.map_err(|(min, max)| {
             StepError::TargetUnreachable(TargetRefusal {
                 time: self.state.time,
@@ -673,6 +665,20 @@ impl Contact {
             time: self.state.time,
             choice,
         });
+        Ok(())
+    }
+
+    /// A `SearchBudget` refusal past `MAX_SEARCH_WORK_PER_STEP` of a step's `work`, with
+    /// no events counted: the caller's step knows its events (`StepError::after_events`).
+    fn within_budget(&self, work: u64) -> Result<(), StepError> {
+        if work > MAX_SEARCH_WORK_PER_STEP {
+            return Err(StepError::SearchBudget {
+                time: self.state.time,
+                events: 0,
+                work,
+                integrator: self.params.integrator,
+            });
+        }
         Ok(())
     }
 
