@@ -38,21 +38,12 @@ impl Integrate for CentralDifference {
 }
 
 /// Advances by `h` in steps of the model's explicit step; the last step is shortened so
-/// that the step ends exactly at `t + h`.
-#[inline(never)]
-pub fn advance(
-    model: &mut Contact,
-    h: f64,
-    force: [f64; 2],
-    sink: &mut dyn FnMut(&Event),
-) -> Result<(), StepError> {
-    advance_until(model, h, force, StopAt::NEVER, sink).map(|_| ())
-}
-
-/// As `advance`, returning `Some(elapsed)` at the end of the first explicit step (before
-/// the last) in which an event that `stop` names was found: this integrator knows events
-/// only at its step ends. Fails only on a refused per-impact target.
-pub fn advance_until(
+/// that the step ends exactly at `t + h`. `Some(elapsed)` at the end of the first
+/// explicit step (before the last) in which an event that `stop` names was found: this
+/// integrator knows events only at its step ends. Fails only on a refused per-impact
+/// target. Unchecked (h, force, the step count): reached only through
+/// `CentralDifference`'s `Integrate::advance`, from `ContactModel::advance_until`.
+pub(crate) fn advance_until(
     model: &mut Contact,
     h: f64,
     force: [f64; 2],
@@ -67,21 +58,35 @@ pub fn advance_until(
     // The root-search work of the call's touch-downs (`with_cap` searches), bounded as
     // one exact step's.
     let mut work = 0;
+    // The call's events so far, for a refusal of the budget (`StepError::after_events`).
+    let mut events = 0;
     while k < full {
         let mut hit = false;
-        step(model, dt, force, &mut work, &mut |e: &Event| {
+        let taken = step(model, dt, force, &mut work, &mut |e: &Event| {
             hit |= stop.matches(e);
+            events += counts(e);
             sink(e)
-        })?;
+        });
+        taken.map_err(|e| e.after_events(events))?;
         k += 1.0;
         model.state.time = start + k * dt;
         if hit {
             return Ok(Some(k * dt));
         }
     }
-    step(model, h - full * dt, force, &mut work, sink)?;
+    let taken = step(model, h - full * dt, force, &mut work, &mut |e: &Event| {
+        events += counts(e);
+        sink(e)
+    });
+    taken.map_err(|e| e.after_events(events))?;
     model.state.time = start + h;
     Ok(None)
+}
+
+/// 1 for an event of the motion (a touch-down, a phase change), 0 for the record of a
+/// per-impact choice of `zeta_t`, which comes with its touch-down.
+fn counts(e: &Event) -> usize {
+    usize::from(!matches!(e, Event::DampingChoice { .. }))
 }
 
 /// Acceleration `(a1, a3)` of the state's phase with velocity-independent forces only,
