@@ -396,8 +396,9 @@ fn extreme_values_are_written_as_the_fmu_writes_them() {
         3,
         2,
         &[
-            "(k_n): k_n = 1e-310 N/m: k_n/m = 1e-310 (with m = 1 kg, the FMU's default) is not a normal floating-point number",
-            "about 1e-300 < k_n/m < 1e300",
+            "(k_n): parameters k_n = 1e-310 N/m and m = 1 kg: k_n/m = 1.000e-310 is outside the normal floating-point numbers",
+            "(m = 1 kg is the FMU's default, with which a terrain file is checked)",
+            "about 1e-300 < k/m < 1e300",
         ],
     );
     assert!(!error_of(&subnormal).to_string().contains("out of range"));

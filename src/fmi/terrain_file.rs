@@ -7,8 +7,8 @@
 
 use super::checks::{InitError, check_parameters};
 use super::data::InstanceData;
-use super::variables::{Access, Range, VARIABLES, Variable, unit_suffix};
-use crate::model::params::{Violation, value_text};
+use super::variables::{Access, Range, VARIABLES, Variable};
+use crate::model::params::value_text;
 use crate::model::terrain::format::{self, NAME_COLUMN};
 use crate::model::terrain::{Cell, Material, RawMaterials, Terrain, TerrainError};
 use std::fmt;
@@ -247,7 +247,7 @@ fn read_material(
     // (k_t/k_n, R_en under the force-zero end, k/m) name the column of the value refused.
     // The same check as at initialization, so a material is refused in the FMU's words.
     if let Err(refusal) = check_parameters(&data) {
-        return Err(material_refusal(refusal, &data, materials, columns, row));
+        return Err(material_refusal(refusal, materials, columns, row));
     }
     Ok(Material::from_parameters(
         materials.rows_name(row),
@@ -259,7 +259,6 @@ fn read_material(
 /// it names (`k_t` for the ratio), values written as the FMU writes them (`value_text`).
 fn material_refusal(
     refusal: InitError,
-    data: &InstanceData,
     materials: &RawMaterials,
     columns: &[Column],
     row: &[Cell],
@@ -273,8 +272,17 @@ fn material_refusal(
     match refusal {
         // Both values and the ratio, in the FMU's words: `parameters k_t = ... and k_n =
         // ...: k_t/k_n = ... is out of range: allowed [1e-9, 1e9]`.
-        InitError::Ratio { numerator, .. } => {
-            TerrainError::at(cell_of(numerator), numerator, refusal.to_string())
+        // A k/m outside the normal numbers is checked with the FMU's default mass.
+        InitError::Ratio {
+            numerator, normal, ..
+        } => {
+            let note = if normal {
+                " (m = 1 kg is the FMU's default, with which a terrain file is checked)"
+            } else {
+                ""
+            };
+            let problem = format!("{refusal}{note}");
+            TerrainError::at(cell_of(numerator), numerator, problem)
         }
         InitError::Parameter {
             variable,
@@ -282,13 +290,6 @@ fn material_refusal(
             range,
         } => {
             let at = cell_of(variable);
-            // The refusal is the model's k/m check (the range text says only the table's).
-            let frequency = data.params.validate().is_err_and(|e| {
-                e.violation == Violation::Frequency && e.value.to_bits() == value.to_bits()
-            });
-            if frequency {
-                return TerrainError::at(at, variable, frequency_problem(variable, value, data));
-            }
             let problem = if value.is_finite() {
                 "is out of range"
             } else {
@@ -302,23 +303,6 @@ fn material_refusal(
             TerrainError::at(&row[materials.name_column], NAME_COLUMN, e.to_string())
         }
     }
-}
-
-/// A stiffness whose `k/m` or `sqrt(m/k)` is not a normal floating-point number: in range
-/// by itself, too small or too large for the closed forms. The mass is the FMU's default
-/// (a material is read without an instance's parameters).
-fn frequency_problem(variable: &str, k: f64, data: &InstanceData) -> String {
-    let m = data.params.mass;
-    let mass = self::variable("m");
-    format!(
-        "{variable} = {}{unit}: {variable}/m = {} (with m = {}{mass_unit}, the FMU's default) is not a normal floating-point number; \
-         allowed {variable}/m and sqrt(m/{variable}) normal floating-point numbers (about 1e-300 < {variable}/m < 1e300)",
-        value_text(k),
-        value_text(k / m),
-        value_text(m),
-        unit = unit_suffix(self::variable(variable).unit),
-        mass_unit = unit_suffix(mass.unit),
-    )
 }
 
 /// Reads `cell` as `variable`'s value, checks its range, and writes it into `data`.
