@@ -71,21 +71,8 @@ fn a_step_beyond_the_search_budget_is_refused_with_the_state_kept() {
 /// its own before: this step took 25 s (0.23 s now, `cargo test --release`).
 #[test]
 fn a_with_cap_search_shares_the_step_budget() {
-    use point_mass_impact::model::{
-        ContactModel, Parameters, StepError, TangentialDamping, TargetModel, TargetUnreachable,
-    };
-    let params = Parameters {
-        normal_restitution: 1.0,
-        tangential_stiffness: 1e13,
-        tangential_damping: TangentialDamping::TargetRet,
-        target_model: TargetModel::WithCap,
-        target_unreachable: TargetUnreachable::Nearest,
-        target_tangential_ratio: 0.3,
-        tangential_damping_ratio: 0.01,
-        friction_angle: 0.2,
-        gravity: 9.81,
-        ..Parameters::default()
-    };
+    use point_mass_impact::model::{ContactModel, StepError};
+    let params = with_cap_worst_case();
     let mut m = ContactModel::new(params, [0.0, 1e-3], [30.0, -1.0]).unwrap();
     let before = *m.state();
     let started = std::time::Instant::now();
@@ -116,23 +103,11 @@ fn a_with_cap_search_shares_the_step_budget() {
 /// with the events of the step before the refusal.
 #[test]
 fn the_explicit_budget_names_the_with_cap_searches() {
-    use point_mass_impact::model::{
-        ContactModel, Integrator, Parameters, StepError, TangentialDamping, TargetModel,
-        TargetUnreachable,
-    };
+    use point_mass_impact::model::{ContactModel, Integrator, Parameters, StepError};
     let params = Parameters {
-        normal_restitution: 1.0,
-        tangential_stiffness: 1e13,
-        tangential_damping: TangentialDamping::TargetRet,
-        target_model: TargetModel::WithCap,
-        target_unreachable: TargetUnreachable::Nearest,
-        target_tangential_ratio: 0.3,
-        tangential_damping_ratio: 0.01,
-        friction_angle: 0.2,
-        gravity: 9.81,
         integrator: Integrator::CentralDifference,
         explicit_step: 1e-6,
-        ..Parameters::default()
+        ..with_cap_worst_case()
     };
     let mut m = ContactModel::new(params, [0.0, 1e-3], [30.0, -1.0]).unwrap();
     let before = *m.state();
@@ -151,5 +126,23 @@ fn the_explicit_budget_names_the_with_cap_searches() {
             assert_eq!(*m.state(), before, "the state of before the step")
         }
         other => panic!("{other:?}"),
+    }
+}
+
+/// The with_cap worst case both budget tests step: target_R_et solved per impact with the
+/// cap, k_t/k_n = 1e7, an elastic ball sliding on a rough plane.
+fn with_cap_worst_case() -> point_mass_impact::model::Parameters {
+    use point_mass_impact::model::{Parameters, TangentialDamping, TargetModel, TargetUnreachable};
+    Parameters {
+        normal_restitution: 1.0,
+        tangential_stiffness: 1e13,
+        tangential_damping: TangentialDamping::TargetRet,
+        target_model: TargetModel::WithCap,
+        target_unreachable: TargetUnreachable::Nearest,
+        target_tangential_ratio: 0.3,
+        tangential_damping_ratio: 0.01,
+        friction_angle: 0.2,
+        gravity: 9.81,
+        ..Parameters::default()
     }
 }

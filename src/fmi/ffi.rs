@@ -1022,24 +1022,31 @@ mod tests {
         MESSAGES.lock().unwrap().push((status, text));
     }
 
+    /// A co-simulation instance named `name` with the callbacks `cb` (the instance copies
+    /// them); never NULL.
+    fn instantiate(cb: &CallbackFunctions, name: &CStr, logging_on: c_int) -> Component {
+        let g = CString::new(crate::fmi::description::guid()).unwrap();
+        let c = unsafe {
+            fmi2Instantiate(
+                name.as_ptr(),
+                1,
+                g.as_ptr(),
+                std::ptr::null(),
+                cb,
+                0,
+                logging_on,
+            )
+        };
+        assert!(!c.is_null());
+        c
+    }
+
     /// A panic inside an export is caught: fmi2Fatal, a log message, and the instance is
     /// in state fatal, where every further call is refused.
     #[test]
     fn a_panic_becomes_fmi2_fatal() {
         let cb = testing::callbacks(record, std::ptr::null_mut());
-        let g = CString::new(crate::fmi::description::guid()).unwrap();
-        let c = unsafe {
-            fmi2Instantiate(
-                c"panics".as_ptr(),
-                1,
-                g.as_ptr(),
-                std::ptr::null(),
-                &cb,
-                0,
-                0,
-            )
-        };
-        assert!(!c.is_null());
+        let c = instantiate(&cb, c"panics", 0);
         let status = call(c, "fmi2Test", |_| panic!("boom"));
         assert_eq!(status, Status::Fatal as c_int);
         let (st, msg) = MESSAGES.lock().unwrap().last().cloned().unwrap();
@@ -1058,19 +1065,7 @@ mod tests {
     #[test]
     fn a_panic_on_the_quick_path_becomes_fmi2_fatal() {
         let cb = testing::callbacks(testing::discard, std::ptr::null_mut());
-        let g = CString::new(crate::fmi::description::guid()).unwrap();
-        let c = unsafe {
-            fmi2Instantiate(
-                c"panics".as_ptr(),
-                1,
-                g.as_ptr(),
-                std::ptr::null(),
-                &cb,
-                0,
-                0,
-            )
-        };
-        assert!(!c.is_null());
+        let c = instantiate(&cb, c"panics", 0);
         let status = call_quick(c, "fmi2Test", |_| panic!("boom"), |_| Ok(Status::Ok));
         assert_eq!(status, Status::Fatal as c_int);
         assert_eq!(unsafe { fmi2Reset(c) }, Status::Error as c_int);
@@ -1097,19 +1092,7 @@ mod tests {
     /// calls, the logger writes it during them).
     fn instance(log: *mut Log, logging_on: c_int) -> Component {
         let cb = testing::callbacks(record_into, log as *mut c_void);
-        let g = CString::new(crate::fmi::description::guid()).unwrap();
-        let c = unsafe {
-            fmi2Instantiate(
-                c"reports".as_ptr(),
-                1,
-                g.as_ptr(),
-                std::ptr::null(),
-                &cb,
-                0,
-                logging_on,
-            )
-        };
-        assert!(!c.is_null());
+        let c = instantiate(&cb, c"reports", logging_on);
         c
     }
 
