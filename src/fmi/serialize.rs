@@ -48,19 +48,9 @@ const fn reserved<T>() -> RealField<T> {
     (|_| 0.0, |_, _| {})
 }
 
-/// The Real parameters of a parameter block.
-const PARAM_REALS: &[Quantity] = &[
-    Quantity::Mass,
-    Quantity::NormalStiffness,
-    Quantity::TangentialStiffness,
-    Quantity::NormalRestitution,
-    Quantity::TangentialDampingRatio,
-    Quantity::TargetTangentialRatio,
-    Quantity::FrictionAngle,
-    Quantity::Gravity,
-    Quantity::Slope,
-    Quantity::ExplicitStep,
-];
+/// The Real parameters of a parameter block: every quantity, in the core's order (the
+/// blob's layout, unchanged since the list was written out here).
+const PARAM_REALS: &[Quantity] = &Quantity::ALL;
 
 const PARAM_CODES: &[CodeField<Parameters>] = &[
     code!(tangential_damping: TangentialDamping),
