@@ -818,7 +818,8 @@ pub unsafe extern "C" fn fmi3DoStep(
     // The common step, as fmi2DoStep's: no event can end it and nobody is called back,
     // every output pointer is there, and the cached fast step takes it.
     let quick = |i: &mut Instance| {
-        let taken = outputs.iter().all(|p| !p.is_null())
+        let taken = i.data.model.caches_fast_steps()
+            && outputs.iter().all(|p| !p.is_null())
             && !last_successful_time.is_null()
             && i.stop_at().is_never()
             && i.fmi3.intermediate_update.is_none()

@@ -1095,7 +1095,10 @@ impl Instance {
     #[inline(always)]
     pub(super) fn quick_step(&mut self, allowed: u32, current: f64, h: f64) -> bool {
         let d = &self.data;
-        let arguments_hold = self.in_state(allowed)
+        // Only the exact integrator caches fast steps: any other declines before the
+        // checks (the full path makes them).
+        let arguments_hold = d.model.caches_fast_steps()
+            && self.in_state(allowed)
             && step_rules::at_time(current, d.time())
             && step_rules::step_size(h)
             && d.stop_time

@@ -33,7 +33,14 @@ impl Integrate for CentralDifference {
                 dt: model.explicit_step,
             });
         }
-        advance_until(model, h, force, stop, sink)
+        // The call's events, for a refusal of the budget (`StepError::after_events`),
+        // counted here once a call rather than in the loop once an explicit step.
+        let mut events = 0;
+        let mut counting = |e: &Event| {
+            events += counts(e);
+            sink(e)
+        };
+        advance_until(model, h, force, stop, &mut counting).map_err(|e| e.after_events(events))
     }
 }
 
@@ -58,27 +65,19 @@ pub(crate) fn advance_until(
     // The root-search work of the call's touch-downs (`with_cap` searches), bounded as
     // one exact step's.
     let mut work = 0;
-    // The call's events so far, for a refusal of the budget (`StepError::after_events`).
-    let mut events = 0;
     while k < full {
         let mut hit = false;
-        let taken = step(model, dt, force, &mut work, &mut |e: &Event| {
+        step(model, dt, force, &mut work, &mut |e: &Event| {
             hit |= stop.matches(e);
-            events += counts(e);
             sink(e)
-        });
-        taken.map_err(|e| e.after_events(events))?;
+        })?;
         k += 1.0;
         model.state.time = start + k * dt;
         if hit {
             return Ok(Some(k * dt));
         }
     }
-    let taken = step(model, h - full * dt, force, &mut work, &mut |e: &Event| {
-        events += counts(e);
-        sink(e)
-    });
-    taken.map_err(|e| e.after_events(events))?;
+    step(model, h - full * dt, force, &mut work, sink)?;
     model.state.time = start + h;
     Ok(None)
 }

@@ -115,6 +115,13 @@ impl ContactModel {
         self.advance_general(h, force, stop, sink)
     }
 
+    /// Whether the first tier of `advance_until` (`try_cached_fast_step`) can take a step
+    /// at all: only the exact integrator caches fast steps.
+    #[inline(always)]
+    pub(crate) fn caches_fast_steps(&self) -> bool {
+        self.params.integrator == Integrator::Exact
+    }
+
     /// The first tier of `advance_until` alone, for a caller's quick path that must stay
     /// a leaf function making no call (the FMI 2.0 step before its panic guard): the
     /// steps that need nothing computed or proved first (`exact::cached_fast_step`).
@@ -122,9 +129,7 @@ impl ContactModel {
     #[inline(always)]
     pub(crate) fn try_cached_fast_step(&mut self, h: f64, force: [f64; 2]) -> bool {
         debug_assert!(h > 0.0 && is_finite(h));
-        if self.params.integrator == Integrator::Exact
-            && super::exact::cached_fast_step(self, h, force)
-        {
+        if self.caches_fast_steps() && super::exact::cached_fast_step(self, h, force) {
             self.state.external_force = force;
             return true;
         }
