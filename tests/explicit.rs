@@ -98,3 +98,27 @@ fn default_step_and_energy() {
     assert!(m.energy() < e0);
     assert!(m.state().phase.in_contact(), "settled");
 }
+
+/// A step shorter than 1e-12 explicit steps is that short step, not a whole explicit
+/// step past its end (a review finding: h = 1e-15 s with dt = 1e-3 s moved the mass
+/// 4.25 mm and took 1e-3 s of its velocity; every output reported OK). In free flight
+/// the step is the parabola's: x1 = v1 h to rounding (4 ulps of the motion).
+#[test]
+fn a_step_shorter_than_the_explicit_step_is_taken_as_it_is() {
+    for (dt, h) in [(1e-3, 1e-15), (1.0, 1e-13), (1e9, 1e-3), (1e-3, 1e-3 * (1.0 - 1e-13))] {
+        let p = explicit(
+            Parameters {
+                gravity: 9.81,
+                ..Parameters::default()
+            },
+            dt,
+        );
+        let mut m = ContactModel::new(p, [0.0, 1.0], [5.0, 0.0]).unwrap();
+        m.advance(h, [0.0, 0.0], &mut |_| {}).unwrap();
+        let s = m.state();
+        approx::assert_relative_eq!(s.position[0], 5.0 * h, max_relative = 4.0 * f64::EPSILON);
+        approx::assert_relative_eq!(s.velocity[0], 5.0);
+        approx::assert_abs_diff_eq!(s.velocity[1], -9.81 * h, epsilon = 1e-15);
+        assert_eq!(s.time, h);
+    }
+}

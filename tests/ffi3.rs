@@ -1910,3 +1910,165 @@ fn quick_paths_give_what_the_full_paths_give() {
         );
     }
 }
+
+static SEGMENT_CALLS: AtomicUsize = AtomicUsize::new(0);
+
+/// intermediateUpdate that only counts its calls.
+unsafe extern "C" fn counting_update(
+    _env: *mut c_void,
+    _time: f64,
+    _set_requested: u8,
+    _get_allowed: u8,
+    _finished: u8,
+    _can_return_early: u8,
+    requested: *mut u8,
+    _requested_time: *mut f64,
+) {
+    SEGMENT_CALLS.fetch_add(1, Ordering::SeqCst);
+    unsafe { *requested = 0 };
+}
+
+/// An elastic ball (R_en = 1) bouncing on the plane from 1 um: about a thousand events a
+/// second, for ever.
+fn elastic_ball(f: &Fmu) {
+    f.set("g", 9.81);
+    f.set("R_en", 1.0);
+    f.set("x3", 1e-6);
+    f.set("v1", 0.0);
+    f.set("v3", 0.0);
+}
+
+/// A step in segments (intermediateUpdate: one segment an event) shares one search
+/// budget across its segments (a review finding: each segment had its own, and one
+/// fmi3DoStep of 1e5 s made 3.2e7 callbacks in 20 s and returned OK): it is refused
+/// within a second, as the same step without the callback is, and changes nothing.
+#[test]
+fn a_step_in_segments_shares_one_budget() {
+    for update in [None, Some(counting_update as Update)] {
+        let f = Fmu::with(Flags {
+            event_mode: false,
+            early_return: false,
+            update,
+        });
+        elastic_ball(&f);
+        f.init();
+        let before = [f.get("x3"), f.get("v3")];
+        let calls_before = SEGMENT_CALLS.load(Ordering::SeqCst);
+        let started = std::time::Instant::now();
+        let (st, _, early, last) = f.step(0.0, 1e5);
+        let took = started.elapsed();
+        assert_eq!(st, DISCARD, "{}", last_message(f.env));
+        assert!(!early);
+        assert_eq!(last, 0.0);
+        assert!(took.as_secs_f64() < 1.0, "one call took {took:?}");
+        assert!(
+            last_message(f.env).contains("budget"),
+            "{}",
+            last_message(f.env)
+        );
+        assert_eq!([f.get("x3"), f.get("v3")], before);
+        if update.is_some() {
+            // Bounded by SEGMENT_WORK a segment: 2e6 / 16 segments at the most.
+            let calls = SEGMENT_CALLS.load(Ordering::SeqCst) - calls_before;
+            assert!(calls > 1000 && calls <= 125_000, "{calls} callbacks");
+        }
+        // The instance goes on: a short step is taken.
+        let (st, _, _, last) = f.step(0.0, 1e-3);
+        assert_eq!(st, OK, "{}", last_message(f.env));
+        approx::assert_relative_eq!(last, 1e-3, max_relative = 1e-12);
+    }
+}
+
+static FREEING: AtomicUsize = AtomicUsize::new(0);
+
+/// intermediateUpdate that tries to free the instance under way.
+unsafe extern "C" fn freeing_update(
+    _env: *mut c_void,
+    _time: f64,
+    _set_requested: u8,
+    _get_allowed: u8,
+    _finished: u8,
+    _can_return_early: u8,
+    requested: *mut u8,
+    _requested_time: *mut f64,
+) {
+    unsafe {
+        fmi3FreeInstance(FREEING.load(Ordering::SeqCst) as *mut c_void);
+        *requested = 0;
+    }
+}
+
+/// fmi3FreeInstance from inside intermediateUpdate is refused (a review finding: it
+/// freed the instance the step was using): the call is logged, the step fails, and the
+/// instance is still there to be read and freed (valgrind's run of these tests in CI
+/// sees any use after free).
+#[test]
+fn freeing_the_instance_from_intermediate_update_is_refused() {
+    let f = Fmu::with(Flags {
+        event_mode: false,
+        early_return: false,
+        update: Some(freeing_update),
+    });
+    FREEING.store(f.c as usize, Ordering::SeqCst);
+    drop_ball(&f);
+    f.init();
+    let (st, _, _, last) = f.step(0.0, 3.0);
+    assert_eq!(st, ERROR);
+    assert_eq!(last, 0.0);
+    let texts: Vec<String> = messages(f.env).into_iter().map(|l| l.message).collect();
+    assert!(
+        texts
+            .iter()
+            .any(|t| t == "fmi3FreeInstance: not allowed in state intermediate update mode"),
+        "{texts:?}"
+    );
+    // Still alive: its variables read (error state allows reads of the values).
+    assert_eq!(f.get("x3"), 1.0);
+}
+
+/// A step logs at most MAX_LOGGED_EVENTS_PER_STEP events and then one line saying so (a
+/// review finding: a discarded step had logged its 235,294 events, keeping the master's
+/// logger busy for seconds).
+#[test]
+fn a_step_logs_at_most_a_thousand_events() {
+    use point_mass_impact::fmi::instance::MAX_LOGGED_EVENTS_PER_STEP;
+    for update in [None, Some(counting_update as Update)] {
+        let f = Fmu::with(Flags {
+            event_mode: false,
+            early_return: false,
+            update,
+        });
+        let st = unsafe { fmi3SetDebugLogging(f.c, 1, 0, null()) };
+        assert_eq!(st, OK);
+        elastic_ball(&f);
+        f.init();
+        let logged_before = messages(f.env).len();
+        // About 1,600 bounces, 3,000 events, in one step.
+        let (st, _, _, _) = f.step(0.0, 10.0);
+        assert_eq!(st, OK, "{}", last_message(f.env));
+        let log = messages(f.env);
+        let events: Vec<&Logged> = log[logged_before..]
+            .iter()
+            .filter(|l| l.category == "logEvents")
+            .collect();
+        assert_eq!(events.len() as u32, MAX_LOGGED_EVENTS_PER_STEP + 1);
+        assert!(
+            events
+                .last()
+                .unwrap()
+                .message
+                .contains("its further events are not logged"),
+            "{}",
+            events.last().unwrap().message
+        );
+        // The next step logs again.
+        let (st, _, _, _) = f.step(10.0, 0.01);
+        assert_eq!(st, OK);
+        let after = messages(f.env)
+            .iter()
+            .skip(log.len())
+            .filter(|l| l.category == "logEvents")
+            .count();
+        assert!(after > 0 && after <= 1000, "{after}");
+    }
+}

@@ -9,11 +9,12 @@
 
 #![allow(non_snake_case)]
 
+use super::data::FsmState;
 use super::description::{COMMITTED_INSTANTIATION_TOKEN, MODEL_NAME};
 use super::error::{FmiError, Status};
 use super::ffi::{FmuState, call, call_quick, fmu_state, ok, out, slice, slice_mut, string};
 use super::instance::{
-    Fmi3Options, Instance, IntermediateUpdate, IntermediateUpdate3, LogMessage3,
+    Fmi3Options, Instance, IntermediateUpdate, IntermediateUpdate3, Lent, LogMessage3,
 };
 use super::instance3::mask3;
 use super::variables::ApiType;
@@ -211,8 +212,26 @@ pub unsafe extern "C" fn fmi3FreeInstance(c: Instance3) {
         return;
     }
     let _ = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: `c` was made by Box::into_raw at instantiation.
-        drop(unsafe { Box::from_raw(c as *mut Instance) });
+        // From inside intermediateUpdate the step that called back still holds the
+        // instance: freeing it there is refused (the standard does not allow the call),
+        // with a message, and the instance left as it is.
+        // SAFETY: `c` was made by Box::into_raw at instantiation and not yet freed.
+        let in_callback = unsafe { Lent::new(c) }.is_some_and(|mut lent| {
+            lent.with(|i| {
+                let busy = i.data.fsm == FsmState::IntermediateUpdateMode;
+                if busy {
+                    i.fail(&FmiError::NotAllowed {
+                        function: "fmi3FreeInstance",
+                        state: i.data.fsm,
+                    });
+                }
+                busy
+            })
+        });
+        if !in_callback {
+            // SAFETY: as above; nothing else holds the instance now.
+            drop(unsafe { Box::from_raw(c as *mut Instance) });
+        }
     }));
 }
 

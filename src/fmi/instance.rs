@@ -13,7 +13,7 @@ use super::description::LOG_CATEGORIES;
 use super::error::{FmiError, Status};
 use super::variables::{self, Access, ApiType, BaseType, Variable};
 use crate::model::contact::is_finite;
-use crate::model::{Event, StopAt};
+use crate::model::{Event, StepBudget, StopAt};
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
 use std::io::Write;
 
@@ -184,7 +184,15 @@ pub struct Instance {
     pub fmi3: Fmi3Options,
     /// A call from inside FMI 3.0's intermediateUpdate failed: the step stops there.
     pub callback_failed: bool,
+    /// Events logged (logEvents) in the step in segments under way (FMI 3.0), against
+    /// `MAX_LOGGED_EVENTS_PER_STEP`; not part of an FMU state.
+    pub events_logged: u32,
 }
+
+/// The most events one step logs (logEvents): a step may hold hundreds of thousands
+/// (and a discarded one undoes them), and the master's logger is not ours to keep
+/// waiting. Past it one line says that the step's other events are not logged.
+pub const MAX_LOGGED_EVENTS_PER_STEP: u32 = 1000;
 
 /// A stored FMU state as handed to the master: a tag, so that a foreign pointer is
 /// recognised in most cases, and a copy of the data.
@@ -338,16 +346,26 @@ struct EventLog<'a> {
     environment: *mut c_void,
     name: &'a CStr,
     on: bool,
+    /// The step's count so far (`Instance::events_logged`).
+    logged: &'a mut u32,
 }
 
 impl EventLog<'_> {
-    fn log(&self, e: &Event) {
-        if self.on {
+    fn log(&mut self, e: &Event) {
+        if self.on && *self.logged <= MAX_LOGGED_EVENTS_PER_STEP {
+            *self.logged += 1;
             let mut buf = MessageBuffer {
                 bytes: [0; MESSAGE_CAPACITY],
                 len: 0,
             };
-            event_message(e, &mut buf);
+            if *self.logged > MAX_LOGGED_EVENTS_PER_STEP {
+                let _ = write!(
+                    buf,
+                    "{MAX_LOGGED_EVENTS_PER_STEP} events logged in this step, the most a step logs: its further events are not logged"
+                );
+            } else {
+                event_message(e, &mut buf);
+            }
             send(
                 self.logger,
                 self.environment,
@@ -400,6 +418,7 @@ impl Instance {
             api: Api::Fmi2,
             fmi3: Fmi3Options::default(),
             callback_failed: false,
+            events_logged: 0,
         }
     }
 
@@ -1084,7 +1103,21 @@ impl Instance {
         h: f64,
         stop: StopAt,
     ) -> Result<Option<f64>, FmiError> {
-        self.step_model(function, h, stop, Reach::Any)
+        self.step_model(function, h, stop, Reach::Any, None)
+            .unwrap_or_else(|| unreachable!("Reach::Any always steps"))
+    }
+
+    /// As `advance`, one segment of a step taken in segments: the step's segments share
+    /// `budget` (`ContactModel::advance_segment`), so that no call takes long however
+    /// many events end its segments.
+    pub(super) fn advance_segment(
+        &mut self,
+        function: &'static str,
+        h: f64,
+        stop: StopAt,
+        budget: &mut StepBudget,
+    ) -> Result<Option<f64>, FmiError> {
+        self.step_model(function, h, stop, Reach::Any, Some(budget))
             .unwrap_or_else(|| unreachable!("Reach::Any always steps"))
     }
 
@@ -1105,7 +1138,7 @@ impl Instance {
                 .is_none_or(|stop| step_rules::within_stop(current, h, stop));
         arguments_hold
             && self
-                .step_model("", h, StopAt::NEVER, Reach::Cached)
+                .step_model("", h, StopAt::NEVER, Reach::Cached, None)
                 .is_some()
     }
 
@@ -1119,6 +1152,7 @@ impl Instance {
         h: f64,
         stop: StopAt,
         reach: Reach,
+        budget: Option<&mut StepBudget>,
     ) -> Option<Result<Option<f64>, FmiError>> {
         debug_assert!(h > 0.0);
         // A segment's h may have overflowed to infinity: only the general path takes it
@@ -1145,34 +1179,46 @@ impl Instance {
             function: &'static str,
             h: f64,
             stop: StopAt,
+            budget: Option<&mut StepBudget>,
         ) -> Result<Option<f64>, FmiError> {
             let force = i.data.input_force;
-            let now = i.data.time();
-            let events = EventLog {
+            // The model's step entry past the cached fast step, which declined: the
+            // proven fast step (no event, the sink unused), or the general path; a
+            // segment of a step in segments shares the step's budget. A failed step
+            // leaves the model's state as it was.
+            // A whole step starts its count of logged events (a step in segments, as it
+            // starts: `step_in_segments`).
+            if i.log.events && budget.is_none() {
+                i.events_logged = 0;
+            }
+            let mut events = EventLog {
                 logger: i.logger,
                 environment: i.environment,
                 name: &i.name,
                 on: i.log.events,
+                logged: &mut i.events_logged,
             };
-            // The model's one step entry: a fast step (no event, the sink unused), or the
-            // general path; a failed step leaves the model's state as it was.
-            let result = i
-                .data
-                .model
-                .advance_until(h, force, stop, &mut |e| events.log(e));
+            let model = &mut i.data.model;
+            let sink = &mut |e: &Event| events.log(e);
+            let result = match budget {
+                None => model.advance_past_cached(h, force, stop, sink, &mut 0),
+                Some(budget) => model.advance_segment(h, force, stop, sink, budget),
+            };
             match result {
                 Ok(stopped) => {
                     i.step_succeeded();
                     Ok(stopped.map(|_| i.data.last_successful_time))
                 }
                 Err(e) => {
+                    // A failed step leaves the model at its start: the time is the
+                    // step's (or segment's) start.
                     i.data.last_step_status = Status::Discard as i32;
-                    Err(step_errors::discarded(function, &e, now))
+                    Err(step_errors::discarded(function, &e, i.data.time()))
                 }
             }
         }
 
-        Some(uncached(self, function, h, stop))
+        Some(uncached(self, function, h, stop, budget))
     }
 
     /// A step's bookkeeping once the model has taken it.

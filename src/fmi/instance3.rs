@@ -7,7 +7,7 @@ use super::data::InstanceData;
 use super::error::{FmiError, Status};
 use super::instance::{Instance, Lent};
 use super::variables::ApiType;
-use crate::model::StopAt;
+use crate::model::{StepBudget, StopAt};
 use std::ffi::{CStr, c_char};
 
 /// FMI 3.0's masks (co-simulation, over the states this FMU can be in).
@@ -295,9 +295,12 @@ impl Lent {
         // The FMU time the step must reach.
         let target = start.model.state().time + h;
         let mut first = true;
+        // The step's bounds, shared by its segments, and its count of logged events.
+        let mut budget = StepBudget::default();
+        self.with(|i| i.events_logged = 0);
         loop {
             let segment = self.with(|i| {
-                let segment = i.segment3(first.then_some(h), target, stop, &start);
+                let segment = i.segment3(first.then_some(h), target, stop, &start, &mut budget);
                 segment.map_err(|e| Step3::at(i, Err(e)))
             });
             first = false;
@@ -336,7 +339,8 @@ impl Instance {
     #[inline(always)]
     fn plain_step3(&mut self, current: f64, h: f64) -> Result<Option<Step3>, FmiError> {
         self.check_step(DO_STEP, mask3::DO_STEP, current, h)?;
-        if !self.stop_at().is_never() || self.fmi3.intermediate_update.is_some() {
+        // `stop_at` is never only without early return and intermediateUpdate.
+        if !self.stop_at().is_never() {
             return Ok(None);
         }
         let result = self.advance(DO_STEP, h, StopAt::NEVER).map(|_| ());
@@ -352,10 +356,11 @@ impl Instance {
         target: f64,
         stop: StopAt,
         start: &InstanceData,
+        budget: &mut StepBudget,
     ) -> Result<Option<f64>, FmiError> {
         let h = first_h.unwrap_or(target - self.data.model.state().time);
         let result = if h > 0.0 {
-            self.advance(DO_STEP, h, stop)
+            self.advance_segment(DO_STEP, h, stop, budget)
         } else {
             Ok(None)
         };

@@ -229,6 +229,15 @@ impl fmt::Display for StepError {
 impl std::error::Error for StepError {}
 
 impl StepError {
+    /// As `after_events`, the refused segment's events added to `earlier`, those of the
+    /// step's earlier segments (`ContactModel::advance_segment`).
+    pub(crate) fn after_earlier_events(self, earlier: usize) -> StepError {
+        match self {
+            StepError::SearchBudget { events, .. } => self.after_events(earlier + events),
+            e => e,
+        }
+    }
+
     /// A `SearchBudget` refusal that counted no events (a touch-down's `with_cap`
     /// search) with the `events` of its step before it; any other error as it is.
     pub(crate) fn after_events(self, events: usize) -> StepError {

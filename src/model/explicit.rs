@@ -25,11 +25,14 @@ impl Integrate for CentralDifference {
         force: [f64; 2],
         stop: StopAt,
         sink: &mut dyn FnMut(&Event),
+        work: &mut u64,
     ) -> Result<Option<f64>, StepError> {
-        let steps = (h / model.explicit_step).ceil();
-        if steps > MAX_STEPS_PER_ADVANCE {
+        // ceil(h/dt) > N exactly when h/dt > N, N a whole number: no rounding call on
+        // every step, the count made only for the message.
+        let ratio = h / model.explicit_step;
+        if ratio > MAX_STEPS_PER_ADVANCE {
             return Err(StepError::TooManyExplicitSteps {
-                steps,
+                steps: ratio.ceil(),
                 dt: model.explicit_step,
             });
         }
@@ -40,7 +43,8 @@ impl Integrate for CentralDifference {
             events += counts(e);
             sink(e)
         };
-        advance_until(model, h, force, stop, &mut counting).map_err(|e| e.after_events(events))
+        advance_until(model, h, force, stop, &mut counting, work)
+            .map_err(|e| e.after_events(events))
     }
 }
 
@@ -48,26 +52,34 @@ impl Integrate for CentralDifference {
 /// that the step ends exactly at `t + h`. `Some(elapsed)` at the end of the first
 /// explicit step (before the last) in which an event that `stop` names was found: this
 /// integrator knows events only at its step ends. Fails only on a refused per-impact
-/// target. Unchecked (h, force, the step count): reached only through
-/// `CentralDifference`'s `Integrate::advance`, from `ContactModel::advance_until`.
+/// target or on the root-search `work` of its touch-downs (`with_cap` searches) past the
+/// step's budget. Unchecked (h, force, the step count): reached only through
+/// `CentralDifference`'s `Integrate::advance`, from `ContactModel::advance_general`.
 pub(crate) fn advance_until(
     model: &mut Contact,
     h: f64,
     force: [f64; 2],
     stop: StopAt,
     sink: &mut dyn FnMut(&Event),
+    work: &mut u64,
 ) -> Result<Option<f64>, StepError> {
     let dt = model.explicit_step();
     let start = model.state.time;
-    let n = (h / dt).floor();
-    let full = if h - n * dt <= 1e-12 * dt { n - 1.0 } else { n };
+    // floor(h/dt) by truncation, exact: 0 <= h/dt <= MAX_STEPS_PER_ADVANCE (checked by
+    // `CentralDifference::advance`), far below 2^53.
+    let n = ((h / dt) as u64) as f64;
+    // The last step takes the remainder; within rounding of a whole number of steps the
+    // last whole one is the last step. A step shorter than one explicit step (n = 0) is
+    // that one short step: never a whole explicit step past the end.
+    let full = if n >= 1.0 && h - n * dt <= 1e-12 * dt {
+        n - 1.0
+    } else {
+        n
+    };
     let mut k = 0.0;
-    // The root-search work of the call's touch-downs (`with_cap` searches), bounded as
-    // one exact step's.
-    let mut work = 0;
     while k < full {
         let mut hit = false;
-        step(model, dt, force, &mut work, &mut |e: &Event| {
+        step(model, dt, force, work, &mut |e: &Event| {
             hit |= stop.matches(e);
             sink(e)
         })?;
@@ -77,7 +89,7 @@ pub(crate) fn advance_until(
             return Ok(Some(k * dt));
         }
     }
-    step(model, h - full * dt, force, &mut work, sink)?;
+    step(model, h - full * dt, force, work, sink)?;
     model.state.time = start + h;
     Ok(None)
 }

@@ -38,4 +38,5 @@ pub use params::{
     TangentialDamping, TargetModel, TargetUnreachable,
 };
 pub use state::{ImpactRecord, Phase, State, TargetStatus};
+pub use step::{SEGMENT_WORK, StepBudget};
 pub use stepper::ContactModel;

@@ -2,12 +2,29 @@
 //! data, held with the integrators' state (`stepper`); these pick the integrator (an
 //! `Integrate`: `exact::Exact`, `explicit::CentralDifference`) and settle the start.
 
-use super::contact::{Contact, Event, ModelError, StepError, StopAt, is_finite};
+use super::contact::{
+    Contact, Event, MAX_SEARCH_WORK_PER_STEP, ModelError, StepError, StopAt, is_finite,
+};
 use super::explicit::CentralDifference;
 use super::integrate::Integrate;
 use super::params::{Integrator, Parameters, TangentialDamping};
 use super::state::{Phase, State};
 use super::stepper::ContactModel;
+
+/// What each segment of a step taken in segments costs against the step's root-search
+/// budget: a segment's set-up and the master's callback between segments cost about what
+/// this many evaluations of the event functions do, so a step stops at 125,000 segments
+/// (about 0.1 s of ours, the callbacks' time aside) if nothing else stops it first.
+pub const SEGMENT_WORK: u64 = 16;
+
+/// The bounds one step shares across its segments (`ContactModel::advance_segment`).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct StepBudget {
+    /// Root-search work of the step so far, with `SEGMENT_WORK` a segment.
+    pub work: u64,
+    /// Segments that ended at an event so far.
+    pub events: usize,
+}
 
 impl ContactModel {
     /// A model at time 0 with the given position `(x1, x3)` and velocity `(v1, v3)`.
@@ -101,18 +118,72 @@ impl ContactModel {
         stop: StopAt,
         sink: &mut dyn FnMut(&Event),
     ) -> Result<Option<f64>, StepError> {
+        if h > 0.0 && is_finite(h) && self.try_cached_fast_step(h, force) {
+            return Ok(None);
+        }
+        self.advance_past_cached(h, force, stop, sink, &mut 0)
+    }
+
+    /// `advance_until` past its first tier, for a caller whose cached fast step already
+    /// declined (`try_cached_fast_step`): the proven fast step, then the general path,
+    /// whose root search adds to `work` (0 for a whole step).
+    #[inline(always)]
+    pub(crate) fn advance_past_cached(
+        &mut self,
+        h: f64,
+        force: [f64; 2],
+        stop: StopAt,
+        sink: &mut dyn FnMut(&Event),
+        work: &mut u64,
+    ) -> Result<Option<f64>, StepError> {
         // A fast step changes nothing unless it is taken whole (`exact::commit`); it
         // refuses a non-finite force itself, where the force's terms are cached.
         if h > 0.0
             && is_finite(h)
-            && self.params.integrator == Integrator::Exact
-            && (super::exact::cached_fast_step(self, h, force)
-                || super::exact::fast_step(self, h, force))
+            && self.caches_fast_steps()
+            && super::exact::fast_step(self, h, force)
         {
             self.state.external_force = force;
             return Ok(None);
         }
-        self.advance_general(h, force, stop, sink)
+        self.advance_general(h, force, stop, sink, work)
+    }
+
+    /// One segment of a step taken in segments (FMI 3.0 early return and
+    /// intermediateUpdate: each segment ends at an event or at the step's end), as
+    /// `advance_until`. The segments of one step share `budget`: its root-search work and
+    /// `SEGMENT_WORK` for each segment count against `MAX_SEARCH_WORK_PER_STEP`, so that a
+    /// step of many short segments is bounded as a step of many events is.
+    pub fn advance_segment(
+        &mut self,
+        h: f64,
+        force: [f64; 2],
+        stop: StopAt,
+        sink: &mut dyn FnMut(&Event),
+        budget: &mut StepBudget,
+    ) -> Result<Option<f64>, StepError> {
+        budget.work += SEGMENT_WORK;
+        let earlier = budget.events;
+        let result = if budget.work > MAX_SEARCH_WORK_PER_STEP {
+            Err(StepError::SearchBudget {
+                time: self.state.time,
+                events: 0,
+                work: budget.work,
+                integrator: self.params.integrator,
+            })
+        } else if h > 0.0 && is_finite(h) && self.try_cached_fast_step(h, force) {
+            Ok(None)
+        } else {
+            self.advance_past_cached(h, force, stop, sink, &mut budget.work)
+        };
+        match result {
+            Ok(Some(elapsed)) => {
+                budget.events += 1;
+                Ok(Some(elapsed))
+            }
+            Ok(None) => Ok(None),
+            Err(e) => Err(e.after_earlier_events(earlier)),
+        }
     }
 
     /// Whether the first tier of `advance_until` (`try_cached_fast_step`) can take a step
@@ -147,6 +218,7 @@ impl ContactModel {
         force: [f64; 2],
         stop: StopAt,
         sink: &mut dyn FnMut(&Event),
+        work: &mut u64,
     ) -> Result<Option<f64>, StepError> {
         if !(h > 0.0 && is_finite(h)) {
             return Err(StepError::BadStep(h));
@@ -158,9 +230,9 @@ impl ContactModel {
         self.contact.state.external_force = force;
         let contact = &mut self.contact;
         let result = match contact.params.integrator {
-            Integrator::Exact => self.exact.advance(contact, h, force, stop, sink),
+            Integrator::Exact => self.exact.advance(contact, h, force, stop, sink, work),
             Integrator::CentralDifference => {
-                CentralDifference.advance(contact, h, force, stop, sink)
+                CentralDifference.advance(contact, h, force, stop, sink, work)
             }
         }
         .and_then(|stopped| contact.check_finite().map(|()| stopped));

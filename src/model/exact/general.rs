@@ -60,7 +60,7 @@ pub(crate) fn advance_until(
 // One pass of the event loop, read top to bottom (search, budget, apply, a touch of the
 // cap, the event, the bounds); its parts are first_event, charge_pass and Counts.
 #[inline(never)]
-fn advance_counted(
+pub(crate) fn advance_counted(
     model: &mut Contact,
     h: f64,
     force: [f64; 2],

@@ -36,9 +36,10 @@ impl Integrate for Exact {
         force: [f64; 2],
         stop: StopAt,
         sink: &mut dyn FnMut(&Event),
+        work: &mut u64,
     ) -> Result<Option<f64>, StepError> {
         let zeta = model.dynamics.tangential.damping_ratio;
-        let result = general::advance_until(model, h, force, stop, sink);
+        let result = general::advance_counted(model, h, force, stop, sink, work);
         self.refresh(model, zeta);
         result
     }
