@@ -105,7 +105,12 @@ fn default_step_and_energy() {
 /// the step is the parabola's: x1 = v1 h to rounding (4 ulps of the motion).
 #[test]
 fn a_step_shorter_than_the_explicit_step_is_taken_as_it_is() {
-    for (dt, h) in [(1e-3, 1e-15), (1.0, 1e-13), (1e9, 1e-3), (1e-3, 1e-3 * (1.0 - 1e-13))] {
+    for (dt, h) in [
+        (1e-3, 1e-15),
+        (1.0, 1e-13),
+        (1e9, 1e-3),
+        (1e-3, 1e-3 * (1.0 - 1e-13)),
+    ] {
         let p = explicit(
             Parameters {
                 gravity: 9.81,
