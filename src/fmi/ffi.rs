@@ -5,7 +5,9 @@
 //! `call_quick` are its two forms), where a panic becomes fmi2Fatal and a log message.
 //! Instantiation and fmi2FreeInstance, which have no instance to log through, catch
 //! their own. Every pointer is checked through `slice`, `slice_mut` and `out` (one helper
-//! family that returns early with an error). Signatures use only C types: `fmi2Boolean`
+//! family that returns early with an error), but on the quick paths of the step and the
+//! read, which check theirs in place (NULL or a zero count there declines to the full
+//! path, which names the error). Signatures use only C types: `fmi2Boolean`
 //! is `c_int`, structs come by pointer, no Rust enums or references.
 
 #![allow(non_snake_case)]
@@ -88,9 +90,9 @@ pub(super) fn call_lent(
 }
 
 /// `call` for the per-step calls, with a quick path: `quick` is their common case in code
-/// that makes no call (`true` when it took the call, having logged nothing), inside the
-/// same catch as the rest, which costs it nothing (callgrind counts the same without the
-/// catch); else `body` decides, through `call_lent`, out of line. The quick path's shape is
+/// that makes no call (`true` when it took the call, having logged nothing), inside a
+/// catch_unwind of its own, which costs it nothing (callgrind counts the same without
+/// the catch); else `body` decides, through `call_lent`, out of line. The quick path's shape is
 /// kept for speed: folded into `body`, the step's calls on its rare branches cost the
 /// common case a stack frame and spills (fmi2DoStep 138 instructions instead of 123,
 /// fmi2GetReal of four states 119 instead of 100; 6 to 10 ns a step and read).

@@ -832,8 +832,8 @@ impl Instance {
     }
 
     /// The per-step read of states in code that makes no call (the boundary's quick
-    /// path), kept for speed: 100 instructions for four states where `get_reals` takes
-    /// about 145 (callgrind, benches/c_abi.rs). `true` with `out` written as `get_reals`
+    /// path), kept for speed: 100 instructions for four states where the full path takes
+    /// 119 (callgrind, benches/c_abi.rs). `true` with `out` written as `get_reals`
     /// writes it, when every reference is a state's and the state is one `allowed` where
     /// no refresh is due; else `false` with nothing written (the full path decides).
     #[inline(always)]
@@ -1285,11 +1285,13 @@ mod step_errors {
     #[cold]
     #[inline(never)]
     pub(super) fn bad_step_size(function: &'static str, h: f64) -> FmiError {
-        FmiError::OutOfRange {
+        // An argument of the call, not a variable of the model.
+        FmiError::InvalidArgument {
             function,
-            variable: "communicationStepSize",
-            value: Readable(h).to_string(),
-            range: "(0, inf) s".into(),
+            message: format!(
+                "argument communicationStepSize = {} is out of range: allowed (0, inf) s",
+                Readable(h)
+            ),
         }
     }
 

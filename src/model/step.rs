@@ -194,7 +194,8 @@ impl ContactModel {
     }
 
     /// The first tier of `advance_until` alone, for a caller's quick path that must stay
-    /// a leaf function making no call (the FMI 2.0 step before its panic guard): the
+    /// a leaf function making no call (the FMI step's quick path, inside the boundary's
+    /// catch_unwind): the
     /// steps that need nothing computed or proved first (`exact::cached_fast_step`).
     /// `false` changes nothing; the caller then takes the step by `advance_until`.
     #[inline(always)]
