@@ -463,7 +463,9 @@ impl Contact {
     }
 
     /// Replaces the state (an FMU state restore); the `zeta_t` in it is re-applied.
-    pub fn set_state(&mut self, state: State) {
+    /// Crate-private: a caller replaces the state through `ContactModel::set_state`,
+    /// which also refreshes the exact integrator's cache for that `zeta_t`.
+    pub(crate) fn set_state(&mut self, state: State) {
         self.state = state;
         self.set_tangential_damping_ratio(state.tangential_damping_ratio);
     }
