@@ -8,10 +8,12 @@
 #[path = "fuzz/harness.rs"]
 mod harness;
 
-const SLOW_UNITS: [&str; 3] = [
+const SLOW_UNITS: [&str; 4] = [
     "slow-unit-2116bf24db55b0ecc2b0c1319dd180a080e501be",
     "slow-unit-b5d575ecc1bc943c4d495b0cae7525c686fc73c9",
     "slow-unit-e37d26ab688e07cba67fa8fa4a6de19cdd7b9979",
+    // A libFuzzer timeout (10 s a unit, under AddressSanitizer) of 2026-12-23.
+    "slow-unit-420335aac46cc495ea40f8f79f82ab2e6b56d100",
 ];
 
 #[test]
@@ -144,5 +146,38 @@ fn with_cap_worst_case() -> point_mass_impact::model::Parameters {
         friction_angle: 0.2,
         gravity: 9.81,
         ..Parameters::default()
+    }
+}
+
+/// A single search is bounded by the step's budget, not only the step: a contact pushed
+/// out by F3 = 1e300 N for 8.2e4 s spent 13.7 million evaluations in one search (0.53 s)
+/// before the budget was looked at, after the search; the search now gives up at the
+/// budget (`signal::SEARCH_WORK_LIMIT`) and the step is refused at once. From a libFuzzer
+/// timeout of the FMI 3.0 target (2026-12-23, eight such steps in one unit; that unit,
+/// in the corpus, also replays through `call_sequences3`).
+#[test]
+fn one_search_stops_at_the_step_budget() {
+    use point_mass_impact::model::exact::MAX_SEARCH_WORK_PER_STEP;
+    use point_mass_impact::model::{ContactModel, Parameters, StepError};
+    let params = Parameters {
+        gravity: 8.117213265066314e-8,
+        ..Parameters::default()
+    };
+    let mut m = ContactModel::new(params, [0.0, 0.0], [5.0, -8.660254037844386]).unwrap();
+    let before = *m.state();
+    let started = std::time::Instant::now();
+    let r = m.advance(8.196078431372548e4, [0.0, 1e300], &mut |_| {});
+    let took = started.elapsed().as_secs_f64();
+    match r {
+        Err(StepError::SearchBudget { work, .. }) => {
+            // One evaluation past the limit, and the loop's own unit: no more.
+            assert!(work > MAX_SEARCH_WORK_PER_STEP, "{work}");
+            assert!(work <= MAX_SEARCH_WORK_PER_STEP + 16, "{work}");
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(*m.state(), before);
+    if !cfg!(debug_assertions) {
+        assert!(took < 1.0, "{took} s");
     }
 }

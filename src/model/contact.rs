@@ -296,7 +296,8 @@ pub const MAX_PERIODS_PER_STEP: f64 = 1e7;
 /// Of the tests' steps only two need more, both refused before as now (a discard either
 /// way): 5.5e6 (the 10^6-event step of tests/ffi.rs) and 1.4e7 (a fuzz input's contact
 /// refused for its periods); the next is 4.5e5, a step of the golden cases a few hundred.
-pub const MAX_SEARCH_WORK_PER_STEP: u64 = 2_000_000;
+/// A counted search gives up past it (`signal::SEARCH_WORK_LIMIT`, the same number).
+pub const MAX_SEARCH_WORK_PER_STEP: u64 = super::signal::SEARCH_WORK_LIMIT;
 /// What a unit of a `with_cap` search's simulated impacts counts against its step's
 /// budget: their evaluations cost more than a step's (a contact's many-term signals, the
 /// slow underflow of `exp` at high frequencies; 0.7 us a unit measured at k_t/k_n =

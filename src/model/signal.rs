@@ -5,6 +5,12 @@
 //! derivative of a wave is a wave with the same `beta, omega` and its amplitude times
 //! `sqrt(beta^2 + omega^2)`, which gives rigorous bounds for the root isolation.
 
+/// The root-search work past which a counted search (`first_crossing_counted`) gives up:
+/// a step's budget (`contact::MAX_SEARCH_WORK_PER_STEP` is this), whose caller refuses
+/// the step as soon as the search returns; within one search, so that a single search
+/// over many periods cannot spend far more than the budget before that check.
+pub const SEARCH_WORK_LIMIT: u64 = 2_000_000;
+
 /// `sqrt(c^2 + s^2)`, also where the squares would overflow or lose digits to underflow
 /// (there `hypot`: an infinite amplitude made every bound of the root search useless, a
 /// zero one made them wrong).
@@ -283,12 +289,24 @@ impl Signal {
     /// (a root where `f` only touches zero without going below is no crossing). The
     /// returned time has `f <= 0` there, within one or two ulps of the true crossing.
     pub fn first_crossing(&self, from: f64, horizon: f64) -> Option<f64> {
-        self.first_crossing_counted(from, horizon, &mut 0)
+        self.first_crossing_within(from, horizon, &mut 0, u64::MAX)
     }
 
     /// `first_crossing`, adding to `work` the evaluations of `f` (or of its value and
-    /// slope) it made: the measure of root-search work a step's budget bounds.
+    /// slope) it made: the measure of root-search work a step's budget bounds. Past
+    /// `SEARCH_WORK_LIMIT` it gives up, `None`, and its caller refuses the step.
     pub fn first_crossing_counted(&self, from: f64, horizon: f64, work: &mut u64) -> Option<f64> {
+        self.first_crossing_within(from, horizon, work, SEARCH_WORK_LIMIT)
+    }
+
+    /// The search, giving up (`None`) once `work` passes `limit`.
+    fn first_crossing_within(
+        &self,
+        from: f64,
+        horizon: f64,
+        work: &mut u64,
+        limit: u64,
+    ) -> Option<f64> {
         if !(horizon > from) {
             return None;
         }
@@ -302,10 +320,10 @@ impl Signal {
                 return None;
             }
             if self.wave_count == 1 {
-                return self.first_crossing_one_wave(from, horizon, work);
+                return self.first_crossing_one_wave(from, horizon, work, limit);
             }
         }
-        self.first_crossing_bisect(from, horizon, work)
+        self.first_crossing_bisect(from, horizon, work, limit)
     }
 
     /// A quadratic: its roots in closed form, each polished on a bracket.
@@ -368,12 +386,18 @@ impl Signal {
 
     /// Constant plus one wave: the derivative's zeros are `pi/freq` apart and known in
     /// closed form, so `f` is monotone between them and each piece has at most one root.
-    fn first_crossing_one_wave(&self, from: f64, horizon: f64, work: &mut u64) -> Option<f64> {
+    fn first_crossing_one_wave(
+        &self,
+        from: f64,
+        horizon: f64,
+        work: &mut u64,
+        limit: u64,
+    ) -> Option<f64> {
         let c = self.poly[0];
         let w = self.waves[0];
         let d = w.derivative();
         if w.freq == 0.0 {
-            return self.first_crossing_bisect(from, horizon, work);
+            return self.first_crossing_bisect(from, horizon, work, limit);
         }
         // d(t) = e^(-bt) R cos(freq t - phase): zeros at (phase + pi/2 + k pi)/freq.
         let phase = d.sin_coeff.atan2(d.cos_coeff);
@@ -409,7 +433,7 @@ impl Signal {
             if fa > 0.0 && fb <= 0.0 {
                 return Some(self.refine_from(a, b, zero_near(a, b), work));
             }
-            if b >= horizon {
+            if b >= horizon || *work > limit {
                 return None;
             }
             // No further root once the wave's envelope cannot reach the constant.
@@ -425,7 +449,13 @@ impl Signal {
     /// General case: split `[0, horizon]` left to right, discarding intervals on which a
     /// second-order Taylor bound keeps `f` away from zero, and refining on intervals on
     /// which `f` is provably monotone.
-    fn first_crossing_bisect(&self, from: f64, horizon: f64, work: &mut u64) -> Option<f64> {
+    fn first_crossing_bisect(
+        &self,
+        from: f64,
+        horizon: f64,
+        work: &mut u64,
+        limit: u64,
+    ) -> Option<f64> {
         let min_half_width = horizon * 1e-15;
         let mut stack = [(0.0f64, 0.0f64); 128];
         let mut top = 1;
@@ -433,6 +463,9 @@ impl Signal {
         let mut budget = 100_000usize;
         while top > 0 {
             budget -= 1;
+            if *work > limit {
+                return None;
+            }
             if budget == 0 {
                 return self.first_crossing_scan(from, horizon, work);
             }
