@@ -452,3 +452,236 @@ fn every_golden_case_gives_the_recorded_outputs_through_both_fmi_versions() {
     );
     assert!(statuses.iter().filter(|s| s.len() == STEPS + 1).count() > CASES as usize / 2);
 }
+
+// The FMI 3.0 step in segments (early return, intermediateUpdate): the same cases, each
+// communication step taken as a master with early return takes it (from each early
+// return on to the step's end), and once more through intermediateUpdate alone (one
+// call, a callback at each event). The record adds each call's status, early return
+// and last successful time, the callbacks' times and the events' log messages.
+
+const SEGMENTS_FIXTURE: &str = "tests/fixtures/golden_segments.txt";
+
+/// Early returns and callbacks over the set, to show it exercises them.
+static EARLY_RETURNS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+static CALLBACKS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
+thread_local! {
+    /// What the callbacks saw, in order: bytes digested after each call.
+    static SEEN: std::cell::RefCell<Vec<u8>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+extern "C" fn events3(
+    _: *mut c_void,
+    status: c_int,
+    category: *const c_char,
+    message: *const c_char,
+) {
+    let category = unsafe { std::ffi::CStr::from_ptr(category) }.to_bytes();
+    if category == b"logEvents" {
+        let message = unsafe { std::ffi::CStr::from_ptr(message) }.to_bytes();
+        SEEN.with(|s| {
+            let mut s = s.borrow_mut();
+            s.push(status as u8);
+            s.extend_from_slice(message);
+        });
+    }
+}
+
+unsafe extern "C" fn update3(
+    _: *mut c_void,
+    time: f64,
+    _: u8,
+    _: u8,
+    _: u8,
+    can_return_early: u8,
+    requested: *mut u8,
+    _: *mut f64,
+) {
+    CALLBACKS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    SEEN.with(|s| {
+        let mut s = s.borrow_mut();
+        s.extend_from_slice(&time.to_bits().to_le_bytes());
+        s.push(can_return_early);
+    });
+    unsafe { *requested = 0 };
+}
+
+type Update3 = unsafe extern "C" fn(*mut c_void, f64, u8, u8, u8, u8, *mut u8, *mut f64);
+
+/// An FMI 3.0 instance that steps in segments: early return (no event mode) with
+/// intermediateUpdate, or intermediateUpdate alone; its events logged.
+struct Segmented {
+    c: *mut c_void,
+    early_return: bool,
+}
+
+impl Segmented {
+    fn new(early_return: bool) -> Segmented {
+        let token = CString::new(guid()).unwrap();
+        let c = unsafe {
+            fmi3InstantiateCoSimulation(
+                c"golden".as_ptr(),
+                token.as_ptr(),
+                null(),
+                0,
+                0,
+                0,
+                u8::from(early_return),
+                null(),
+                0,
+                null::<c_void>() as *mut c_void,
+                Some(events3),
+                Some(update3 as Update3),
+            )
+        };
+        assert!(!c.is_null());
+        let categories = [c"logEvents".as_ptr()];
+        assert_eq!(
+            unsafe { fmi3SetDebugLogging(c, 1, 1, categories.as_ptr()) },
+            OK
+        );
+        Segmented { c, early_return }
+    }
+}
+
+impl Drop for Segmented {
+    fn drop(&mut self) {
+        unsafe { fmi3FreeInstance(self.c) }
+    }
+}
+
+/// One communication step from `t` to `t + h`: `(status, calls)`, each call's early
+/// return and last successful time added to `digest` with what the callbacks saw.
+fn segmented_step(s: &Segmented, t: f64, h: f64, digest: &mut Digest) -> c_int {
+    let end = t + h;
+    let mut now = t;
+    // A step holds at most a few thousand events here (12 steps of up to 30 t_c).
+    for _ in 0..100_000 {
+        let (mut needed, mut terminate, mut early, mut last) = (0u8, 0u8, 0u8, 0.0);
+        let st = unsafe {
+            fmi3DoStep(
+                s.c,
+                now,
+                if now == t { h } else { end - now },
+                1,
+                &mut needed,
+                &mut terminate,
+                &mut early,
+                &mut last,
+            )
+        };
+        digest.add(st as u64);
+        SEEN.with(|seen| {
+            for &b in seen.borrow().iter() {
+                digest.add(b as u64);
+            }
+            seen.borrow_mut().clear();
+        });
+        if st != OK {
+            return st;
+        }
+        digest.add(early as u64);
+        digest.add(last.to_bits());
+        EARLY_RETURNS.fetch_add(early as usize, std::sync::atomic::Ordering::Relaxed);
+        if early == 0 || !s.early_return || last >= end {
+            return OK;
+        }
+        now = last;
+    }
+    panic!("a step of more than 100000 early returns");
+}
+
+fn run_segmented(early_return: bool, case: &Case) -> Record {
+    let s = Segmented::new(early_return);
+    let api = Fmi3 { c: s.c };
+    let mut statuses = String::new();
+    let mut digest = Digest(0xCBF2_9CE4_8422_2325);
+    let mut status = OK;
+    for (name, v) in &case.reals {
+        status = status.max(api.set_real(vr(name), *v));
+    }
+    for (name, v) in &case.enums {
+        status = status.max(api.set_enum(vr(name), *v));
+    }
+    status = status.max(api.init());
+    statuses.push(char::from(b'0' + status as u8));
+    let mut t = 0.0;
+    if status == OK {
+        for &(h, f1, f3) in &case.steps {
+            api.set_real(vr("F1_ext"), f1);
+            api.set_real(vr("F3_ext"), f3);
+            let st = segmented_step(&s, t, h, &mut digest);
+            statuses.push(char::from(b'0' + st as u8));
+            if st != OK {
+                break;
+            }
+            t = api.real(vr("time"));
+            for n in REALS {
+                digest.add(api.real(vr(n)).to_bits());
+            }
+            for n in INTEGERS {
+                digest.add(api.int(vr(n)) as u64);
+            }
+            for n in BOOLEANS {
+                digest.add(api.boolean(vr(n)) as u64);
+            }
+        }
+    }
+    let last = if status == OK {
+        ["x1", "x3", "v1", "v3", "E_dissipated"].map(|n| api.real(vr(n)))
+    } else {
+        [f64::NAN; 5]
+    };
+    // `s` frees the instance; `api` must not.
+    std::mem::forget(api);
+    Record {
+        statuses,
+        digest: digest.0,
+        last,
+    }
+}
+
+/// The golden cases through FMI 3.0's step in segments, compared bit for bit with the
+/// library before the step-path redesign (the fixture recorded from it, 2026-12-23):
+/// the segment loop moved from the FFI glue to the instance layer in the redesign.
+#[test]
+fn every_golden_case_gives_the_recorded_segments_through_fmi3() {
+    let lines: Vec<String> = (0..CASES)
+        .flat_map(|seed| {
+            let case = random_case(seed);
+            [true, false].map(|early| {
+                let tag = if early { "return" } else { "update" };
+                format!("{tag} {}", run_segmented(early, &case).line(seed))
+            })
+        })
+        .collect();
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(SEGMENTS_FIXTURE);
+    if std::env::var_os("GOLDEN_RECORD").is_some() {
+        let mut text = String::from(
+            "# mode seed statuses(init, steps) digest x1 x3 v1 v3 E_dissipated (FMI 3.0 in segments)\n",
+        );
+        lines.iter().for_each(|l| writeln!(text, "{l}").unwrap());
+        std::fs::write(&path, text).unwrap();
+        return;
+    }
+    let text = std::fs::read_to_string(&path).expect("the golden fixture of segments");
+    let recorded: Vec<&str> = text.lines().filter(|l| !l.starts_with('#')).collect();
+    assert_eq!(recorded.len(), lines.len(), "number of cases");
+    let differing: Vec<String> = lines
+        .iter()
+        .zip(&recorded)
+        .filter(|(now, then)| now.as_str() != **then)
+        .map(|(now, then)| format!("  now  {now}\n  then {then}"))
+        .collect();
+    assert!(
+        differing.is_empty(),
+        "{} of {} segmented runs differ from the golden set:\n{}",
+        differing.len(),
+        lines.len(),
+        differing[..differing.len().min(5)].join("\n")
+    );
+    let early = EARLY_RETURNS.load(std::sync::atomic::Ordering::Relaxed);
+    let callbacks = CALLBACKS.load(std::sync::atomic::Ordering::Relaxed);
+    println!("{early} early returns, {callbacks} intermediateUpdate calls");
+    assert!(early > 1000 && callbacks >= 2 * early, "{early} {callbacks}");
+}
