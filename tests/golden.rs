@@ -683,5 +683,8 @@ fn every_golden_case_gives_the_recorded_segments_through_fmi3() {
     let early = EARLY_RETURNS.load(std::sync::atomic::Ordering::Relaxed);
     let callbacks = CALLBACKS.load(std::sync::atomic::Ordering::Relaxed);
     println!("{early} early returns, {callbacks} intermediateUpdate calls");
-    assert!(early > 1000 && callbacks >= 2 * early, "{early} {callbacks}");
+    assert!(
+        early > 1000 && callbacks >= 2 * early,
+        "{early} {callbacks}"
+    );
 }

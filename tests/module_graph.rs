@@ -270,6 +270,10 @@ fn edges_of(here: &str, src: &str, modules: &BTreeSet<String>) -> BTreeSet<Strin
             }
         }
     };
+    // Modules imported by name (`use crate::fmi;`, `use super::data::{self, X}`): a
+    // path through one (`fmi::data::FsmState`) names the module it reaches, not only the
+    // imported one.
+    let mut imported: std::collections::BTreeMap<String, String> = Default::default();
     // The brace depth at which each open inline module began.
     let mut inline_mods: Vec<usize> = Vec::new();
     let mut depth = 0usize;
@@ -307,6 +311,13 @@ fn edges_of(here: &str, src: &str, modules: &BTreeSet<String>) -> BTreeSet<Strin
                 let tree: String = c[j..end].iter().collect();
                 for p in expand_use(&tree) {
                     add(&p, inline_mods.len(), true);
+                    let p = p.strip_suffix("::self").unwrap_or(&p);
+                    let name = p.rsplit("::").next().unwrap_or("").to_string();
+                    if let Some(to) = resolve(p, here, inline_mods.len(), modules, true) {
+                        if to.rsplit("::").next() == Some(name.as_str()) {
+                            imported.insert(name, to);
+                        }
+                    }
                 }
                 i = end + 1;
                 continue;
@@ -319,6 +330,18 @@ fn edges_of(here: &str, src: &str, modules: &BTreeSet<String>) -> BTreeSet<Strin
                 || (inline_mods.is_empty() && !here.is_empty() && modules.contains(&child))
                 || (here.is_empty() && modules.contains(&word));
             let visibility_scope = code_before(&c, i).ends_with("(in");
+            if let Some(module) = imported.get(&word) {
+                if c.get(j) == Some(&':') && c.get(j + 1) == Some(&':') {
+                    let mut e = j;
+                    while e < c.len() && (is_ident(c[e]) || c[e] == ':') {
+                        e += 1;
+                    }
+                    let rest: String = c[j..e].iter().collect();
+                    add(&format!("crate::{module}{rest}"), 0, false);
+                    i = e;
+                    continue;
+                }
+            }
             if starts_path && c.get(j) == Some(&':') && c.get(j + 1) == Some(&':') {
                 let mut e = j;
                 while e < c.len() && (is_ident(c[e]) || c[e] == ':') {
@@ -530,6 +553,18 @@ fn every_way_of_naming_a_module_is_an_edge() {
     // A visibility scope is not a dependency; a local name that is no module is none.
     let c = "pub(in crate::a) fn f() {}\nfn g() { fmt::Debug; }";
     assert!(edges_of("a::c", c, &modules).is_empty());
+    // A path through a module imported by name reaches the module it names (a review
+    // finding: `use crate::fmi;` then `fmi::data::X` showed only the edge to `fmi`).
+    let b = "use crate::a::c;\nfn f() { c::k::thing() }";
+    assert_eq!(
+        edges_of("a::b", b, &modules),
+        BTreeSet::from(["a::c".to_string(), "a::c::k".into()])
+    );
+    let b = "use super::c::{self, Other};\nfn f() -> c::k::T { todo() }";
+    assert_eq!(
+        edges_of("a::b", b, &modules),
+        BTreeSet::from(["a::c".to_string(), "a::c::k".into()])
+    );
 }
 
 /// A `$crate::` path in an exported macro is written in one module and used in another,
