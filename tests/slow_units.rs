@@ -1,9 +1,10 @@
 //! No call takes long: the inputs of the FMI 2.0 call-sequence target that once made one
-//! fmi2DoStep search for 11-14 s (the grazing stick/slip regime at g = 1e300, stopped
-//! only by the 10^6-event bound) replay with every call returning within 1 s: the step's
-//! root-search budget (`exact::MAX_SEARCH_WORK_PER_STEP`) refuses such a step first.
-//! A timing, so with a wide margin: the slowest call takes milliseconds natively
-//! (see the commit). Meaningful in a release build (`cargo test --release`).
+//! fmi2DoStep search for 11-24 s (the grazing stick/slip regime at g = 1e300, stopped
+//! only by the 10^6-event bound), and a libFuzzer timeout of 2026-12-23, replay with
+//! every call returning within 1 s: the step's root-search budget
+//! (`exact::MAX_SEARCH_WORK_PER_STEP`) refuses such a step first. A timing, so with a
+//! wide margin: the slowest call takes 0.1-0.2 s natively (printed with `--nocapture`).
+//! Meaningful in a release build (`cargo test --release`).
 
 #[path = "fuzz/harness.rs"]
 mod harness;
