@@ -7,14 +7,33 @@
 //! (a segment's contact values), `quadratic` (sign changes of a quadratic without
 //! cancellation), `flight` (the parabola's first crossing of the profile), `station`
 //! (the parabola's crossing of a vertical line and the height above ground there).
+//!
+//! The motion on a profile (docs/TERRAIN.md, "Motion on a profile"): `rockfall` (the
+//! rock's state, construction and outputs, `Rockfall`), `rockfall_step` (its step: flight
+//! and contact pieces and the transitions between them), `segment_frame` (a segment's
+//! frame, the plane model's parameters on it, the kinds of vertices), `contact_watch`
+//! (the event functions of a contact), `contact_scan` (their root finding on the exact
+//! model), `flight_events` (a flight's events on the parabola), `rockfall_event`,
+//! `rockfall_settings`, `rockfall_error`. `rockfall` names this module's `Terrain`, so
+//! its items are not re-exported here (that would be a module circle,
+//! tests/module_graph.rs): they are `terrain::rockfall::Rockfall` and so on.
 //! Nothing here knows of FMI: the values of a material are read and range-checked by the
 //! FMU (`crate::fmi::terrain_file`), which hands them back to `Terrain::assemble`.
 
+pub mod contact_scan;
+pub mod contact_watch;
 pub mod flight;
+pub mod flight_events;
 pub mod format;
 pub mod material;
 pub mod profile;
 pub mod quadratic;
+pub mod rockfall;
+pub mod rockfall_error;
+pub mod rockfall_event;
+pub mod rockfall_settings;
+pub mod rockfall_step;
+pub mod segment_frame;
 pub mod station;
 
 pub use flight::{Crossing, Parabola, first_crossing};

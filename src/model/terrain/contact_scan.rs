@@ -1,0 +1,236 @@
+//! The event search of one contact piece: the first instant within a step at which one
+//! of a contact's event functions (`contact_watch`) turns true, found by root finding on
+//! the exact model, never by interpolating between steps.
+//!
+//! The piece (the rest of the step) is cut into `n` sample intervals no longer than the
+//! sample length (a fraction of the contact's shortest natural period), each advanced
+//! from the previous sample; at each sample the event functions are evaluated. In the
+//! first interval where some turn true, each of those is bisected on the sign of its
+//! predicate, every trial advanced from the interval's start, down to `2^-52` of the
+//! interval (rounding of the time, about 1e-19 s at a 1 ms interval). The earliest of the
+//! motion's events (`Watched`) ends the piece in the state of its trial; station
+//! crossings (which change nothing) before it are recorded on the way. Without an event
+//! the piece ends in the state of one advance of the whole piece from its start, so that
+//! a step without events is the plane model's own step, bit for bit.
+//!
+//! The model is stepped without early stops (`StopAt::NEVER`): its separation is seen as
+//! the `Flies` event (in flight above its line), so that its own touch-downs never cut a
+//! step (which would change the central difference's step grid).
+//!
+//! Residual limits: an event function that turns true and back within one sample
+//! interval (a contact point that passes a vertex and comes back within an eighth of a
+//! period) is not seen; a separation and a new touch-down on the same segment within
+//! one sample interval (a hop shorter than the interval) stay in the model, whose own
+//! flight over its line is the same parabola.
+
+use super::contact_watch::{RestTest, Watch, Watched};
+use super::rockfall_event::StationRecord;
+use crate::model::{ContactModel, StepError, StopAt};
+
+/// One contact piece to search.
+#[derive(Clone, Copy, Debug)]
+pub struct ContactPiece<'a> {
+    /// The model at the piece's start (unchanged by the search).
+    pub model: &'a ContactModel,
+    pub watch: &'a Watch,
+    /// The rest test, when coming to rest is watched.
+    pub rest: Option<&'a RestTest>,
+    pub stations: &'a [StationRecord],
+    /// The force the model is given, in the segment frame (N).
+    pub force: [f64; 2],
+    /// The piece's longest duration (s): the rest of the step.
+    pub duration: f64,
+    /// The longest sample interval (s).
+    pub sample: f64,
+    pub max_samples: u64,
+}
+
+/// How a piece ended.
+#[derive(Clone, Copy, Debug)]
+pub struct PieceEnd {
+    /// From the piece's start (s).
+    pub elapsed: f64,
+    /// The model at the piece's end.
+    pub model: ContactModel,
+    /// The event that ended it, if one did.
+    pub cause: Option<Watched>,
+}
+
+/// A station crossed within the piece, before its end.
+#[derive(Clone, Copy, Debug)]
+pub struct StationHit {
+    pub index: usize,
+    /// From the piece's start (s).
+    pub elapsed: f64,
+    pub model: ContactModel,
+}
+
+/// Why the search failed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ScanError {
+    /// A model step failed, `elapsed` into the piece.
+    Step { elapsed: f64, error: StepError },
+    /// The piece would take more sample intervals than allowed.
+    TooManySamples { samples: f64 },
+}
+
+/// The model advanced by `duration` from `from` (a copy).
+fn trial(from: &ContactModel, duration: f64, force: [f64; 2]) -> Result<ContactModel, StepError> {
+    let mut model = *from;
+    if duration > 0.0 {
+        model.advance_until(duration, force, StopAt::NEVER, &mut |_| {})?;
+    }
+    Ok(model)
+}
+
+/// The motion's events in their order of priority at equal times.
+const MOTION_EVENTS: [Watched; 4] = [Watched::End, Watched::Start, Watched::Flies, Watched::Rests];
+
+impl ContactPiece<'_> {
+    fn holds(&self, which: Watched, model: &ContactModel) -> bool {
+        self.watch.holds(which, model, self.rest)
+    }
+
+    /// Whether station `index` (not crossed before the piece nor in `hits`) is past.
+    fn station_past(&self, index: usize, model: &ContactModel, hits: &[StationHit]) -> bool {
+        !hits.iter().any(|h| h.index == index)
+            && self.watch.past_station(&self.stations[index], model)
+    }
+
+    /// The first instant after `base` within `span` (where `at_span` is the model) at
+    /// which `holds` is true (it is false at `base`, true at `at_span`), and the model
+    /// there: bisection on trials from `base`.
+    fn bisect(
+        &self,
+        base: &ContactModel,
+        span: f64,
+        at_span: &ContactModel,
+        holds: &dyn Fn(&ContactModel) -> bool,
+    ) -> Result<(f64, ContactModel), StepError> {
+        let (mut lo, mut hi, mut model) = (0.0, span, *at_span);
+        let resolution = f64::EPSILON * span;
+        loop {
+            let mid = lo + 0.5 * (hi - lo);
+            if !(mid > lo && mid < hi) || hi - lo <= resolution {
+                return Ok((hi, model));
+            }
+            let m = trial(base, mid, self.force)?;
+            if holds(&m) {
+                (hi, model) = (mid, m);
+            } else {
+                lo = mid;
+            }
+        }
+    }
+
+    /// The events that hold at `model` before anything moves: a contact can start past a
+    /// boundary only where the previous piece ended on it to rounding.
+    fn at_start(&self, hits: &mut Vec<StationHit>) -> Option<Watched> {
+        let model = self.model;
+        for index in 0..self.stations.len() {
+            if self.station_past(index, model, hits) {
+                hits.push(StationHit {
+                    index,
+                    elapsed: 0.0,
+                    model: *model,
+                });
+            }
+        }
+        MOTION_EVENTS.into_iter().find(|&w| self.holds(w, model))
+    }
+
+    /// The search (module doc). `hits` is cleared, then holds the stations crossed before
+    /// the piece's end, in time order.
+    pub fn search(&self, hits: &mut Vec<StationHit>) -> Result<PieceEnd, ScanError> {
+        hits.clear();
+        if let Some(cause) = self.at_start(hits) {
+            return Ok(PieceEnd {
+                elapsed: 0.0,
+                model: *self.model,
+                cause: Some(cause),
+            });
+        }
+        let samples = (self.duration / self.sample).ceil().max(1.0);
+        if samples > self.max_samples as f64 {
+            return Err(ScanError::TooManySamples { samples });
+        }
+        let step_error = |elapsed| move |error| ScanError::Step { elapsed, error };
+        let (mut base, mut at) = (*self.model, 0.0);
+        let mut k = 1.0;
+        loop {
+            let last = k >= samples;
+            let (sample, tau) = if last {
+                // The whole piece in one advance from its start.
+                let whole =
+                    trial(self.model, self.duration, self.force).map_err(step_error(0.0))?;
+                (whole, self.duration)
+            } else {
+                let tau = self.duration * (k / samples);
+                let m = trial(&base, tau - at, self.force).map_err(step_error(at))?;
+                (m, tau)
+            };
+            if let Some(found) = self.in_interval(&base, at, tau, &sample, hits)? {
+                return Ok(found);
+            }
+            if last {
+                return Ok(PieceEnd {
+                    elapsed: self.duration,
+                    model: sample,
+                    cause: None,
+                });
+            }
+            (base, at) = (sample, tau);
+            k += 1.0;
+        }
+    }
+
+    /// The events within the sample interval from `base` (at `at`) to `sample` (at
+    /// `tau`): stations crossed before the first motion event go to `hits`; the motion
+    /// event, if any, ends the piece.
+    fn in_interval(
+        &self,
+        base: &ContactModel,
+        at: f64,
+        tau: f64,
+        sample: &ContactModel,
+        hits: &mut Vec<StationHit>,
+    ) -> Result<Option<PieceEnd>, ScanError> {
+        let span = tau - at;
+        let error = |error| ScanError::Step { elapsed: at, error };
+        let mut first: Option<(f64, Watched, ContactModel)> = None;
+        for which in MOTION_EVENTS {
+            if !self.holds(which, sample) {
+                continue;
+            }
+            let found = self
+                .bisect(base, span, sample, &|m| self.holds(which, m))
+                .map_err(error)?;
+            if first.is_none_or(|(t, _, _)| found.0 < t) {
+                first = Some((found.0, which, found.1));
+            }
+        }
+        let limit = first.map_or(f64::INFINITY, |(t, _, _)| t);
+        let before = hits.len();
+        for index in 0..self.stations.len() {
+            if !self.station_past(index, sample, hits) {
+                continue;
+            }
+            let (t, model) = self
+                .bisect(base, span, sample, &|m| self.station_past(index, m, hits))
+                .map_err(error)?;
+            if t <= limit {
+                hits.push(StationHit {
+                    index,
+                    elapsed: at + t,
+                    model,
+                });
+            }
+        }
+        hits[before..].sort_by(|a, b| a.elapsed.total_cmp(&b.elapsed));
+        Ok(first.map(|(t, cause, model)| PieceEnd {
+            elapsed: at + t,
+            model,
+            cause: Some(cause),
+        }))
+    }
+}
