@@ -201,3 +201,292 @@ fn a_one_segment_profile_is_the_plane_bit_for_bit() {
     }
     assert_eq!(compared, 14 * 300);
 }
+
+// ---------------------------------------------------------------------------------------
+// Energy over random profiles and starts.
+// ---------------------------------------------------------------------------------------
+
+/// xorshift64*: a small seeded generator (no crate needed).
+struct Random(u64);
+
+impl Random {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
+    }
+
+    /// Uniform in [lo, hi).
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * (self.next() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn log_uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        self.uniform(lo.ln(), hi.ln()).exp()
+    }
+
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n as u64) as usize
+    }
+}
+
+/// A random material row named `name`.
+fn random_material(random: &mut Random, name: &str) -> String {
+    let k_n = random.log_uniform(1e5, 1e7);
+    let k_t = k_n * random.uniform(0.1, 1.0);
+    let damping = ["restitution", "eq1"][random.below(2)];
+    let rule = ["given", "equal_to_normal", "rigid_body_per_impact"][random.below(3)];
+    let separation = ["overlap", "force"][random.below(2)];
+    format!(
+        "{name}, {k_n:?}, {k_t:?}, {:?}, {damping}, {:?}, {rule}, 0, {:?}, {separation}",
+        random.uniform(0.2, 0.8),
+        random.uniform(0.0, 0.6),
+        random.uniform(15.0, 50.0)
+    )
+}
+
+/// Random vertices: slopes from -60 to +25 degrees, now and then a vertical face.
+fn random_vertices(random: &mut Random, materials: usize) -> Vec<(f64, f64, String)> {
+    let n = 3 + random.below(6);
+    let mut v = vec![(0.0, random.uniform(20.0, 60.0))];
+    let mut face = false;
+    for _ in 1..n {
+        let (x, z) = *v.last().unwrap();
+        if !face && random.uniform(0.0, 1.0) < 0.12 {
+            let dz = random.uniform(1.0, 5.0) * if random.below(2) == 0 { 1.0 } else { -1.0 };
+            v.push((x, z + dz));
+            face = true;
+        } else {
+            let dx = random.uniform(2.0, 15.0);
+            let angle = random.uniform(-60.0f64, 25.0).to_radians();
+            v.push((x + dx, z + dx * angle.tan()));
+            face = false;
+        }
+    }
+    v.into_iter()
+        .map(|(x, z)| (x, z, format!("m{}", random.below(materials))))
+        .collect()
+}
+
+/// The distance of `p` below the profile (0 on or above it, or outside its `x` range).
+fn depth_below(t: &Terrain, p: [f64; 2]) -> f64 {
+    let profile = t.profile();
+    let Some(ground) = profile.ground_height(p[0]) else {
+        return 0.0;
+    };
+    let below = profile.vertices().windows(2).any(|w| {
+        // Strictly inside a non-vertical segment's x range and below its line.
+        let (a, b) = (w[0], w[1]);
+        a[0] < p[0] && p[0] < b[0] && p[1] < a[1] + (p[0] - a[0]) / (b[0] - a[0]) * (b[1] - a[1])
+    });
+    if !(below || p[1] < ground) {
+        return 0.0;
+    }
+    profile
+        .segments()
+        .iter()
+        .map(|s| {
+            let d = [p[0] - s.start[0], p[1] - s.start[1]];
+            let u = dot(d, s.tangent).clamp(0.0, s.length);
+            let q = [s.start[0] + u * s.tangent[0], s.start[1] + u * s.tangent[1]];
+            (p[0] - q[0]).hypot(p[1] - q[1])
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// `1/sin(a/2)` for the narrowest air angle `a` of the profile's concave vertices (1
+/// without any): a point at most `d` behind both lines of a notch lies within
+/// `d / sin(a/2)` of its vertex.
+fn notch_factor(t: &Terrain) -> f64 {
+    t.profile()
+        .segments()
+        .windows(2)
+        .filter_map(|w| {
+            let (a, b) = (w[0].tangent, w[1].tangent);
+            let turn = (a[0] * b[1] - a[1] * b[0]).atan2(dot(a, b));
+            (turn > 0.0).then(|| 1.0 / (0.5 * (std::f64::consts::PI - turn)).sin())
+        })
+        .fold(1.0, f64::max)
+}
+
+/// What the random runs saw.
+#[derive(Debug, Default)]
+struct Tally {
+    cases: usize,
+    steps: usize,
+    touchdowns: usize,
+    handovers_convex: usize,
+    handovers_concave: usize,
+    stations: usize,
+    left: usize,
+    stopped: usize,
+    lodged: usize,
+    worst_balance: f64,
+    worst_dissipation_drop: f64,
+    /// The contact's penetration `-x3` over the compression bound.
+    worst_penetration_ratio: f64,
+    /// The distance below the profile over the bound times the notch factor.
+    worst_depth_ratio: f64,
+    errors: Vec<String>,
+}
+
+/// One random case: profile, materials, start, force, step; checks every step.
+fn random_case(random: &mut Random, tally: &mut Tally) {
+    let materials: Vec<String> = (0..1 + random.below(3))
+        .map(|i| random_material(random, &format!("m{i}")))
+        .collect();
+    let vertices = random_vertices(random, materials.len());
+    let rows: Vec<&str> = materials.iter().map(String::as_str).collect();
+    let verts: Vec<(f64, f64, &str)> = vertices
+        .iter()
+        .map(|(x, z, m)| (*x, *z, m.as_str()))
+        .collect();
+    let t = terrain(&rows, &verts);
+    let mass = random.log_uniform(1.0, 50.0);
+    let params = base(mass);
+    let (x_min, x_max) = (verts[0].0, verts[verts.len() - 1].0);
+    // Half the starts in the air, half on a segment (its point at a random u, on the line
+    // to rounding) moving along it and a little into it.
+    let ([x, z], velocity) = if random.below(2) == 0 {
+        let x = random.uniform(x_min + 0.1 * (x_max - x_min), x_max);
+        let z = t.profile().ground_height(x).unwrap() + random.uniform(0.05, 5.0);
+        (
+            [x, z],
+            [random.uniform(-5.0, 5.0), random.uniform(-5.0, 5.0)],
+        )
+    } else {
+        let segments = t.profile().segments();
+        let s = segments[random.below(segments.len())];
+        let u = random.uniform(0.0, s.length);
+        let p = [s.start[0] + u * s.tangent[0], s.start[1] + u * s.tangent[1]];
+        let (along, into) = (random.uniform(-2.0, 8.0), random.uniform(0.0, 1.0));
+        let v = [
+            along * s.tangent[0] - into * s.normal[0],
+            along * s.tangent[1] - into * s.normal[1],
+        ];
+        (p, v)
+    };
+    let force = if random.below(2) == 0 {
+        [0.0, 0.0]
+    } else {
+        let w = 0.5 * mass * 9.81;
+        [random.uniform(-w, w), random.uniform(-w, w)]
+    };
+    let stations: Vec<f64> = (0..4).map(|_| random.uniform(x_min, x_max)).collect();
+    let h = random.log_uniform(1e-3, 1e-2);
+    let k_min = (0..t.profile().segments().len())
+        .map(|s| t.material_of(s).law.normal_stiffness)
+        .fold(f64::INFINITY, f64::min);
+    let settings = RockfallSettings::with_stations(&stations);
+    let check_terrain = t.clone();
+    let notch = notch_factor(&t);
+    let mut rock = Rockfall::with_settings(t, params, settings, [x, z], velocity).unwrap();
+    let mut max_speed = rock.speed();
+    let mut dissipated = rock.dissipated_energy();
+    tally.cases += 1;
+    for _ in 0..2000 {
+        let mut events = Vec::new();
+        if let Err(e) = rock.advance(h, force, &mut |e| events.push(*e)) {
+            tally.errors.push(format!("{e}"));
+            return;
+        }
+        tally.steps += 1;
+        let mut stored_more = false;
+        for e in &events {
+            match e {
+                RockfallEvent::Touchdown { .. } => tally.touchdowns += 1,
+                RockfallEvent::Handover {
+                    kind,
+                    stored_energy,
+                    released_energy,
+                    ..
+                } => {
+                    stored_more |= stored_energy > released_energy;
+                    if *kind == VertexKind::Concave {
+                        tally.handovers_concave += 1
+                    } else {
+                        tally.handovers_convex += 1
+                    }
+                }
+                RockfallEvent::Station { .. } => tally.stations += 1,
+                RockfallEvent::LeftProfile { .. } => tally.left += 1,
+                RockfallEvent::Stopped { cause, .. } => {
+                    tally.stopped += 1;
+                    tally.lodged += usize::from(*cause == RestCause::LodgedInCorner);
+                }
+                RockfallEvent::Separation { .. } => {}
+            }
+        }
+        let (k, p, s, d, w) = (
+            rock.kinetic_energy(),
+            rock.potential_energy(),
+            rock.spring_energy(),
+            rock.dissipated_energy(),
+            rock.external_work(),
+        );
+        let e0 = rock.initial_energy();
+        let scale = e0.abs() + k + p.abs() + s + d.abs() + w.abs();
+        let balance = (k + p + s + d - e0 - w).abs() / scale;
+        tally.worst_balance = tally.worst_balance.max(balance);
+        if !stored_more {
+            tally.worst_dissipation_drop =
+                tally.worst_dissipation_drop.max((dissipated - d) / scale);
+        }
+        dissipated = d;
+        max_speed = max_speed.max(rock.speed());
+        let f = force[0].hypot(force[1]);
+        let bound = max_speed * (mass / k_min).sqrt() + 2.0 * (mass * 9.81 + f) / k_min;
+        let penetration = rock.contact_model().map_or(0.0, |m| -m.state().position[1]);
+        tally.worst_penetration_ratio = tally.worst_penetration_ratio.max(penetration / bound);
+        let depth = depth_below(&check_terrain, rock.position());
+        tally.worst_depth_ratio = tally.worst_depth_ratio.max(depth / (bound * notch));
+        if rock.left_profile() || rock.stopped() {
+            return;
+        }
+    }
+}
+
+#[test]
+fn energy_balances_over_random_profiles_and_starts() {
+    let started = std::time::Instant::now();
+    let mut random = Random(0x5eed_2023_0023);
+    let mut tally = Tally {
+        worst_dissipation_drop: f64::NEG_INFINITY,
+        ..Tally::default()
+    };
+    let cases: usize = std::env::var("TERRAIN_MOTION_CASES").map_or(10_000, |v| v.parse().unwrap());
+    for _ in 0..cases {
+        random_case(&mut random, &mut tally);
+    }
+    eprintln!("{tally:#?}\n{:?}", started.elapsed());
+    // The balance K + P + S + D = E0 + W, with K, P and W in the global frame and D and S
+    // from the plane models in their segment frames: to 1e-9 of the sum of the terms'
+    // magnitudes (the rotations and each model's closed forms round at 1e-16; 1e-14 is
+    // measured).
+    assert!(tally.worst_balance < 1e-9, "{tally:?}");
+    // The dissipated energy never falls over a step (the dashpots and the slip only take
+    // energy), but where a handover stores more in the new contact's spring than the
+    // old one let go: to 1e-12 of the terms (rounding).
+    assert!(tally.worst_dissipation_drop < 1e-12, "{tally:?}");
+    // Never deeper than the contact's own compression: behind its line by at most the
+    // bound; below the profile by at most the bound over sin of half the narrowest
+    // notch's air angle.
+    assert!(tally.worst_penetration_ratio <= 1.0, "{tally:?}");
+    assert!(tally.worst_depth_ratio <= 1.0, "{tally:?}");
+    assert!(tally.errors.is_empty(), "{:?}", tally.errors);
+    // What the runs exercise (10^4 cases; a smaller TERRAIN_MOTION_CASES skips this).
+    if cases >= 10_000 {
+        for (what, n) in [
+            ("touch-downs", tally.touchdowns),
+            ("convex handovers", tally.handovers_convex),
+            ("concave handovers", tally.handovers_concave),
+            ("stations", tally.stations),
+            ("left the profile", tally.left),
+            ("stopped", tally.stopped),
+            ("lodged", tally.lodged),
+        ] {
+            assert!(n >= 100, "only {n} {what}: {tally:?}");
+        }
+    }
+}

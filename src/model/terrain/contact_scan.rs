@@ -83,10 +83,61 @@ fn trial(from: &ContactModel, duration: f64, force: [f64; 2]) -> Result<ContactM
     Ok(model)
 }
 
+/// Where a bisection probes its bracket: the middle, else points near it.
+const PROBE_POINTS: [f64; 5] = [0.5, 0.375, 0.625, 0.25, 0.75];
+/// Where a sample interval ends: its end, else points before it.
+const SAMPLE_POINTS: [f64; 4] = [1.0, 0.875, 0.75, 0.5];
+
 /// The motion's events in their order of priority at equal times.
 const MOTION_EVENTS: [Watched; 4] = [Watched::End, Watched::Start, Watched::Flies, Watched::Rests];
 
 impl ContactPiece<'_> {
+    /// The model `duration` after `base` (which is `at` into the piece). Where the plane
+    /// model refuses that advance (it can fail to resolve a grazing stick/slip change
+    /// for one end of the step and not for a neighbouring one), the same instant is
+    /// reached along another path: from the piece's start, then in two halves from
+    /// `base`; the first refusal is returned if every path fails.
+    fn probe(
+        &self,
+        base: &ContactModel,
+        at: f64,
+        duration: f64,
+    ) -> Result<ContactModel, StepError> {
+        let first = match trial(base, duration, self.force) {
+            Ok(model) => return Ok(model),
+            Err(e) => e,
+        };
+        if at > 0.0 {
+            if let Ok(model) = trial(self.model, at + duration, self.force) {
+                return Ok(model);
+            }
+        }
+        let half = 0.5 * duration;
+        trial(base, half, self.force)
+            .and_then(|m| trial(&m, duration - half, self.force))
+            .map_err(|_| first)
+    }
+
+    /// A probe at a point of `(lo, hi)` after `base`: at `lo + f (hi - lo)` for the first
+    /// `f` of `fractions` at which the plane model takes it; the point and the model.
+    fn probe_within(
+        &self,
+        base: &ContactModel,
+        at: f64,
+        (lo, hi): (f64, f64),
+        fractions: &[f64],
+    ) -> Result<(f64, ContactModel), StepError> {
+        let mut first = None;
+        for f in fractions {
+            let point = lo + f * (hi - lo);
+            match self.probe(base, at, point) {
+                Ok(model) => return Ok((point, model)),
+                Err(e) => first = first.or(Some(e)),
+            }
+        }
+        Err(first.unwrap_or(StepError::BadStep(hi)))
+    }
+
     fn holds(&self, which: Watched, model: &ContactModel) -> bool {
         self.watch.holds(which, model, self.rest)
     }
@@ -97,12 +148,13 @@ impl ContactPiece<'_> {
             && self.watch.past_station(&self.stations[index], model)
     }
 
-    /// The first instant after `base` within `span` (where `at_span` is the model) at
-    /// which `holds` is true (it is false at `base`, true at `at_span`), and the model
-    /// there: bisection on trials from `base`.
+    /// The first instant after `base` (`at` into the piece) within `span` (where
+    /// `at_span` is the model) at which `holds` is true (it is false at `base`, true at
+    /// `at_span`), and the model there: bisection on trials from `base`.
     fn bisect(
         &self,
         base: &ContactModel,
+        at: f64,
         span: f64,
         at_span: &ContactModel,
         holds: &dyn Fn(&ContactModel) -> bool,
@@ -114,7 +166,9 @@ impl ContactPiece<'_> {
             if !(mid > lo && mid < hi) || hi - lo <= resolution {
                 return Ok((hi, model));
             }
-            let m = trial(base, mid, self.force)?;
+            // Any point inside keeps the bracket: where the model refuses the middle, a
+            // neighbour.
+            let (mid, m) = self.probe_within(base, at, (lo, hi), &PROBE_POINTS)?;
             if holds(&m) {
                 (hi, model) = (mid, m);
             } else {
@@ -160,14 +214,18 @@ impl ContactPiece<'_> {
         loop {
             let last = k >= samples;
             let (sample, tau) = if last {
-                // The whole piece in one advance from its start.
-                let whole =
-                    trial(self.model, self.duration, self.force).map_err(step_error(0.0))?;
+                // The whole piece in one advance from its start (else from the last
+                // sample).
+                let whole = trial(self.model, self.duration, self.force)
+                    .or_else(|_| self.probe(&base, at, self.duration - at))
+                    .map_err(step_error(at))?;
                 (whole, self.duration)
             } else {
                 let tau = self.duration * (k / samples);
-                let m = trial(&base, tau - at, self.force).map_err(step_error(at))?;
-                (m, tau)
+                let (d, m) = self
+                    .probe_within(&base, at, (0.0, tau - at), &SAMPLE_POINTS)
+                    .map_err(step_error(at))?;
+                (m, at + d)
             };
             if let Some(found) = self.in_interval(&base, at, tau, &sample, hits)? {
                 return Ok(found);
@@ -203,7 +261,7 @@ impl ContactPiece<'_> {
                 continue;
             }
             let found = self
-                .bisect(base, span, sample, &|m| self.holds(which, m))
+                .bisect(base, at, span, sample, &|m| self.holds(which, m))
                 .map_err(error)?;
             if first.is_none_or(|(t, _, _)| found.0 < t) {
                 first = Some((found.0, which, found.1));
@@ -216,7 +274,9 @@ impl ContactPiece<'_> {
                 continue;
             }
             let (t, model) = self
-                .bisect(base, span, sample, &|m| self.station_past(index, m, hits))
+                .bisect(base, at, span, sample, &|m| {
+                    self.station_past(index, m, hits)
+                })
                 .map_err(error)?;
             if t <= limit {
                 hits.push(StationHit {

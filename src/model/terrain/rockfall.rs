@@ -69,6 +69,9 @@ pub struct Kinematics {
     /// Where the rock stopped or left the profile (`x`, m).
     pub run_out: Option<f64>,
     pub rest: Option<RestCause>,
+    /// The handovers in a row across one concave vertex: the vertex, how many, the
+    /// first one's time (s).
+    pub corner: Option<(usize, usize, f64)>,
 }
 
 /// The kinematics and the stations: everything a step changes.
@@ -237,6 +240,7 @@ impl Rockfall {
                 dissipated: 0.0,
                 run_out: None,
                 rest: None,
+                corner: None,
             },
             stations,
         };

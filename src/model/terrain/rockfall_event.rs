@@ -69,8 +69,9 @@ pub enum RestCause {
     /// Sticking on a segment with the energy of its oscillation about the stick
     /// equilibrium below `m rest_speed^2 / 2`.
     Sticking,
-    /// Handed over across a concave corner's bisector at a speed below `rest_speed`:
-    /// lodged in the corner.
+    /// Lodged in a concave corner: handed over across its bisector at a speed below
+    /// `rest_speed`, or `corner_handovers` times back and forth within one natural
+    /// period of the contact.
     LodgedInCorner,
 }
 

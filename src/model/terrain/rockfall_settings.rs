@@ -21,19 +21,26 @@ pub struct RockfallSettings {
     /// The most sample intervals one contact piece of a step may take (a step much
     /// longer than the contact's period is refused, not searched for minutes).
     pub max_samples_per_step: u64,
+    /// Handovers back and forth across one concave vertex within one shortest natural
+    /// period of the contact after which the rock counts as lodged in the corner (at
+    /// rest), >= 1: a rock pinned in a corner has two contacts at once, which the
+    /// one-contact rule follows as ever faster handovers across the corner's bisector.
+    pub corner_handovers: usize,
     /// The most events (touch-downs, separations, handovers, station crossings) in one
-    /// step; past it the step is refused (a corner the one-contact rule cannot settle).
+    /// step; past it the step is refused.
     pub max_events_per_step: usize,
 }
 
 impl Default for RockfallSettings {
-    /// No stations; rest below 0.01 m/s; 8 samples a period; at most 10^6 sample
-    /// intervals and 10^4 events a step.
+    /// No stations; rest below 0.01 m/s; 8 samples a period; lodged after 32 handovers
+    /// across a corner within a period; at most 10^6 sample intervals and 10^4 events a
+    /// step.
     fn default() -> Self {
         RockfallSettings {
             stations: Vec::new(),
             rest_speed: 0.01,
             samples_per_period: 8.0,
+            corner_handovers: 32,
             max_samples_per_step: 1_000_000,
             max_events_per_step: 10_000,
         }
@@ -80,6 +87,9 @@ impl RockfallSettings {
         }
         if self.max_samples_per_step < 1 {
             return setting("max_samples_per_step", 0.0, ">= 1");
+        }
+        if self.corner_handovers < 1 {
+            return setting("corner_handovers", 0.0, ">= 1");
         }
         if self.max_events_per_step < 1 {
             return setting("max_events_per_step", 0.0, ">= 1");

@@ -356,6 +356,7 @@ impl Rockfall {
         self.close_contact(episode);
         let k = &mut self.motion.kinematics;
         k.mode = Mode::Flight;
+        k.corner = None;
         self.events.push(RockfallEvent::Separation {
             time,
             segment: episode.segment,
@@ -402,6 +403,21 @@ impl Rockfall {
         });
     }
 
+    /// Whether a handover across the concave `vertex` from segment `from` at `time`
+    /// lodges the rock in the corner: slower than the rest speed, or the
+    /// `corner_handovers`-th in a row across it within one shortest natural period.
+    fn lodges(&mut self, time: f64, from: usize, vertex: usize) -> bool {
+        let setup = &self.segments[from];
+        let period = setup.sample * self.settings.samples_per_period;
+        let k = &mut self.motion.kinematics;
+        let row = match k.corner {
+            Some((v, n, first)) if v == vertex && time - first <= period => (v, n + 1, first),
+            _ => (vertex, 1, time),
+        };
+        k.corner = Some(row);
+        self.speed() < self.settings.rest_speed || row.1 >= self.settings.corner_handovers
+    }
+
     /// The contact of `episode` reached its segment's end (`at_end`) or start.
     fn at_vertex(
         &mut self,
@@ -427,7 +443,7 @@ impl Rockfall {
             (false, true) => (from - 1, VertexCrossing::IntoPrevious),
             (false, false) => (from - 1, VertexCrossing::PastStart),
         };
-        if concave && self.speed() < self.settings.rest_speed {
+        if concave && self.lodges(time, from, vertex) {
             self.come_to_rest(time, from, RestCause::LodgedInCorner);
             return Ok(());
         }
