@@ -490,3 +490,563 @@ fn energy_balances_over_random_profiles_and_starts() {
         }
     }
 }
+
+// ---------------------------------------------------------------------------------------
+// Step-size invariance.
+// ---------------------------------------------------------------------------------------
+
+/// The repository's example profile (a rock face with a vertical step, scree, soil and
+/// a run-out under `separation = force`).
+fn default_profile() -> Terrain {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/modelDescription/resources/profiles/default.csv"
+    );
+    terrain_file::from_text("default.csv", &std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// A 100 kg rock released at 2 m/s over the default profile's top, four stations;
+/// stepped by `h` to `end` (s) under `force`. Its events and the rock.
+fn default_run(h: f64, end: f64, force: [f64; 2]) -> (Vec<RockfallEvent>, Rockfall) {
+    let settings = RockfallSettings::with_stations(&[5.0, 12.0, 20.0, 30.0]);
+    let mut rock = Rockfall::with_settings(
+        default_profile(),
+        base(100.0),
+        settings,
+        [0.5, 61.0],
+        [2.0, 0.0],
+    )
+    .unwrap();
+    let steps = (end / h).round() as usize;
+    let mut events = Vec::new();
+    for _ in 0..steps {
+        rock.advance(h, force, &mut |e| events.push(*e)).unwrap();
+    }
+    (events, rock)
+}
+
+/// The numbers of an event, with its kind and segments as a label.
+fn event_numbers(e: &RockfallEvent) -> (String, Vec<f64>) {
+    match *e {
+        RockfallEvent::Touchdown {
+            time,
+            segment,
+            position,
+            velocity,
+        } => (
+            format!("touchdown {segment}"),
+            vec![time, position[0], position[1], velocity[0], velocity[1]],
+        ),
+        RockfallEvent::Separation {
+            time,
+            segment,
+            position,
+            velocity,
+            ..
+        } => (
+            format!("separation {segment}"),
+            vec![time, position[0], position[1], velocity[0], velocity[1]],
+        ),
+        RockfallEvent::Handover {
+            time,
+            from,
+            to,
+            crossing,
+            position,
+            velocity,
+            ..
+        } => (
+            format!("handover {from} {to} {crossing:?}"),
+            vec![time, position[0], position[1], velocity[0], velocity[1]],
+        ),
+        RockfallEvent::Station { index, passage } => (
+            format!("station {index}"),
+            vec![
+                passage.time,
+                passage.position[0],
+                passage.position[1],
+                passage.velocity[0],
+                passage.velocity[1],
+                passage.height_above_ground,
+            ],
+        ),
+        RockfallEvent::LeftProfile {
+            time,
+            position,
+            velocity,
+            ..
+        } => (
+            "left".into(),
+            vec![time, position[0], position[1], velocity[0], velocity[1]],
+        ),
+        RockfallEvent::Stopped {
+            time,
+            segment,
+            position,
+            cause,
+        } => (
+            format!("stopped {segment} {cause:?}"),
+            vec![time, position[0], position[1]],
+        ),
+    }
+}
+
+/// The largest difference between two runs' numbers, relative to each number's
+/// magnitude where it exceeds 1 (absolute below): the events one by one (kinds and
+/// segments equal), the stations, the final state.
+fn run_difference(
+    (ea, a): &(Vec<RockfallEvent>, Rockfall),
+    (eb, b): &(Vec<RockfallEvent>, Rockfall),
+) -> f64 {
+    assert_eq!(ea.len(), eb.len(), "the same events");
+    let mut numbers = Vec::new();
+    for (x, y) in ea.iter().zip(eb) {
+        let ((lx, nx), (ly, ny)) = (event_numbers(x), event_numbers(y));
+        assert_eq!(lx, ly);
+        numbers.extend(nx.into_iter().zip(ny));
+    }
+    for (r, s) in a.stations().iter().zip(b.stations()) {
+        let (p, q) = (r.passage.unwrap(), s.passage.unwrap());
+        numbers.extend([(p.time, q.time), (p.speed(), q.speed())]);
+        numbers.extend([(p.kinetic_energy(100.0), q.kinetic_energy(100.0))]);
+        numbers.extend([(p.path_angle(), q.path_angle())]);
+    }
+    let (pa, pb) = (a.position(), b.position());
+    numbers.extend([(pa[0], pb[0]), (pa[1], pb[1])]);
+    numbers.extend([(a.dissipated_energy(), b.dissipated_energy())]);
+    numbers.extend([(a.run_out().unwrap_or(0.0), b.run_out().unwrap_or(0.0))]);
+    assert_eq!(a.stopped(), b.stopped());
+    assert_eq!(a.segment(), b.segment());
+    numbers
+        .iter()
+        .map(|(p, q)| (p - q).abs() / p.abs().max(1.0))
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn the_motion_does_not_depend_on_the_step_size() {
+    // Over vertices (a convex edge onto a vertical face, a concave scree-soil corner),
+    // stations in flight and in contact, four materials, to rest: h = 1e-3 s, 1e-4 s
+    // and one step of 12 s give the same events (kinds, segments) and numbers to
+    // 1e-10. The exact integrator's closed forms and the event search's bisections are
+    // evaluated at other instants, which rounds differently (1e-16 an evaluation); the
+    // impacts carry such differences on (measured without force: 8.3e-12 between 1e-3
+    // and 1e-4 s, 1.2e-12 to the single step; with it 1.5e-11 and 2.7e-13).
+    // Convex handover, concave handover, station in contact, station in flight.
+    let mut seen = [false; 4];
+    for force in [[0.0, 0.0], [60.0, -200.0]] {
+        let end = 12.0;
+        let coarse = default_run(1e-3, end, force);
+        let fine = default_run(1e-4, end, force);
+        let one = default_run(end, end, force);
+        let kinds = |events: &[RockfallEvent]| {
+            let has = |f: fn(&RockfallEvent) -> bool| events.iter().any(f);
+            [
+                has(|e| {
+                    matches!(
+                        e,
+                        RockfallEvent::Handover {
+                            kind: VertexKind::Convex,
+                            ..
+                        }
+                    )
+                }),
+                has(|e| {
+                    matches!(
+                        e,
+                        RockfallEvent::Handover {
+                            kind: VertexKind::Concave,
+                            ..
+                        }
+                    )
+                }),
+                has(|e| matches!(e, RockfallEvent::Station { passage, .. } if passage.in_contact)),
+                has(|e| matches!(e, RockfallEvent::Station { passage, .. } if !passage.in_contact)),
+            ]
+        };
+        let k = kinds(&coarse.0);
+        seen = std::array::from_fn(|i| seen[i] | k[i]);
+        for (name, other) in [("1e-4 s", &fine), ("one step", &one)] {
+            let d = run_difference(&coarse, other);
+            eprintln!("force {force:?}: {} events, {name}: {d:e}", coarse.0.len());
+            assert!(d < 1e-10, "{name}: {d:e}");
+        }
+    }
+    assert_eq!(seen, [true; 4], "the runs cross what they should");
+}
+
+// ---------------------------------------------------------------------------------------
+// A convex fly-off and a concave corner against an independent oracle.
+// ---------------------------------------------------------------------------------------
+
+/// The oracle: a fixed-step RK4 of the same law, written here from docs/MODEL.md and
+/// docs/TERRAIN.md alone, in global coordinates: in contact with segment `k` (start `s`,
+/// tangent `t`, normal `n`) the force is `(-k_t e - eta_t t.v) t + (-k_n x3 - eta_n n.v) n`
+/// with `x3 = n.(p - s)` and the tangential spring's elongation `e' = t.v` (no friction
+/// cap: phi = 90 deg, always sticking); `eta_n` from `R_en` by eq. (1), `eta_t = 2 zeta_t
+/// sqrt(m k_t)`. Events are located by re-stepping the RK4 step from its start with a
+/// bisected length; the rules: the contact ends when `x3 > 0` (overlap); at a convex
+/// vertex when `u > L` (or `u < 0`), at a concave one when the rock is deeper behind the
+/// neighbour's line than its own; the neighbour takes over (spring relaxed) if the rock
+/// is behind its line, else the rock flies; a flight touches down when it passes behind
+/// a segment's line within `[0, L]`.
+struct Oracle {
+    segments: Vec<([f64; 2], [f64; 2], [f64; 2], f64)>,
+    /// Whether vertex `i` (between segments `i - 1` and `i`) is concave.
+    concave: Vec<bool>,
+    mass: f64,
+    gravity: f64,
+    k_n: f64,
+    k_t: f64,
+    eta_n: f64,
+    eta_t: f64,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct OracleState {
+    t: f64,
+    p: [f64; 2],
+    v: [f64; 2],
+    /// The tangential spring's elongation.
+    e: f64,
+    contact: Option<usize>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum OracleEvent {
+    Touchdown(usize),
+    Separation(usize),
+    Handover(usize, usize),
+}
+
+impl Oracle {
+    fn new(vertices: &[[f64; 2]], mass: f64, k_n: f64, k_t: f64, r_en: f64, zeta_t: f64) -> Oracle {
+        let segments: Vec<_> = vertices
+            .windows(2)
+            .map(|w| {
+                let d = [w[1][0] - w[0][0], w[1][1] - w[0][1]];
+                let l = d[0].hypot(d[1]);
+                let t = [d[0] / l, d[1] / l];
+                (w[0], t, [-t[1], t[0]], l)
+            })
+            .collect();
+        let concave = (0..=segments.len())
+            .map(|i| {
+                i > 0 && i < segments.len() && {
+                    let (a, b) = (segments[i - 1].1, segments[i].1);
+                    a[0] * b[1] - a[1] * b[0] > 0.0
+                }
+            })
+            .collect();
+        let ln = r_en.ln();
+        let zeta_n = -ln / (std::f64::consts::PI.powi(2) + ln * ln).sqrt();
+        Oracle {
+            segments,
+            concave,
+            mass,
+            gravity: 9.81,
+            k_n,
+            k_t,
+            eta_n: 2.0 * zeta_n * (mass * k_n).sqrt(),
+            eta_t: 2.0 * zeta_t * (mass * k_t).sqrt(),
+        }
+    }
+
+    /// `(u, x3)` of `p` on segment `k`.
+    fn local(&self, k: usize, p: [f64; 2]) -> [f64; 2] {
+        let (s, t, n, _) = self.segments[k];
+        let d = [p[0] - s[0], p[1] - s[1]];
+        [dot(t, d), dot(n, d)]
+    }
+
+    /// `(p', v', e')`.
+    fn rates(&self, st: &OracleState) -> ([f64; 2], [f64; 2], f64) {
+        let mut a = [0.0, -self.gravity];
+        let mut de = 0.0;
+        if let Some(k) = st.contact {
+            let (_, t, n, _) = self.segments[k];
+            let x3 = self.local(k, st.p)[1];
+            let (v1, v3) = (dot(t, st.v), dot(n, st.v));
+            let ft = -self.k_t * st.e - self.eta_t * v1;
+            let fn_ = -self.k_n * x3 - self.eta_n * v3;
+            a[0] += (ft * t[0] + fn_ * n[0]) / self.mass;
+            a[1] += (ft * t[1] + fn_ * n[1]) / self.mass;
+            de = v1;
+        }
+        (st.v, a, de)
+    }
+
+    fn rk4(&self, st: &OracleState, dt: f64) -> OracleState {
+        let at = |k: &([f64; 2], [f64; 2], f64), f: f64| OracleState {
+            p: [st.p[0] + f * k.0[0], st.p[1] + f * k.0[1]],
+            v: [st.v[0] + f * k.1[0], st.v[1] + f * k.1[1]],
+            e: st.e + f * k.2,
+            ..*st
+        };
+        let k1 = self.rates(st);
+        let k2 = self.rates(&at(&k1, 0.5 * dt));
+        let k3 = self.rates(&at(&k2, 0.5 * dt));
+        let k4 = self.rates(&at(&k3, dt));
+        let c = |i: fn(&([f64; 2], [f64; 2], f64)) -> f64| {
+            dt / 6.0 * (i(&k1) + 2.0 * i(&k2) + 2.0 * i(&k3) + i(&k4))
+        };
+        OracleState {
+            t: st.t + dt,
+            p: [st.p[0] + c(|k| k.0[0]), st.p[1] + c(|k| k.0[1])],
+            v: [st.v[0] + c(|k| k.1[0]), st.v[1] + c(|k| k.1[1])],
+            e: st.e + c(|k| k.2),
+            contact: st.contact,
+        }
+    }
+
+    /// The event that has happened at `st` (coming from `before`), if any.
+    fn event(&self, before: &OracleState, st: &OracleState) -> Option<OracleEvent> {
+        let Some(k) = st.contact else {
+            return (0..self.segments.len())
+                .find(|&j| {
+                    let [u, x3] = self.local(j, st.p);
+                    x3 < 0.0
+                        && self.local(j, before.p)[1] >= 0.0
+                        && (0.0..=self.segments[j].3).contains(&u)
+                })
+                .map(OracleEvent::Touchdown);
+        };
+        let [u, x3] = self.local(k, st.p);
+        if x3 > 0.0 {
+            return Some(OracleEvent::Separation(k));
+        }
+        let length = self.segments[k].3;
+        let deeper = |j: usize| x3 - self.local(j, st.p)[1] > 0.0;
+        let end = if self.concave[k + 1] {
+            deeper(k + 1)
+        } else {
+            u > length
+        };
+        let start = if self.concave[k] {
+            deeper(k - 1)
+        } else {
+            u < 0.0
+        };
+        // The profile's ends do not occur in these runs.
+        if end {
+            Some(OracleEvent::Handover(k, k + 1))
+        } else if start {
+            Some(OracleEvent::Handover(k, k - 1))
+        } else {
+            None
+        }
+    }
+
+    /// Runs from `st` to `end` with steps `dt`; the events with their times.
+    fn run(
+        &self,
+        mut st: OracleState,
+        dt: f64,
+        end: f64,
+    ) -> (Vec<(f64, OracleEvent)>, OracleState) {
+        let mut events = Vec::new();
+        while st.t < end {
+            let step = dt.min(end - st.t);
+            let next = self.rk4(&st, step);
+            let Some(_) = self.event(&st, &next) else {
+                st = next;
+                continue;
+            };
+            // The first instant of the step at which an event holds, by bisection.
+            let (mut lo, mut hi) = (0.0, step);
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                if self.event(&st, &self.rk4(&st, mid)).is_some() {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            let mut at = self.rk4(&st, hi);
+            let event = self.event(&st, &at).unwrap();
+            match event {
+                OracleEvent::Touchdown(j) => (at.contact, at.e) = (Some(j), 0.0),
+                OracleEvent::Separation(_) => at.contact = None,
+                OracleEvent::Handover(_, j) => {
+                    let behind = self.local(j, at.p)[1] <= 0.0;
+                    (at.contact, at.e) = (behind.then_some(j), 0.0);
+                }
+            }
+            events.push((at.t, event));
+            st = at;
+        }
+        (events, st)
+    }
+}
+
+/// The rock's events as the oracle's, with times.
+fn as_oracle_events(events: &[RockfallEvent]) -> Vec<(f64, OracleEvent)> {
+    events
+        .iter()
+        .filter_map(|e| match *e {
+            RockfallEvent::Touchdown { time, segment, .. } => {
+                Some((time, OracleEvent::Touchdown(segment)))
+            }
+            RockfallEvent::Separation { time, segment, .. } => {
+                Some((time, OracleEvent::Separation(segment)))
+            }
+            RockfallEvent::Handover { time, from, to, .. } => {
+                Some((time, OracleEvent::Handover(from, to)))
+            }
+            _ => None,
+        })
+        .collect()
+}
+
+/// A rock and the oracle from the same start over `vertices` (one material: k_n = 1e6
+/// N/m, k_t = 5e5 N/m, R_en = 0.5, zeta_t = 0.2, no sliding, overlap), to `end`.
+fn against_oracle(
+    vertices: &[[f64; 2]],
+    start: [f64; 2],
+    velocity: [f64; 2],
+    end: f64,
+) -> (f64, f64, Vec<RockfallEvent>) {
+    let rows: Vec<(f64, f64, &str)> = vertices.iter().map(|v| (v[0], v[1], "m")).collect();
+    let t = terrain(
+        &["m, 1e6, 5e5, 0.5, restitution, 0.2, given, 0, 90, overlap"],
+        &rows,
+    );
+    let settings = RockfallSettings {
+        rest_speed: 1e-200,
+        ..RockfallSettings::default()
+    };
+    let mut rock = Rockfall::with_settings(t, base(1.0), settings, start, velocity).unwrap();
+    let h = 1e-3;
+    let mut events = Vec::new();
+    for _ in 0..(end / h).round() as usize {
+        rock.advance(h, [0.0, 0.0], &mut |e| events.push(*e))
+            .unwrap();
+    }
+    let oracle = Oracle::new(vertices, 1.0, 1e6, 5e5, 0.5, 0.2);
+    let st = OracleState {
+        t: 0.0,
+        p: start,
+        v: velocity,
+        e: 0.0,
+        contact: None,
+    };
+    let (oracle_events, last) = oracle.run(st, 1e-6, end);
+    let mine = as_oracle_events(&events);
+    eprintln!(
+        "mine {mine:?}\noracle {oracle_events:?}\nlast {last:?}\nrock {:?} {:?} t {}",
+        rock.position(),
+        rock.velocity(),
+        rock.time()
+    );
+    assert_eq!(
+        mine.iter().map(|e| e.1).collect::<Vec<_>>(),
+        oracle_events.iter().map(|e| e.1).collect::<Vec<_>>(),
+        "the same events"
+    );
+    let time_error = mine
+        .iter()
+        .zip(&oracle_events)
+        .map(|(a, b)| (a.0 - b.0).abs())
+        .fold(0.0, f64::max);
+    let (p, v) = (rock.position(), rock.velocity());
+    let state_error = [
+        p[0] - last.p[0],
+        p[1] - last.p[1],
+        v[0] - last.v[0],
+        v[1] - last.v[1],
+    ]
+    .iter()
+    .fold(0.0f64, |m, d| m.max(d.abs()));
+    (time_error, state_error, events)
+}
+
+/// A start `along` before the vertex at the origin on the segment of slope `angle` (rad)
+/// arriving at it, `height` above its line, moving `speed` along it and `into` into it.
+fn start_before_origin(
+    angle: f64,
+    along: f64,
+    height: f64,
+    speed: f64,
+    into: f64,
+) -> ([f64; 2], [f64; 2]) {
+    let (t, n) = ([angle.cos(), angle.sin()], [-angle.sin(), angle.cos()]);
+    (
+        [-along * t[0] + height * n[0], -along * t[1] + height * n[1]],
+        [speed * t[0] - into * n[0], speed * t[1] - into * n[1]],
+    )
+}
+
+#[test]
+fn a_convex_fly_off_and_a_concave_corner_agree_with_an_rk4_oracle() {
+    // Tolerances: the oracle's RK4 at 1 us has a truncation error of about
+    // (omega dt)^4 omega T / 120, 1e-12 omega T at omega = 1000 rad/s (1e-15 over a 3 ms
+    // contact), and a rounding error growing as N eps |p| (7e5 steps, |p| < 6 m: about
+    // 1e-10 m at the end, which the later small bounces turn into 1e-11 s); its events
+    // are located by bisection to 1e-21 s. Measured: the first contact's events within
+    // 5e-16 s; the later bounces within 4.3e-11 s, the final state within 3.4e-11 (m,
+    // m/s), differences that change sign with the oracle's step (0.5 us), i.e. the
+    // oracle's rounding. Asserted: 1e-9 s and 1e-9 m, m/s.
+    let deg = |d: f64| d.to_radians();
+    let ridge = [
+        [-10.0, 10.0 * deg(20.0).tan()],
+        [0.0, 0.0],
+        [20.0, -20.0 * deg(30.0).tan()],
+    ];
+    // Lands 1 cm before a ridge (20 deg, then 30 deg down) at 15 m/s: sticking, its
+    // contact point passes the vertex; the steeper segment's spring, compressed by the
+    // rock's depth behind its line, unloads and the rock flies off; it lands again on
+    // the steeper segment and bounces on (11 more events in 0.7 s).
+    let (start, velocity) = start_before_origin(-deg(20.0), 0.0475, 0.005, 15.0, 2.0);
+    let (time, state, events) = against_oracle(&ridge, start, velocity, 0.7);
+    let handover = events.iter().find_map(|e| match e {
+        RockfallEvent::Handover {
+            kind,
+            crossing,
+            in_contact,
+            ..
+        } => Some((*kind, *crossing, *in_contact)),
+        _ => None,
+    });
+    assert_eq!(
+        handover,
+        Some((VertexKind::Convex, VertexCrossing::PastEnd, true))
+    );
+    let kinds: Vec<_> = as_oracle_events(&events).iter().map(|e| e.1).collect();
+    assert_eq!(
+        &kinds[..4],
+        [
+            OracleEvent::Touchdown(0),
+            OracleEvent::Handover(0, 1),
+            OracleEvent::Separation(1),
+            OracleEvent::Touchdown(1),
+        ]
+    );
+    assert!(time < 1e-9 && state < 1e-9, "ridge: {time:e} s, {state:e}");
+    // Lands 2 cm before a valley (30 deg down, 40 deg up) at 20 m/s: it crosses the
+    // corner's bisector in contact and is handed to the far side, which throws it out.
+    let valley = [
+        [-10.0, 10.0 * deg(30.0).tan()],
+        [0.0, 0.0],
+        [5.0, 5.0 * deg(40.0).tan()],
+        [15.0, 5.0 * deg(40.0).tan()],
+    ];
+    let (start, velocity) = start_before_origin(-deg(30.0), 0.06, 0.002, 20.0, 1.0);
+    let (time, state, events) = against_oracle(&valley, start, velocity, 0.3);
+    let handover = events.iter().find_map(|e| match e {
+        RockfallEvent::Handover {
+            kind,
+            crossing,
+            in_contact,
+            ..
+        } => Some((*kind, *crossing, *in_contact)),
+        _ => None,
+    });
+    assert_eq!(
+        handover,
+        Some((VertexKind::Concave, VertexCrossing::IntoNext, true))
+    );
+    assert!(
+        time < 1e-12 && state < 1e-9,
+        "valley: {time:e} s, {state:e}"
+    );
+}
