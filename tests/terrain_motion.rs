@@ -15,9 +15,7 @@ use point_mass_impact::model::terrain::rockfall_event::{
 };
 use point_mass_impact::model::terrain::rockfall_settings::RockfallSettings;
 use point_mass_impact::model::terrain::segment_frame::VertexKind;
-use point_mass_impact::model::{
-    ContactModel, Integrator, Parameters, Phase, Separation, TangentialDamping,
-};
+use point_mass_impact::model::{ContactModel, Integrator, Parameters};
 
 const HEADER: &str = "name, k_n[N/m], k_t[N/m], R_en, normal_damping, zeta_t, tangential_damping, R_et_target, phi[deg], separation";
 
@@ -932,12 +930,7 @@ fn against_oracle(
     };
     let (oracle_events, last) = oracle.run(st, 1e-6, end);
     let mine = as_oracle_events(&events);
-    eprintln!(
-        "mine {mine:?}\noracle {oracle_events:?}\nlast {last:?}\nrock {:?} {:?} t {}",
-        rock.position(),
-        rock.velocity(),
-        rock.time()
-    );
+
     assert_eq!(
         mine.iter().map(|e| e.1).collect::<Vec<_>>(),
         oracle_events.iter().map(|e| e.1).collect::<Vec<_>>(),
@@ -1049,4 +1042,557 @@ fn a_convex_fly_off_and_a_concave_corner_agree_with_an_rk4_oracle() {
         time < 1e-12 && state < 1e-9,
         "valley: {time:e} s, {state:e}"
     );
+}
+
+// ---------------------------------------------------------------------------------------
+// Stations in flight against the parabola's closed form.
+// ---------------------------------------------------------------------------------------
+
+#[test]
+fn stations_crossed_in_flight_are_the_parabolas_closed_form() {
+    // A slope far below the path (no touch-down before the last station): the rock flies
+    // under gravity and a constant force through four stations (and, going left, back
+    // through one). The expected crossing is the textbook root written here,
+    // t = 2 (x_s - x0) / (vx + sqrt(vx^2 + 2 ax (x_s - x0))), and the path there; the
+    // rock's flight is restarted at every step (1e-2 s), so its pieces round differently
+    // from the one parabola (about eps |p| a piece, 3e-15 m at 30 m): to 1e-12 relative,
+    // or 1e-12 absolute (m, m/s, s) for a value passing near zero. Measured: 1.4e-13.
+    let t = terrain(
+        &["m, 1e6, 1e6, 0.5, restitution, 0.15, given, 0, 30, overlap"],
+        &[(0.0, 0.0, "m"), (100.0, -60.0, "")],
+    );
+    let ground = |x: f64| -0.6 * x;
+    let mass = 3.0;
+    let mut worst = 0.0f64;
+    for (start, velocity, force, stations) in [
+        (
+            [1.0, 30.0],
+            [12.0, 3.0],
+            [6.0, -4.5],
+            vec![1.0, 5.0, 10.0, 20.0, 40.0],
+        ),
+        (
+            [1.0, 30.0],
+            [12.0, 3.0],
+            [-9.0, 0.0],
+            vec![2.5, 7.0, 15.0, 22.0],
+        ),
+        (
+            [1.0, 30.0],
+            [12.0, 3.0],
+            [0.0, 0.0],
+            vec![3.0, 9.0, 27.0, 33.0],
+        ),
+        (
+            [60.0, 10.0],
+            [-8.0, 6.0],
+            [-3.0, 0.0],
+            vec![59.0, 50.0, 45.0, 40.0],
+        ),
+    ] {
+        let settings = RockfallSettings::with_stations(&stations);
+        let mut rock =
+            Rockfall::with_settings(t.clone(), base(mass), settings, start, velocity).unwrap();
+        let events = run(&mut rock, 1e-2, 400, force);
+        let a = [force[0] / mass, force[1] / mass - 9.81];
+        for (index, record) in rock.stations().iter().enumerate() {
+            let p = record.passage.expect("every station is crossed");
+            assert!(!p.in_contact);
+            assert!(events.contains(&RockfallEvent::Station { index, passage: p }));
+            let dx = record.x - start[0];
+            let time = if dx == 0.0 {
+                0.0
+            } else {
+                2.0 * dx
+                    / (velocity[0]
+                        + velocity[0].signum() * (velocity[0].powi(2) + 2.0 * a[0] * dx).sqrt())
+            };
+            let z = start[1] + velocity[1] * time + 0.5 * a[1] * time * time;
+            let v = [velocity[0] + a[0] * time, velocity[1] + a[1] * time];
+            let speed = v[0].hypot(v[1]);
+            let pairs = [
+                (p.time, time),
+                (p.position[1], z),
+                (p.velocity[0], v[0]),
+                (p.velocity[1], v[1]),
+                (p.height_above_ground, z - ground(record.x)),
+            ];
+            for (got, want) in pairs {
+                worst = worst.max((got - want).abs() / want.abs().max(1.0));
+            }
+            assert_relative_eq!(p.time, time, max_relative = 1e-12, epsilon = 1e-12);
+            assert_relative_eq!(
+                p.position[0],
+                record.x,
+                max_relative = 1e-12,
+                epsilon = 1e-12
+            );
+            assert_relative_eq!(p.position[1], z, max_relative = 1e-12, epsilon = 1e-12);
+            assert_relative_eq!(p.velocity[0], v[0], max_relative = 1e-12, epsilon = 1e-12);
+            assert_relative_eq!(p.velocity[1], v[1], max_relative = 1e-12, epsilon = 1e-12);
+            assert_relative_eq!(p.speed(), speed, max_relative = 1e-12, epsilon = 1e-12);
+            assert_relative_eq!(
+                p.kinetic_energy(mass),
+                0.5 * mass * speed * speed,
+                max_relative = 1e-12,
+                epsilon = 1e-12
+            );
+            assert_relative_eq!(
+                p.path_angle(),
+                v[1].atan2(v[0]),
+                max_relative = 1e-12,
+                epsilon = 1e-12
+            );
+            assert_relative_eq!(
+                p.height_above_ground,
+                z - ground(record.x),
+                max_relative = 1e-12,
+                epsilon = 1e-12
+            );
+        }
+    }
+    eprintln!("stations in flight: worst {worst:e}");
+}
+
+// ---------------------------------------------------------------------------------------
+// The run's ends, early return, materials.
+// ---------------------------------------------------------------------------------------
+
+const SLIPPERY: &str = "ice, 1e6, 1e6, 0.3, restitution, 0.15, given, 0, 5, overlap";
+const ROUGH: &str = "rough, 2e6, 1e6, 0.3, restitution, 0.15, given, 0, 40, overlap";
+
+#[test]
+fn sliding_off_the_profiles_end_leaves_it_and_flies_on() {
+    // A 30 deg slope of ice ending in the air: the contact passes the last vertex, the
+    // rock leaves the profile there (run-out = that x) and flies on with no ground.
+    let t = terrain(
+        &[SLIPPERY],
+        &[
+            (0.0, 0.0, "ice"),
+            (10.0, -10.0 * 30f64.to_radians().tan(), ""),
+        ],
+    );
+    let mut rock = Rockfall::new(t, base(1.0), [0.0, 0.0], [1.0, 0.0]).unwrap();
+    let events = run(&mut rock, 1e-3, 3000, [0.0, 0.0]);
+    let left = events
+        .iter()
+        .find_map(|e| match e {
+            RockfallEvent::LeftProfile {
+                time,
+                segment,
+                position,
+                ..
+            } => Some((*time, *segment, *position)),
+            _ => None,
+        })
+        .expect("left the profile");
+    assert_eq!(left.1, Some(0), "in contact with the last segment");
+    // The contact point passes u = L: within the contact's depth of the vertex.
+    assert_relative_eq!(left.2[0], 10.0, epsilon = 1e-4);
+    assert_eq!(rock.run_out(), Some(left.2[0]));
+    assert!(rock.left_profile() && !rock.in_contact());
+    assert_eq!(rock.height_above_ground(), None);
+    // Flies on: the parabola from there (the last steps have no ground).
+    let (p, v) = (rock.position(), rock.velocity());
+    run(&mut rock, 1e-3, 100, [0.0, 0.0]);
+    assert_relative_eq!(rock.position()[0], p[0] + 0.1 * v[0], max_relative = 1e-12);
+    assert_relative_eq!(
+        rock.position()[1],
+        p[1] + 0.1 * v[1] - 0.5 * 9.81 * 0.01,
+        max_relative = 1e-12
+    );
+    // Over the end in flight: `LeftProfile` without a segment.
+    let t = terrain(&[SLIPPERY], &[(0.0, 0.0, "ice"), (10.0, 0.0, "")]);
+    let mut rock = Rockfall::new(t, base(1.0), [9.0, 1.0], [5.0, 0.0]).unwrap();
+    let events = run(&mut rock, 1e-3, 1000, [0.0, 0.0]);
+    assert!(
+        events
+            .iter()
+            .any(|e| matches!(e, RockfallEvent::LeftProfile { segment: None, .. }))
+    );
+    assert_relative_eq!(rock.run_out().unwrap(), 10.0, max_relative = 1e-12);
+}
+
+#[test]
+fn a_rock_comes_to_rest_and_is_held() {
+    // On a rough flat the sliding rock sticks, its oscillation decays below the rest
+    // speed's energy: stopped, held there, its kinetic energy counted as dissipated.
+    let t = terrain(&[ROUGH], &[(0.0, 0.0, "rough"), (20.0, 0.0, "")]);
+    let mut rock = Rockfall::new(t, base(2.0), [1.0, 0.0], [2.0, 0.0]).unwrap();
+    let events = run(&mut rock, 1e-3, 2000, [0.0, 0.0]);
+    let stop = events
+        .iter()
+        .find_map(|e| match e {
+            RockfallEvent::Stopped {
+                time,
+                position,
+                cause,
+                ..
+            } => Some((*time, *position, *cause)),
+            _ => None,
+        })
+        .expect("stopped");
+    assert_eq!(stop.2, RestCause::Sticking);
+    // Sliding at g tan(40 deg): stops after 2^2 / (2 g tan 40) = 0.243 m, 0.24 s, plus
+    // the stick's settling.
+    assert!((1.2..1.3).contains(&stop.1[0]), "{stop:?}");
+    assert!(rock.stopped() && rock.run_out() == Some(stop.1[0]));
+    let (p, e) = (rock.position(), rock.dissipated_energy());
+    run(&mut rock, 1e-3, 100, [5.0, 0.0]);
+    assert_eq!(rock.position(), p, "held");
+    assert_eq!(rock.velocity(), [0.0, 0.0]);
+    assert_eq!(rock.dissipated_energy(), e);
+    // The start's kinetic energy and the potential energy of the static compression
+    // (m g / k_n = 9.8 um, held to within the rest oscillation: 1 %): 1e-9 relative.
+    let static_depth = 2.0 * 9.81 / 2e6;
+    assert_relative_eq!(
+        rock.potential_energy(),
+        -2.0 * 9.81 * static_depth,
+        max_relative = 1e-2
+    );
+    assert_relative_eq!(
+        e,
+        0.5 * 2.0 * 4.0 - rock.potential_energy(),
+        max_relative = 1e-9
+    );
+    assert_eq!(rock.kinetic_energy() + rock.spring_energy(), 0.0);
+}
+
+#[test]
+fn a_rock_pinned_in_a_steep_notch_lodges() {
+    // A V of 60 deg slopes with a friction angle of 5 deg: the rock cannot stick on
+    // either side; it ends handed back and forth across the corner's bisector, and is
+    // taken as lodged there.
+    let d = 60f64.to_radians().tan();
+    let t = terrain(
+        &[SLIPPERY],
+        &[
+            (0.0, 5.0 * d, "ice"),
+            (5.0, 0.0, "ice"),
+            (10.0, 5.0 * d, ""),
+        ],
+    );
+    let mut rock = Rockfall::new(t, base(1.0), [4.0, 1.0 * d + 0.1], [0.0, 0.0]).unwrap();
+    let events = run(&mut rock, 1e-3, 5000, [0.0, 0.0]);
+    assert_eq!(
+        rock.rest_cause(),
+        Some(RestCause::LodgedInCorner),
+        "{:?}",
+        events.last()
+    );
+    assert_relative_eq!(rock.run_out().unwrap(), 5.0, epsilon = 1e-3);
+    let handovers = events
+        .iter()
+        .filter(|e| matches!(e, RockfallEvent::Handover { .. }))
+        .count();
+    assert!(handovers >= 2, "{handovers}");
+}
+
+#[test]
+fn advance_until_returns_at_the_events_asked_for() {
+    // Early return at touch-downs and separations: each return's time is its event's;
+    // a return never comes at the step's start; the path is the one of plain steps.
+    let t = terrain(&[ROUGH], &[(0.0, 5.0, "rough"), (30.0, 0.0, "")]);
+    let start = ([1.0, 7.0], [3.0, 0.0]);
+    let mut plain = Rockfall::new(t.clone(), base(1.0), start.0, start.1).unwrap();
+    let plain_events = run(&mut plain, 1e-3, 1500, [0.0, 0.0]);
+    let mut rock = Rockfall::new(t, base(1.0), start.0, start.1).unwrap();
+    let stop = RockfallStop {
+        impacts: true,
+        ..RockfallStop::NEVER
+    };
+    let mut returns = 0;
+    let mut events = Vec::new();
+    while rock.time() < 1.5 - 1e-9 {
+        let before = rock.time();
+        let h = (1.5 - before).min(1e-3);
+        let mut last = None;
+        let r = rock
+            .advance_until(h, [0.0, 0.0], stop, &mut |e| {
+                events.push(*e);
+                last = Some(*e)
+            })
+            .unwrap();
+        if let Some(elapsed) = r {
+            returns += 1;
+            assert!(elapsed > 0.0 && elapsed <= h);
+            assert_eq!(rock.time(), before + elapsed);
+            let e = last.unwrap();
+            assert!(stop.matches(&e));
+            assert_relative_eq!(e.time(), rock.time(), max_relative = 1e-15);
+        }
+    }
+    let impacts = |es: &[RockfallEvent]| es.iter().filter(|e| stop.matches(e)).count();
+    assert_eq!(returns, impacts(&events));
+    assert_eq!(impacts(&events), impacts(&plain_events));
+    assert!(returns >= 4, "{returns}");
+    // The returns cut the steps elsewhere: the same motion to rounding (step-size
+    // invariance, 1e-10).
+    for (a, b) in events.iter().zip(&plain_events) {
+        assert_relative_eq!(a.time(), b.time(), max_relative = 1e-10);
+    }
+    assert_relative_eq!(
+        rock.position()[0],
+        plain.position()[0],
+        max_relative = 1e-10
+    );
+}
+
+#[test]
+fn each_segment_contacts_with_its_material() {
+    // Ice then rough ground: the contact on each segment is its material's law.
+    let t = terrain(
+        &[SLIPPERY, ROUGH],
+        &[(0.0, 3.0, "ice"), (10.0, 0.0, "rough"), (30.0, 0.0, "")],
+    );
+    let ice = t.material_of(0).law;
+    let rough = t.material_of(1).law;
+    let mut rock = Rockfall::new(t, base(1.0), [0.0, 3.0], [3.0, 0.0]).unwrap();
+    let mut seen = Vec::new();
+    for _ in 0..3000 {
+        rock.advance(1e-3, [0.0, 0.0], &mut |_| {}).unwrap();
+        if let (Some(m), Some(segment)) = (rock.contact_model(), rock.segment()) {
+            let law = m.law();
+            let expected = if segment == 0 { ice } else { rough };
+            assert_eq!(law, expected);
+            assert_eq!(
+                rock.material(),
+                Some(if segment == 0 { "ice" } else { "rough" })
+            );
+            if seen.last() != Some(&segment) {
+                seen.push(segment);
+            }
+        }
+        if rock.stopped() {
+            break;
+        }
+    }
+    assert_eq!(seen, [0, 1]);
+    assert!(rock.stopped());
+}
+
+// ---------------------------------------------------------------------------------------
+// Bad inputs.
+// ---------------------------------------------------------------------------------------
+
+/// Everything a caller reads of the rock, as text (a failed step must change none).
+fn outputs(rock: &Rockfall) -> String {
+    format!(
+        "{} {:?} {:?} {:?} {:?} {:?} {:?} {} {} {} {} {} {:?}",
+        rock.time(),
+        rock.position(),
+        rock.velocity(),
+        rock.segment(),
+        rock.phase(),
+        rock.height_above_ground(),
+        rock.run_out(),
+        rock.kinetic_energy(),
+        rock.potential_energy(),
+        rock.spring_energy(),
+        rock.dissipated_energy(),
+        rock.external_work(),
+        rock.stations()
+    )
+}
+
+#[test]
+fn bad_inputs_are_refused_with_their_values() {
+    let t = terrain(
+        &[ROUGH],
+        &[
+            (0.0, 2.0, "rough"),
+            (10.0, 0.0, "rough"),
+            (10.0, -3.0, "rough"),
+            (20.0, -3.0, ""),
+        ],
+    );
+    let new = |params: Parameters, settings: RockfallSettings, p: [f64; 2], v: [f64; 2]| {
+        Rockfall::with_settings(t.clone(), params, settings, p, v)
+            .map(|_| ())
+            .unwrap_err()
+    };
+    let ok = RockfallSettings::default();
+    let message = |e: RockfallError| e.to_string();
+    let e = new(base(1.0), ok.clone(), [5.0, 0.0], [0.0, 0.0]);
+    assert!(matches!(e, RockfallError::StartBelowGround { .. }), "{e:?}");
+    assert!(message(e).contains("(5, 0) m lies below the ground (z = 1 m there)"));
+    // At the face's x, below its foot is below; on the face is not.
+    let e = new(base(1.0), ok.clone(), [10.0, -3.5], [0.0, 0.0]);
+    assert!(matches!(e, RockfallError::StartBelowGround { .. }), "{e:?}");
+    assert!(Rockfall::new(t.clone(), base(1.0), [10.0, -1.0], [1.0, 0.0]).is_ok());
+    let e = new(base(1.0), ok.clone(), [25.0, 1.0], [0.0, 0.0]);
+    assert!(message(e).contains("x = 25 m lies outside the profile; allowed: x in [0, 20] m"));
+    let e = new(base(1.0), ok.clone(), [5.0, f64::NAN], [0.0, 0.0]);
+    assert!(message(e).contains("z = NaN is not finite"));
+    let e = new(base(1.0), ok.clone(), [5.0, 3.0], [f64::INFINITY, 0.0]);
+    assert!(message(e).contains("vx = inf is not finite"));
+    let sloped = Parameters {
+        slope: 0.1,
+        ..base(1.0)
+    };
+    assert!(message(new(sloped, ok.clone(), [5.0, 3.0], [0.0, 0.0])).contains("slope is 0.1 rad"));
+    let massless = Parameters {
+        mass: f64::NAN,
+        ..base(1.0)
+    };
+    assert!(matches!(
+        new(massless, ok.clone(), [5.0, 3.0], [0.0, 0.0]),
+        RockfallError::Parameters(_)
+    ));
+    for (settings, words) in [
+        (
+            RockfallSettings::with_stations(&[f64::NAN]),
+            "station 0 at x = NaN m",
+        ),
+        (
+            RockfallSettings::with_stations(&[1.0, 21.0]),
+            "station 1 at x = 21 m",
+        ),
+        (
+            RockfallSettings {
+                rest_speed: 0.0,
+                ..ok.clone()
+            },
+            "rest_speed = 0",
+        ),
+        (
+            RockfallSettings {
+                rest_speed: f64::NAN,
+                ..ok.clone()
+            },
+            "rest_speed = NaN",
+        ),
+        (
+            RockfallSettings {
+                samples_per_period: 0.5,
+                ..ok.clone()
+            },
+            "samples_per_period = 0.5",
+        ),
+        (
+            RockfallSettings {
+                corner_handovers: 0,
+                ..ok.clone()
+            },
+            "corner_handovers",
+        ),
+        (
+            RockfallSettings {
+                max_events_per_step: 0,
+                ..ok.clone()
+            },
+            "max_events_per_step",
+        ),
+    ] {
+        let text = message(new(base(1.0), settings, [5.0, 3.0], [0.0, 0.0]));
+        assert!(text.contains(words), "{text}");
+    }
+    // A material the plane model refuses with these base parameters.
+    let unreachable = terrain(
+        &["m, 1e6, 1e6, 0.5, restitution, 0.15, target_R_et, 0.9, 30, overlap"],
+        &[(0.0, 0.0, "m"), (1.0, 0.0, "")],
+    );
+    let e = Rockfall::new(unreachable, base(1.0), [0.5, 1.0], [0.0, 0.0]).unwrap_err();
+    assert!(
+        message(e).starts_with("material 'm': R_et_target"),
+        "refused at construction"
+    );
+    // An empty station list is fine: nothing to record.
+    let mut rock = Rockfall::with_settings(
+        t.clone(),
+        base(1.0),
+        RockfallSettings::with_stations(&[]),
+        [5.0, 3.0],
+        [1.0, 0.0],
+    )
+    .unwrap();
+    run(&mut rock, 1e-3, 100, [0.0, 0.0]);
+    assert!(rock.stations().is_empty());
+    // Steps: NaN, infinite, zero, negative h; a NaN or infinite force. Nothing changes.
+    let before = outputs(&rock);
+    for h in [f64::NAN, f64::INFINITY, 0.0, -1e-3, f64::NEG_INFINITY] {
+        let e = rock
+            .advance(h, [0.0, 0.0], &mut |_| panic!("no event"))
+            .unwrap_err();
+        assert!(matches!(e, RockfallError::BadStep(x) if x.to_bits() == h.to_bits()));
+        assert!(message(e).contains("allowed: finite and > 0"));
+        assert_eq!(outputs(&rock), before);
+    }
+    for f in [
+        [f64::NAN, 0.0],
+        [0.0, f64::INFINITY],
+        [f64::NEG_INFINITY, f64::NAN],
+    ] {
+        let e = rock
+            .advance(1e-3, f, &mut |_| panic!("no event"))
+            .unwrap_err();
+        assert!(matches!(e, RockfallError::BadForce(_)));
+        assert!(message(e).contains("allowed: finite"));
+        assert_eq!(outputs(&rock), before);
+    }
+}
+
+#[test]
+fn a_failed_step_leaves_the_state_as_it_was() {
+    // A step that fails after some of its pieces (a touch-down, then the step's second
+    // event past max_events_per_step = 1; a contact piece past max_samples_per_step = 2)
+    // is undone whole: every output as before, no event handed out; a shorter step then
+    // goes on.
+    let t = terrain(&[ROUGH], &[(0.0, 0.0, "rough"), (20.0, 0.0, "")]);
+    let settings = RockfallSettings {
+        max_events_per_step: 1,
+        ..RockfallSettings::default()
+    };
+    let mut rock =
+        Rockfall::with_settings(t.clone(), base(1.0), settings, [1.0, 0.01], [1.0, -1.0]).unwrap();
+    let before = outputs(&rock);
+    let e = rock
+        .advance(0.1, [0.0, 0.0], &mut |_| panic!("no event"))
+        .unwrap_err();
+    assert!(
+        matches!(e, RockfallError::TooManyEvents { events: 1, .. }),
+        "{e:?}"
+    );
+    assert!(
+        e.to_string().contains("more than 1 events in one step"),
+        "{e}"
+    );
+    assert_eq!(outputs(&rock), before);
+    let mut events = Vec::new();
+    // Lands at 9.5 ms, separates 2.4 ms later.
+    rock.advance(0.011, [0.0, 0.0], &mut |e| events.push(*e))
+        .unwrap();
+    assert!(
+        matches!(events[..], [RockfallEvent::Touchdown { .. }]),
+        "{events:?}"
+    );
+    let settings = RockfallSettings {
+        max_samples_per_step: 2,
+        ..RockfallSettings::default()
+    };
+    let mut rock =
+        Rockfall::with_settings(t, base(1.0), settings, [1.0, 0.0], [1.0, -1.0]).unwrap();
+    rock.advance(1e-4, [0.0, 0.0], &mut |_| {}).unwrap();
+    assert!(rock.in_contact());
+    let before = outputs(&rock);
+    let e = rock
+        .advance(0.1, [0.0, 0.0], &mut |_| panic!("no event"))
+        .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            RockfallError::TooManySamples {
+                limit: 2,
+                segment: 0,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    assert!(
+        e.to_string()
+            .contains("more than 2; step abandoned; take shorter steps"),
+        "{e}"
+    );
+    assert_eq!(outputs(&rock), before);
 }
