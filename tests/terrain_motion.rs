@@ -1596,3 +1596,51 @@ fn a_failed_step_leaves_the_state_as_it_was() {
     );
     assert_eq!(outputs(&rock), before);
 }
+
+#[test]
+fn advance_until_returns_at_stations_in_flight_and_in_contact() {
+    // The default profile's run (stations crossed in flight and in contact): returning at
+    // every station, each return is at its crossing, and the crossings are those of a run
+    // without returns (to 1e-10: the returns cut the steps elsewhere).
+    let (_, plain) = default_run(1e-3, 12.0, [0.0, 0.0]);
+    let settings = RockfallSettings::with_stations(&[5.0, 12.0, 20.0, 30.0]);
+    let mut rock = Rockfall::with_settings(
+        default_profile(),
+        base(100.0),
+        settings,
+        [0.5, 61.0],
+        [2.0, 0.0],
+    )
+    .unwrap();
+    let stop = RockfallStop {
+        stations: true,
+        ..RockfallStop::NEVER
+    };
+    let mut returns = Vec::new();
+    while rock.time() < 12.0 - 1e-9 {
+        let before = rock.time();
+        let mut stations = Vec::new();
+        let r = rock
+            .advance_until((12.0 - before).min(1e-3), [0.0, 0.0], stop, &mut |e| {
+                if let RockfallEvent::Station { passage, .. } = e {
+                    stations.push(*passage)
+                }
+            })
+            .unwrap();
+        if r.is_some() {
+            assert_eq!(stations.len(), 1);
+            assert_eq!(stations[0].time, rock.time());
+            assert_eq!(stations[0].position, rock.position());
+            returns.push(stations[0]);
+        }
+    }
+    assert_eq!(returns.len(), 4);
+    assert!(returns.iter().any(|p| p.in_contact) && returns.iter().any(|p| !p.in_contact));
+
+    for (p, record) in returns.iter().zip(plain.stations()) {
+        let q = record.passage.unwrap();
+        assert_relative_eq!(p.time, q.time, max_relative = 1e-10);
+        assert_relative_eq!(p.position[1], q.position[1], max_relative = 1e-10);
+        assert_relative_eq!(p.speed(), q.speed(), max_relative = 1e-10);
+    }
+}

@@ -43,6 +43,9 @@ pub struct ContactPiece<'a> {
     /// The longest sample interval (s).
     pub sample: f64,
     pub max_samples: u64,
+    /// Whether a station crossing ends the piece (an early return asked for at
+    /// stations); else stations are recorded on the way.
+    pub stop_at_stations: bool,
 }
 
 /// How a piece ended.
@@ -52,8 +55,10 @@ pub struct PieceEnd {
     pub elapsed: f64,
     /// The model at the piece's end.
     pub model: ContactModel,
-    /// The event that ended it, if one did.
+    /// The motion event that ended it, if one did.
     pub cause: Option<Watched>,
+    /// Whether a station crossing ended it (`stop_at_stations`).
+    pub at_station: bool,
 }
 
 /// A station crossed within the piece, before its end.
@@ -197,11 +202,13 @@ impl ContactPiece<'_> {
     /// the piece's end, in time order.
     pub fn search(&self, hits: &mut Vec<StationHit>) -> Result<PieceEnd, ScanError> {
         hits.clear();
-        if let Some(cause) = self.at_start(hits) {
+        let cause = self.at_start(hits);
+        if cause.is_some() || (self.stop_at_stations && !hits.is_empty()) {
             return Ok(PieceEnd {
                 elapsed: 0.0,
                 model: *self.model,
-                cause: Some(cause),
+                cause,
+                at_station: cause.is_none(),
             });
         }
         let samples = (self.duration / self.sample).ceil().max(1.0);
@@ -235,6 +242,7 @@ impl ContactPiece<'_> {
                     elapsed: self.duration,
                     model: sample,
                     cause: None,
+                    at_station: false,
                 });
             }
             (base, at) = (sample, tau);
@@ -287,10 +295,25 @@ impl ContactPiece<'_> {
             }
         }
         hits[before..].sort_by(|a, b| a.elapsed.total_cmp(&b.elapsed));
+        if self.stop_at_stations && hits.len() > before {
+            // The first station crossing ends the piece, unless a motion event comes at
+            // the same instant or before (then the stations up to it are recorded).
+            let earliest = hits[before].elapsed;
+            if first.is_none_or(|(t, _, _)| at + t > earliest) {
+                hits.retain(|h| h.elapsed <= earliest);
+                return Ok(Some(PieceEnd {
+                    elapsed: earliest,
+                    model: hits[before].model,
+                    cause: None,
+                    at_station: true,
+                }));
+            }
+        }
         Ok(first.map(|(t, cause, model)| PieceEnd {
             elapsed: at + t,
             model,
             cause: Some(cause),
+            at_station: false,
         }))
     }
 }

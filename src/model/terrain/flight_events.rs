@@ -16,6 +16,8 @@ pub enum FlightEnd {
     Touchdown(Crossing),
     /// The path passes `x` out of the profile's range.
     LeavesProfile,
+    /// A station is crossed (when that ends a piece: an early return at stations).
+    AtStation,
 }
 
 /// The first `t >= 0` at which `c + b t + h t^2` is positive, the polynomial being `<= 0`

@@ -92,7 +92,7 @@ impl Rockfall {
                 break;
             }
             let before = self.events.len();
-            let piece = self.piece(start + elapsed, remaining, force)?;
+            let piece = self.piece(start + elapsed, remaining, force, stop.stations)?;
             if piece.complete {
                 break;
             }
@@ -116,16 +116,20 @@ impl Rockfall {
         Ok(None)
     }
 
+    /// The next piece of the step, `remaining` long at most; a station crossing ends it
+    /// when `stop_at_stations`.
     fn piece(
         &mut self,
         time: f64,
         remaining: f64,
         force: [f64; 2],
+        stop_at_stations: bool,
     ) -> Result<Piece, RockfallError> {
+        let stations = stop_at_stations;
         match self.motion.kinematics.mode {
-            Mode::Flight => self.flight_piece(time, remaining, force, true),
-            Mode::LeftProfile => self.flight_piece(time, remaining, force, false),
-            Mode::Contact(episode) => self.contact_piece(time, remaining, force, episode),
+            Mode::Flight => self.flight_piece(time, remaining, force, Some(stations)),
+            Mode::LeftProfile => self.flight_piece(time, remaining, force, None),
+            Mode::Contact(episode) => self.contact_piece(time, remaining, force, episode, stations),
             Mode::Rest => Ok(Piece {
                 elapsed: remaining,
                 complete: true,
@@ -161,13 +165,14 @@ impl Rockfall {
         }
     }
 
-    /// A flight piece on the parabola, over the ground (`over_ground`) or past it.
+    /// A flight piece on the parabola, over the ground (`stations`: whether a station
+    /// crossing ends it) or past the profile (`None`).
     fn flight_piece(
         &mut self,
         time: f64,
         remaining: f64,
         force: [f64; 2],
-        over_ground: bool,
+        stations: Option<bool>,
     ) -> Result<Piece, RockfallError> {
         let (m, g) = (self.base.mass, self.base.gravity);
         let k = &self.motion.kinematics;
@@ -176,13 +181,15 @@ impl Rockfall {
             velocity: k.velocity,
             acceleration: [force[0] / m, force[1] / m - g],
         };
-        let (t, end) = if over_ground {
-            next_flight_event(self.terrain.profile(), &path, remaining)
-        } else {
-            (remaining, FlightEnd::None)
+        let (mut t, mut end) = match stations {
+            Some(_) => next_flight_event(self.terrain.profile(), &path, remaining),
+            None => (remaining, FlightEnd::None),
         };
-        if over_ground {
-            self.flight_stations(time, &path, t);
+        if let Some(stop) = stations {
+            let first = self.flight_stations(time, &path, t, stop);
+            if let Some(station) = first.filter(|&s| stop && s < t) {
+                (t, end) = (station, FlightEnd::AtStation);
+            }
         }
         self.move_to(path.position_at(t), path.velocity_at(t), force);
         match end {
@@ -206,13 +213,30 @@ impl Rockfall {
                 self.leave_profile(time + t, None);
                 Ok(Piece::cut(t))
             }
+            FlightEnd::AtStation => Ok(Piece::cut(t)),
         }
     }
 
-    /// Records the stations `path` crosses within `duration`, in time order.
-    fn flight_stations(&mut self, time: f64, path: &Parabola, duration: f64) {
-        let before = self.events.len();
+    /// Records the stations `path` crosses within `duration`, in time order (only the
+    /// first ones, at one instant, when `first_only`); the first crossing's time.
+    fn flight_stations(
+        &mut self,
+        time: f64,
+        path: &Parabola,
+        duration: f64,
+        first_only: bool,
+    ) -> Option<f64> {
         let profile = self.terrain.profile();
+        let crossings = self.motion.stations.iter().map(|record| {
+            let crossing = record
+                .passage
+                .is_none()
+                .then(|| station_pass(profile, path, record));
+            crossing.flatten().filter(|c| c.time <= duration)
+        });
+        let first = crossings.filter_map(|c| c.map(|c| c.time)).reduce(f64::min);
+        let limit = if first_only { first? } else { duration };
+        let before = self.events.len();
         for (index, record) in self.motion.stations.iter_mut().enumerate() {
             if record.passage.is_some() {
                 continue;
@@ -220,7 +244,7 @@ impl Rockfall {
             let Some(crossing) = station_pass(profile, path, record) else {
                 continue;
             };
-            if crossing.time > duration {
+            if crossing.time > limit {
                 continue;
             }
             let passage = StationPassage {
@@ -234,6 +258,7 @@ impl Rockfall {
             self.events.push(RockfallEvent::Station { index, passage });
         }
         self.events[before..].sort_by(|a, b| a.time().total_cmp(&b.time()));
+        first
     }
 
     /// A contact piece: the plane model's step searched for the contact's events.
@@ -243,6 +268,7 @@ impl Rockfall {
         remaining: f64,
         force: [f64; 2],
         mut episode: Episode,
+        stop_at_stations: bool,
     ) -> Result<Piece, RockfallError> {
         let segment = episode.segment;
         let setup = self.segments[segment];
@@ -257,6 +283,7 @@ impl Rockfall {
             duration: remaining,
             sample: setup.sample,
             max_samples: self.settings.max_samples_per_step,
+            stop_at_stations,
         };
         let mut hits = std::mem::take(&mut self.hits);
         let searched = piece.search(&mut hits);
@@ -288,6 +315,7 @@ impl Rockfall {
     ) -> Result<Piece, RockfallError> {
         let t = time + end.elapsed;
         match end.cause {
+            None if end.at_station => {}
             None => {
                 return Ok(Piece {
                     elapsed: remaining,
