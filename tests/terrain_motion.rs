@@ -1644,3 +1644,69 @@ fn advance_until_returns_at_stations_in_flight_and_in_contact() {
         assert_relative_eq!(p.speed(), q.speed(), max_relative = 1e-10);
     }
 }
+
+#[test]
+fn extreme_inputs_return_errors_without_panicking() {
+    // Steps, forces and starts from the floating-point range's corners, on profiles of
+    // everyday and of huge coordinates: every call returns (no panic), a refused step
+    // changes nothing, and the state stays finite.
+    let extremes = [
+        0.0,
+        5e-324,
+        f64::MIN_POSITIVE,
+        1e-300,
+        1e-12,
+        1e-3,
+        1.0,
+        1e3,
+        1e150,
+        1e300,
+        f64::MAX,
+        f64::INFINITY,
+        f64::NAN,
+    ];
+    let mut random = Random(0xe7_7e_4e);
+    let mut pick = |random: &mut Random| {
+        let v = extremes[random.below(extremes.len())];
+        if random.below(2) == 0 { -v } else { v }
+    };
+    let (mut built, mut refused, mut stepped) = (0, 0, 0);
+    for scale in [1.0, 1e100] {
+        let t = terrain(
+            &[ROUGH, SLIPPERY],
+            &[
+                (0.0, 3.0 * scale, "rough"),
+                (2.0 * scale, 0.0, "ice"),
+                (2.0 * scale, -scale, "rough"),
+                (4.0 * scale, 0.0, ""),
+            ],
+        );
+        for _ in 0..3000 {
+            let x = random.uniform(0.0, 4.0) * scale;
+            let z = t.profile().ground_height(x).unwrap() + pick(&mut random).abs().min(1e300);
+            let v = [pick(&mut random), pick(&mut random)];
+            let params = Parameters {
+                mass: [1.0, 1e-6, 1e6][random.below(3)],
+                integrator: [Integrator::Exact, Integrator::CentralDifference][random.below(2)],
+                ..base(1.0)
+            };
+            let Ok(mut rock) = Rockfall::new(t.clone(), params, [x, z], v) else {
+                refused += 1;
+                continue;
+            };
+            built += 1;
+            for _ in 0..5 {
+                let (h, force) = (pick(&mut random), [pick(&mut random), pick(&mut random)]);
+                let before = outputs(&rock);
+                match rock.advance(h, force, &mut |_| {}) {
+                    Ok(()) => stepped += 1,
+                    Err(_) => assert_eq!(outputs(&rock), before),
+                }
+                assert!(rock.time().is_finite() && rock.position().iter().all(|p| p.is_finite()));
+                assert!(rock.dissipated_energy().is_finite());
+            }
+        }
+    }
+    eprintln!("{built} rocks built, {refused} refused, {stepped} steps taken");
+    assert!(built > 1000 && refused > 100 && stepped > 1000);
+}

@@ -257,7 +257,8 @@ impl Rockfall {
     }
 
     /// Refuses a start below the ground; a start on (or by rounding behind) a segment's
-    /// line begins a contact there.
+    /// line begins a contact there if the plane model begins one (moving in, or pressed
+    /// in at rest), else it flies.
     fn check_start(&mut self) -> Result<(), RockfallError> {
         let k = &self.motion.kinematics;
         let (position, velocity) = (k.position, k.velocity);
@@ -280,9 +281,13 @@ impl Rockfall {
         if let Some((segment, local)) = on {
             let frame = self.segments[segment].frame;
             let local_velocity = frame.vector_to_local(velocity);
-            return self
-                .start_contact(0.0, segment, local, local_velocity)
-                .map(|_| ());
+            let start = self.motion.kinematics;
+            self.start_contact(0.0, segment, local, local_velocity)?;
+            if !self.in_contact() {
+                // Moving out: a flight from the start as given.
+                self.motion.kinematics = start;
+            }
+            return Ok(());
         }
         let ground = ground_floor(profile, position[0]);
         if position[1] < ground {

@@ -149,6 +149,7 @@ impl Rockfall {
     fn check_finite(&self) -> Result<(), RockfallError> {
         let k = &self.motion.kinematics;
         let values = [
+            k.time,
             k.position[0],
             k.position[1],
             k.velocity[0],
