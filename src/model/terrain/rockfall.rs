@@ -97,7 +97,7 @@ impl Clone for Motion {
 }
 
 /// A rock on a slope profile.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub struct Rockfall {
     pub(super) terrain: Terrain,
     pub(super) base: Parameters,
