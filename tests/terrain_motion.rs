@@ -379,6 +379,7 @@ fn random_case(random: &mut Random, tally: &mut Tally) {
     let settings = RockfallSettings::with_stations(&stations);
     let check_terrain = t.clone();
     let notch = notch_factor(&t);
+
     let mut rock = Rockfall::with_settings(t, params, settings, [x, z], velocity).unwrap();
     let mut max_speed = rock.speed();
     let mut dissipated = rock.dissipated_energy();
@@ -437,7 +438,14 @@ fn random_case(random: &mut Random, tally: &mut Tally) {
         let bound = max_speed * (mass / k_min).sqrt() + 2.0 * (mass * 9.81 + f) / k_min;
         let penetration = rock.contact_model().map_or(0.0, |m| -m.state().position[1]);
         tally.worst_penetration_ratio = tally.worst_penetration_ratio.max(penetration / bound);
-        let depth = depth_below(&check_terrain, rock.position());
+        // Past the profile there is no ground (the rock may then fly where the profile's
+        // extension would be ground: off the foot of a face that ends it).
+        let depth = if rock.left_profile() {
+            0.0
+        } else {
+            depth_below(&check_terrain, rock.position())
+        };
+
         tally.worst_depth_ratio = tally.worst_depth_ratio.max(depth / (bound * notch));
         if rock.left_profile() || rock.stopped() {
             return;
@@ -448,7 +456,10 @@ fn random_case(random: &mut Random, tally: &mut Tally) {
 #[test]
 fn energy_balances_over_random_profiles_and_starts() {
     let started = std::time::Instant::now();
-    let mut random = Random(0x5eed_2023_0023);
+    // Another seed: TERRAIN_MOTION_SEED (36 seeds of 10^4 cases were run clean).
+    let seed =
+        std::env::var("TERRAIN_MOTION_SEED").map_or(0x5eed_2023_0023, |v| v.parse().unwrap());
+    let mut random = Random(seed);
     let mut tally = Tally {
         worst_dissipation_drop: f64::NEG_INFINITY,
         ..Tally::default()
@@ -1666,7 +1677,7 @@ fn extreme_inputs_return_errors_without_panicking() {
         f64::NAN,
     ];
     let mut random = Random(0xe7_7e_4e);
-    let mut pick = |random: &mut Random| {
+    let pick = |random: &mut Random| {
         let v = extremes[random.below(extremes.len())];
         if random.below(2) == 0 { -v } else { v }
     };

@@ -88,20 +88,49 @@ fn trial(from: &ContactModel, duration: f64, force: [f64; 2]) -> Result<ContactM
     Ok(model)
 }
 
+/// The model `duration` after `from` in two halves, each refused half halved again,
+/// while `trials` (advances left) lasts.
+fn in_legs(
+    from: &ContactModel,
+    duration: f64,
+    force: [f64; 2],
+    trials: &mut u32,
+) -> Result<ContactModel, StepError> {
+    let half = 0.5 * duration;
+    let leg = |from: &ContactModel, d: f64, trials: &mut u32| {
+        *trials = trials.saturating_sub(1);
+        trial(from, d, force).or_else(|e| {
+            if *trials == 0 || !(d > 0.0) {
+                Err(e)
+            } else {
+                in_legs(from, d, force, trials)
+            }
+        })
+    };
+    let middle = leg(from, half, trials)?;
+    leg(&middle, duration - half, trials)
+}
+
 /// Where a bisection probes its bracket: the middle, else points near it.
 const PROBE_POINTS: [f64; 5] = [0.5, 0.375, 0.625, 0.25, 0.75];
 /// Where a sample interval ends: its end, else points before it.
 const SAMPLE_POINTS: [f64; 4] = [1.0, 0.875, 0.75, 0.5];
+/// The most advances of the model the legs of one refused advance may take (a refused
+/// leg is halved again; a leg that goes through is not split further): 64, so that a
+/// contact the model cannot resolve at all costs a bounded effort.
+const SPLIT_TRIALS: u32 = 64;
 
 /// The motion's events in their order of priority at equal times.
 const MOTION_EVENTS: [Watched; 4] = [Watched::End, Watched::Start, Watched::Flies, Watched::Rests];
 
 impl ContactPiece<'_> {
     /// The model `duration` after `base` (which is `at` into the piece). Where the plane
-    /// model refuses that advance (it can fail to resolve a grazing stick/slip change
-    /// for one end of the step and not for a neighbouring one), the same instant is
-    /// reached along another path: from the piece's start, then in two halves from
-    /// `base`; the first refusal is returned if every path fails.
+    /// model refuses that advance (it can fail to resolve a grazing slip-to-stick change
+    /// in a step ending at one instant and not in one ending at a neighbouring instant or
+    /// starting after the change), the same instant is reached along another path: from
+    /// the piece's start, then in legs from `base`, each refused leg halved again (at most
+    /// `SPLIT_TRIALS` advances in all); the first refusal is returned if every path
+    /// fails.
     fn probe(
         &self,
         base: &ContactModel,
@@ -117,10 +146,8 @@ impl ContactPiece<'_> {
                 return Ok(model);
             }
         }
-        let half = 0.5 * duration;
-        trial(base, half, self.force)
-            .and_then(|m| trial(&m, duration - half, self.force))
-            .map_err(|_| first)
+        let mut trials = SPLIT_TRIALS;
+        in_legs(base, duration, self.force, &mut trials).map_err(|_| first)
     }
 
     /// A probe at a point of `(lo, hi)` after `base`: at `lo + f (hi - lo)` for the first
