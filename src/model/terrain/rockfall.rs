@@ -256,9 +256,9 @@ impl Rockfall {
         }
     }
 
-    /// Refuses a start below the ground; a start on (or by rounding behind) a segment's
-    /// line begins a contact there if the plane model begins one (moving in, or pressed
-    /// in at rest), else it flies.
+    /// Refuses a start below the ground (by more than 16 ulps); a start on (or by
+    /// rounding behind) a segment's line begins a contact there if the plane model
+    /// begins one (moving in, or pressed in at rest), else it flies.
     fn check_start(&mut self) -> Result<(), RockfallError> {
         let k = &self.motion.kinematics;
         let (position, velocity) = (k.position, k.velocity);
@@ -289,8 +289,14 @@ impl Rockfall {
             }
             return Ok(());
         }
+        // Below by more than rounding (a start within rounding below the interpolated
+        // height that no segment's line has behind it lies in front of its line: a
+        // flight, which sees the line from its air side).
         let ground = ground_floor(profile, position[0]);
-        if position[1] < ground {
+        let scale = [position[0], position[1], ground]
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        if position[1] < ground - 16.0 * f64::EPSILON * scale {
             return Err(RockfallError::StartBelowGround { position, ground });
         }
         Ok(())
