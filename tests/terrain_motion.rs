@@ -456,7 +456,7 @@ fn random_case(random: &mut Random, tally: &mut Tally) {
 #[test]
 fn energy_balances_over_random_profiles_and_starts() {
     let started = std::time::Instant::now();
-    // Another seed: TERRAIN_MOTION_SEED (36 seeds of 10^4 cases were run clean).
+    // Another seed: TERRAIN_MOTION_SEED (36 other seeds of 10^4 cases pass).
     let seed =
         std::env::var("TERRAIN_MOTION_SEED").map_or(0x5eed_2023_0023, |v| v.parse().unwrap());
     let mut random = Random(seed);
