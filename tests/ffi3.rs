@@ -1960,7 +1960,11 @@ fn a_step_in_segments_shares_one_budget() {
         assert_eq!(st, DISCARD, "{}", last_message(f.env));
         assert!(!early);
         assert_eq!(last, 0.0);
-        assert!(took.as_secs_f64() < 1.0, "one call took {took:?}");
+        // A native bound: valgrind's run of these tests in CI (which sets
+        // PMI_UNDER_VALGRIND) is some 50 times slower; the callback bound below holds there.
+        if std::env::var_os("PMI_UNDER_VALGRIND").is_none() && !cfg!(debug_assertions) {
+            assert!(took.as_secs_f64() < 1.0, "one call took {took:?}");
+        }
         assert!(
             last_message(f.env).contains("budget"),
             "{}",
