@@ -2,6 +2,7 @@
 //! (`RockfallStop`, for FMI 3.0's early return), and the station records.
 
 use super::segment_frame::VertexKind;
+use super::station;
 use crate::model::ImpactRecord;
 
 /// The path at a station's first crossing: on the closed-form flight path, or on the
@@ -22,18 +23,17 @@ pub struct StationPassage {
 
 impl StationPassage {
     pub fn speed(&self) -> f64 {
-        self.velocity[0].hypot(self.velocity[1])
+        station::speed_of(self.velocity)
     }
 
     /// Translational kinetic energy `m |v|^2 / 2` (J) of a mass `mass` (kg).
     pub fn kinetic_energy(&self, mass: f64) -> f64 {
-        let [vx, vz] = self.velocity;
-        0.5 * mass * (vx * vx + vz * vz)
+        station::kinetic_energy_of(self.velocity, mass)
     }
 
     /// The path's angle from the horizontal, `atan2(vz, vx)` (rad).
     pub fn path_angle(&self) -> f64 {
-        self.velocity[1].atan2(self.velocity[0])
+        station::path_angle_of(self.velocity)
     }
 }
 

@@ -22,21 +22,36 @@ pub struct StationCrossing {
     pub height_above_ground: Option<f64>,
 }
 
+/// The speed `|v|` (m/s) of a velocity `(vx, vz)`.
+pub fn speed_of(velocity: [f64; 2]) -> f64 {
+    velocity[0].hypot(velocity[1])
+}
+
+/// Translational kinetic energy `m |v|^2 / 2` (J) of a mass `mass` (kg) at `velocity`.
+pub fn kinetic_energy_of(velocity: [f64; 2], mass: f64) -> f64 {
+    let [vx, vz] = velocity;
+    0.5 * mass * (vx * vx + vz * vz)
+}
+
+/// The path's angle from the horizontal, `atan2(vz, vx)`: negative descending, beyond
+/// +-pi/2 moving toward lower `x`.
+pub fn path_angle_of(velocity: [f64; 2]) -> f64 {
+    velocity[1].atan2(velocity[0])
+}
+
 impl StationCrossing {
     pub fn speed(&self) -> f64 {
-        self.velocity[0].hypot(self.velocity[1])
+        speed_of(self.velocity)
     }
 
     /// Translational kinetic energy `m |v|^2 / 2` (J) of a mass `mass` (kg).
     pub fn kinetic_energy(&self, mass: f64) -> f64 {
-        let [vx, vz] = self.velocity;
-        0.5 * mass * (vx * vx + vz * vz)
+        kinetic_energy_of(self.velocity, mass)
     }
 
-    /// The path's angle from the horizontal, `atan2(vz, vx)`: negative descending, beyond
-    /// +-pi/2 moving toward lower `x`.
+    /// The path's angle from the horizontal (`path_angle_of`).
     pub fn path_angle(&self) -> f64 {
-        self.velocity[1].atan2(self.velocity[0])
+        path_angle_of(self.velocity)
     }
 
     /// Whether the path crosses toward higher `x`.
